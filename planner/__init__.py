@@ -1,0 +1,1 @@
+"""Path planning for a shape-shifting robot (pure numpy, never imports pybullet)."""
