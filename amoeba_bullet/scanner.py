@@ -1,0 +1,335 @@
+"""A laser range scanner built on PyBullet's ``rayTestBatch``.
+
+The sensor frame is x forward, y left, z up (REP-103). Beam ``b`` of layer ``l`` points at
+azimuth ``azimuth_deg[b]`` (about z, 0 = forward, counter-clockwise positive) and elevation
+``elevation_deg[l]`` (above the sensor's xy plane). A ray runs from ``range_min_m`` to
+``range_max_m`` along its direction. Rays are cast in chunks of at most
+:data:`MAX_RAYS_PER_BATCH` (a batch of exactly 16384 rays returns nothing, bullet3 issue
+4215) and every chunk's result length is checked.
+
+Self-hits: a ray that starts inside a convex link is not reported by Bullet; a ray whose
+first hit is an excluded body (the mount body by default, plus ``exclude_bodies``) is cast
+again from just beyond that hit, up to ``ScannerParams.max_self_passes`` times, so what the
+robot's own links hide is looked through, never reported.
+
+The planar obstacle points ``p_j`` of the planner are the world-frame hit points whose
+height lies in the robot body's band ``z_band_m`` (metres above the floor, z = 0), projected
+to the floor: a slab the robot fits under is not an obstacle, nor is the floor itself.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as p
+
+from amoeba_bullet.errors import UserInputError
+
+#: Largest rayTestBatch chunk that is safe (16384 itself returns nothing).
+MAX_RAYS_PER_BATCH = 16383
+#: How far past an excluded (self) hit the ray is cast again, metres.
+SELF_HIT_STEP_M = 1e-3
+
+
+@dataclass
+class ScannerParams:
+    """Laser scanner parameters (lengths in metres, angles in degrees).
+
+    ``beams`` per layer over ``fov_deg`` (360 = all around, no duplicated end beam);
+    ``layers`` evenly spread over ``vertical_fov_deg`` = (lowest, highest) elevation, or a
+    single planar layer at elevation 0 when ``layers == 1``; ranges kept in
+    [``range_min_m``, ``range_max_m``]; ``rate_hz`` scans per second (the sim loop's
+    schedule); Gaussian range noise ``noise_std_m`` (applied only with a passed numpy
+    Generator); ``threads`` for rayTestBatch (0 = all cores); ``z_band_m`` the robot body's
+    height band for planar points; ``sensor_height_m`` the sensor height for scans from a
+    planar pose with no robot.
+    """
+
+    beams: int = 360
+    layers: int = 1
+    fov_deg: float = 360.0
+    vertical_fov_deg: tuple[float, float] = (-15.0, 15.0)
+    range_min_m: float = 0.05
+    range_max_m: float = 10.0
+    rate_hz: float = 10.0
+    noise_std_m: float = 0.0
+    threads: int = 0
+    z_band_m: tuple[float, float] = (0.03, 0.45)
+    sensor_height_m: float = 0.42
+    max_self_passes: int = 16
+
+    def __post_init__(self) -> None:
+        def bad(name, expected):
+            return UserInputError(
+                f"scanner {name}: expected {expected} (got {getattr(self, name)!r})"
+            )
+
+        for name in ("beams", "layers"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise bad(name, "an integer >= 1")
+        if not 0 < self.fov_deg <= 360:
+            raise bad("fov_deg", "a field of view in (0, 360] degrees")
+        lo, hi = self.vertical_fov_deg
+        if not -90 <= lo <= hi <= 90:
+            raise bad("vertical_fov_deg", "(lowest, highest) elevations within [-90, 90] degrees")
+        if not 0 <= self.range_min_m < self.range_max_m:
+            raise bad("range_max_m", "range_min_m >= 0 and range_max_m > range_min_m")
+        if self.rate_hz <= 0:
+            raise bad("rate_hz", "a rate > 0 Hz")
+        if self.noise_std_m < 0:
+            raise bad("noise_std_m", "a standard deviation >= 0 m")
+        if self.threads < 0:
+            raise bad("threads", "an integer >= 0 (0 = all cores)")
+        if self.z_band_m[0] >= self.z_band_m[1]:
+            raise bad("z_band_m", "(low, high) heights with low < high")
+
+    @property
+    def period_s(self) -> float:
+        """Time between two scans, seconds."""
+        return 1.0 / self.rate_hz
+
+    def azimuths_deg(self) -> np.ndarray:
+        """Beam azimuths (beams,), degrees, counter-clockwise from x forward."""
+        if self.fov_deg >= 360.0:
+            return -180.0 + np.arange(self.beams) * (360.0 / self.beams)
+        if self.beams == 1:
+            return np.zeros(1)
+        return np.linspace(-self.fov_deg / 2, self.fov_deg / 2, self.beams)
+
+    def elevations_deg(self) -> np.ndarray:
+        """Layer elevations (layers,), degrees above the sensor's xy plane."""
+        if self.layers == 1:
+            return np.zeros(1)
+        return np.linspace(self.vertical_fov_deg[0], self.vertical_fov_deg[1], self.layers)
+
+    def directions(self) -> np.ndarray:
+        """Unit ray directions in the sensor frame, (layers * beams, 3), layer-major."""
+        az = np.radians(self.azimuths_deg())[None, :]
+        el = np.radians(self.elevations_deg())[:, None]
+        d = np.stack(
+            [np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el) * np.ones_like(az)],
+            axis=-1,
+        )
+        return d.reshape(-1, 3)
+
+
+@dataclass
+class Scan:
+    """One scan. Shapes: L layers, B beams, N hits, M planar points; metres, world = floor frame.
+
+    ``ranges`` (L, B) distance from the sensor origin, ``inf`` where nothing was hit;
+    ``hit`` (L, B) bool; ``hit_body`` (L, B) body id hit (-1 none); ``points_sensor`` and
+    ``points_world`` (N, 3) the hits in layer-major beam order; ``planar_points`` (M, 2) the
+    world hits whose z lies in ``z_band_m``, projected to the floor (the planner's ``p_j``).
+    """
+
+    time_s: float
+    origin_world: np.ndarray
+    rotation_world: np.ndarray
+    azimuth_deg: np.ndarray
+    elevation_deg: np.ndarray
+    ranges: np.ndarray
+    hit: np.ndarray
+    hit_body: np.ndarray
+    points_sensor: np.ndarray
+    points_world: np.ndarray
+    planar_points: np.ndarray
+    z_band_m: tuple[float, float] = (0.03, 0.45)
+
+    @property
+    def n_points(self) -> int:
+        return int(self.points_world.shape[0])
+
+    def sector_min_ranges(self, n_sectors: int = 8) -> list[float]:
+        """Minimum range (m, ``inf`` if no return) in ``n_sectors`` equal azimuth sectors.
+
+        Sector k covers azimuths [-180 + k * 360 / n, -180 + (k + 1) * 360 / n) degrees in
+        the sensor frame, over all layers.
+        """
+        width = 360.0 / n_sectors
+        k = np.floor((np.mod(self.azimuth_deg + 180.0, 360.0)) / width).astype(int) % n_sectors
+        per_beam = np.min(self.ranges, axis=0)
+        return [
+            float(np.min(per_beam[k == s])) if np.any(k == s) else math.inf
+            for s in range(n_sectors)
+        ]
+
+
+def rotation_from_quaternion(q) -> np.ndarray:
+    """(3, 3) rotation matrix of a quaternion ``(x, y, z, w)`` (PyBullet's order)."""
+    x, y, z, w = (float(v) for v in q)
+    n = x * x + y * y + z * z + w * w
+    s = 2.0 / n if n > 0 else 0.0
+    return np.array(
+        [
+            [1 - s * (y * y + z * z), s * (x * y - z * w), s * (x * z + y * w)],
+            [s * (x * y + z * w), 1 - s * (x * x + z * z), s * (y * z - x * w)],
+            [s * (x * z - y * w), s * (y * z + x * w), 1 - s * (x * x + y * y)],
+        ]
+    )
+
+
+def cast_rays(client_id: int, ray_from: np.ndarray, ray_to: np.ndarray, threads: int = 0):
+    """Cast rays (N, 3) -> (N, 3) in chunks under the batch limit.
+
+    Returns ``(body_ids (N,) int, link_ids (N,) int, fractions (N,) float)``; body -1 and
+    fraction 1 where nothing was hit. Raises RuntimeError if PyBullet returns a wrong count.
+    """
+    n = len(ray_from)
+    bodies = np.empty(n, dtype=np.int64)
+    links = np.empty(n, dtype=np.int64)
+    fractions = np.empty(n, dtype=np.float64)
+    for start in range(0, n, MAX_RAYS_PER_BATCH):
+        stop = min(start + MAX_RAYS_PER_BATCH, n)
+        res = p.rayTestBatch(
+            ray_from[start:stop], ray_to[start:stop], numThreads=threads, physicsClientId=client_id
+        )
+        if len(res) != stop - start:
+            raise RuntimeError(f"rayTestBatch returned {len(res)} results for {stop - start} rays")
+        bodies[start:stop] = [r[0] for r in res]
+        links[start:stop] = [r[1] for r in res]
+        fractions[start:stop] = [r[2] for r in res]
+    return bodies, links, fractions
+
+
+class LaserScanner:
+    """A scanner mounted on a robot link, or scanning from explicit poses.
+
+    ``mount`` = (body_id, link_index) (link -1 = base); the sensor frame is that link's URDF
+    frame. ``exclude_bodies``: body ids, or (body_id, link_index) pairs, whose hits are
+    self-hits; the whole mount body is excluded unless ``exclude_mount_body`` is False.
+    """
+
+    def __init__(
+        self,
+        client_id: int,
+        params: ScannerParams | None = None,
+        mount: tuple[int, int] | None = None,
+        exclude_bodies: Iterable[int | tuple[int, int]] = (),
+        exclude_mount_body: bool = True,
+    ) -> None:
+        self.client_id = int(client_id)
+        self.params = params or ScannerParams()
+        self.mount = mount
+        self._dirs = self.params.directions()
+        self._az = self.params.azimuths_deg()
+        self._el = self.params.elevations_deg()
+        bodies, pairs = set(), set()
+        for item in exclude_bodies:
+            if isinstance(item, tuple):
+                pairs.add((int(item[0]), int(item[1])))
+            else:
+                bodies.add(int(item))
+        if mount is not None and exclude_mount_body:
+            bodies.add(int(mount[0]))
+        self.exclude_bodies = frozenset(bodies)
+        self.exclude_links = frozenset(pairs)
+        self._exclude_array = np.array(sorted(bodies), dtype=np.int64)
+        self._pair_keys = np.array(sorted(b * 100003 + (l + 1) for b, l in pairs), dtype=np.int64)
+
+    # ------------------------------------------------------------------ pose
+    def sensor_pose(self, pose=None) -> tuple[np.ndarray, np.ndarray]:
+        """World position (3,) and rotation (3, 3) of the sensor frame.
+
+        ``pose`` may be (x, y, yaw_deg) (sensor at ``params.sensor_height_m``), or
+        (position (3,), quaternion (x, y, z, w)); without it, the mount link's frame.
+        """
+        if pose is not None:
+            if len(pose) == 3 and np.ndim(pose[0]) == 0:
+                x, y, yaw = (float(v) for v in pose)
+                c, s = math.cos(math.radians(yaw)), math.sin(math.radians(yaw))
+                rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+                return np.array([x, y, self.params.sensor_height_m]), rot
+            pos, quat = pose
+            return np.asarray(pos, dtype=float), rotation_from_quaternion(quat)
+        if self.mount is None:
+            raise ValueError("LaserScanner.scan: no mount given, pass pose=(x, y, yaw_deg)")
+        body, link = self.mount
+        if link < 0:
+            pos, quat = p.getBasePositionAndOrientation(body, physicsClientId=self.client_id)
+        else:
+            state = p.getLinkState(
+                body, link, computeForwardKinematics=True, physicsClientId=self.client_id
+            )
+            pos, quat = state[4], state[5]
+        return np.asarray(pos, dtype=float), rotation_from_quaternion(quat)
+
+    def _excluded(self, bodies: np.ndarray, links: np.ndarray) -> np.ndarray:
+        mask = (
+            np.isin(bodies, self._exclude_array)
+            if len(self._exclude_array)
+            else (np.zeros(len(bodies), dtype=bool))
+        )
+        if len(self._pair_keys):
+            mask |= np.isin(bodies * 100003 + (links + 1), self._pair_keys) & (bodies >= 0)
+        return mask
+
+    # ------------------------------------------------------------------ scan
+    def scan(self, rng: np.random.Generator | None = None, pose=None, time_s: float = 0.0) -> Scan:
+        """Cast all beams once and return a :class:`Scan`.
+
+        Noise ``params.noise_std_m`` is added to hit ranges only when ``rng`` is given.
+        """
+        prm = self.params
+        origin, rot = self.sensor_pose(pose)
+        dirs_w = self._dirs @ rot.T
+        start = origin + dirs_w * prm.range_min_m
+        end = origin + dirs_w * prm.range_max_m
+        bodies, links, frac = cast_rays(self.client_id, start, end, prm.threads)
+        dist = prm.range_min_m + frac * (prm.range_max_m - prm.range_min_m)
+        again = self._excluded(bodies, links)
+        # a ray restarted within a link's collision margin reports that link again at
+        # fraction 0; the restart step doubles for such rays until they get out
+        step = np.full(len(dist), SELF_HIT_STEP_M)
+        passes = 0
+        while np.any(again) and passes < prm.max_self_passes:
+            idx = np.nonzero(again)[0]
+            restart = dist[idx] + step[idx]
+            ok = restart < prm.range_max_m
+            bodies[idx[~ok]], frac[idx[~ok]], again[idx[~ok]] = -1, 1.0, False
+            idx, restart = idx[ok], restart[ok]
+            if len(idx) == 0:
+                break
+            b2, l2, f2 = cast_rays(
+                self.client_id, origin + dirs_w[idx] * restart[:, None], end[idx], prm.threads
+            )
+            bodies[idx], links[idx] = b2, l2
+            dist[idx] = restart + f2 * (prm.range_max_m - restart)
+            again[:] = False
+            again[idx] = self._excluded(b2, l2)
+            stuck = again[idx] & (f2 == 0.0)
+            step[idx] = np.where(stuck, 2.0 * step[idx], SELF_HIT_STEP_M)
+            passes += 1
+        bodies[again] = -1  # still a self-hit after max passes: no return
+        hit = bodies >= 0
+        ranges = np.where(hit, dist, np.inf)
+        if rng is not None and prm.noise_std_m > 0 and np.any(hit):
+            noisy = ranges[hit] + rng.normal(0.0, prm.noise_std_m, size=int(hit.sum()))
+            ranges[hit] = np.clip(noisy, prm.range_min_m, prm.range_max_m)
+        pts_s = self._dirs[hit] * ranges[hit][:, None]
+        pts_w = pts_s @ rot.T + origin
+        z0, z1 = prm.z_band_m
+        in_band = (pts_w[:, 2] >= z0) & (pts_w[:, 2] <= z1)
+        shape = (prm.layers, prm.beams)
+        return Scan(
+            time_s=float(time_s),
+            origin_world=origin,
+            rotation_world=rot,
+            azimuth_deg=self._az,
+            elevation_deg=self._el,
+            ranges=ranges.reshape(shape),
+            hit=hit.reshape(shape),
+            hit_body=np.where(hit, bodies, -1).reshape(shape),
+            points_sensor=pts_s,
+            points_world=pts_w,
+            planar_points=pts_w[in_band, :2].copy(),
+            z_band_m=(float(z0), float(z1)),
+        )
+
+    @property
+    def rays_per_scan(self) -> int:
+        return len(self._dirs)

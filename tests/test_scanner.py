@@ -1,0 +1,186 @@
+"""Laser scanner: range accuracy, chunking under the batch limit, self-hits, noise, band."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pybullet as p
+import pytest
+
+from amoeba_bullet.errors import UserInputError
+from amoeba_bullet.scanner import MAX_RAYS_PER_BATCH, LaserScanner, ScannerParams, cast_rays
+
+
+@pytest.fixture
+def client():
+    cid = p.connect(p.DIRECT)
+    yield cid
+    p.disconnect(cid)
+
+
+def add_box(cid, center, half, yaw_deg=0.0):
+    col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=cid)
+    quat = p.getQuaternionFromEuler([0, 0, math.radians(yaw_deg)])
+    return p.createMultiBody(0, col, basePosition=center, baseOrientation=quat, physicsClientId=cid)
+
+
+def add_floor(cid):
+    return add_box(cid, [0, 0, -0.05], [20, 20, 0.05])
+
+
+def box_robot(cid, position):
+    """A three-module box robot: centre base, front and rear links, a sensor link on top."""
+    shapes = [
+        p.createCollisionShape(p.GEOM_BOX, halfExtents=h, physicsClientId=cid)
+        for h in ([0.3, 0.5, 0.15], [0.3, 0.5, 0.15], [0.05, 0.05, 0.05])
+    ]
+    return p.createMultiBody(
+        baseMass=5.0,
+        baseCollisionShapeIndex=shapes[0],
+        basePosition=position,
+        linkMasses=[2.0, 2.0, 0.1],
+        linkCollisionShapeIndices=shapes,
+        linkVisualShapeIndices=[-1, -1, -1],
+        linkPositions=[[0.65, 0, 0.1], [-0.65, 0, 0.1], [0, 0, 0.3]],
+        linkOrientations=[[0, 0, 0, 1]] * 3,
+        linkInertialFramePositions=[[0, 0, 0]] * 3,
+        linkInertialFrameOrientations=[[0, 0, 0, 1]] * 3,
+        linkParentIndices=[0, 0, 0],
+        linkJointTypes=[p.JOINT_FIXED] * 3,
+        linkJointAxis=[[0, 0, 1]] * 3,
+        physicsClientId=cid,
+    )
+
+
+def test_range_accuracy_against_known_box(client):
+    # a wall 0.2 m thick, centred at (3.1, 0), rotated 20 deg about z
+    add_box(client, [3.1, 0.0, 0.5], [0.1, 4.0, 1.0], yaw_deg=20)
+    scanner = LaserScanner(client, ScannerParams(beams=360, fov_deg=360.0, range_max_m=8.0))
+    scan = scanner.scan(pose=(0.0, 0.0, 0.0))
+    normal = np.array([math.cos(math.radians(20)), math.sin(math.radians(20))])
+    plane_d = np.dot(normal, [3.1, 0.0]) - 0.1  # near face: n . x = plane_d
+    checked = 0
+    for b, az in enumerate(scan.azimuth_deg):
+        d = np.array([math.cos(math.radians(az)), math.sin(math.radians(az))])
+        if abs(az) > 40:
+            continue
+        true_range = plane_d / np.dot(normal, d)
+        assert scan.hit[0, b]
+        assert abs(scan.ranges[0, b] - true_range) < 0.01
+        checked += 1
+    assert checked >= 60
+    assert not scan.hit[0, np.abs(scan.azimuth_deg) > 170].any()
+    assert np.all(np.isinf(scan.ranges[~scan.hit]))
+
+
+def test_points_frames_agree(client):
+    add_box(client, [2.0, 1.0, 0.5], [0.3, 0.3, 0.5])
+    scanner = LaserScanner(client, ScannerParams(beams=90, layers=4, vertical_fov_deg=(-10, 10)))
+    scan = scanner.scan(pose=(0.5, 0.5, 30.0))
+    assert scan.n_points > 0
+    assert np.allclose(
+        scan.points_world, scan.points_sensor @ scan.rotation_world.T + scan.origin_world
+    )
+    assert np.allclose(np.linalg.norm(scan.points_sensor, axis=1), scan.ranges[scan.hit])
+    assert np.allclose(scan.origin_world, [0.5, 0.5, 0.42])
+
+
+@pytest.mark.parametrize(
+    "n", [MAX_RAYS_PER_BATCH, MAX_RAYS_PER_BATCH + 1, 2 * MAX_RAYS_PER_BATCH + 5]
+)
+def test_cast_rays_chunks_at_batch_limit(client, n):
+    add_box(client, [5.0, 0.0, 0.0], [0.5, 50.0, 50.0])
+    start = np.zeros((n, 3))
+    end = np.tile([10.0, 0.0, 0.0], (n, 1))
+    end[:, 1] = np.linspace(-5, 5, n)
+    bodies, links, frac = cast_rays(client, start, end, threads=0)
+    assert len(bodies) == n and np.all(bodies >= 0)
+    assert np.allclose(frac * np.linalg.norm(end, axis=1), 4.5 * np.linalg.norm(end, axis=1) / 10.0)
+
+
+def test_exact_batch_size_scan_gets_every_ray(client):
+    add_floor(client)  # every downward ray hits the floor
+    params = ScannerParams(beams=1024, layers=16, vertical_fov_deg=(-60, -20))
+    assert params.beams * params.layers == 16384
+    scan = LaserScanner(client, params).scan(pose=(0.0, 0.0, 0.0))
+    assert scan.hit.all()
+
+
+def test_self_hits_excluded(client):
+    add_floor(client)
+    robot = box_robot(client, [0, 0, 0.2])
+    wall = add_box(client, [4.0, 0.0, 0.5], [0.1, 5.0, 0.5])
+    p.performCollisionDetection(physicsClientId=client)
+    params = ScannerParams(beams=180, layers=8, vertical_fov_deg=(-30, 5))
+    mounted = LaserScanner(client, params, mount=(robot, 2))
+    scan = mounted.scan()
+    assert np.allclose(scan.origin_world, [0, 0, 0.5], atol=1e-6)
+    assert not np.isin(scan.hit_body, [robot]).any()
+    # the same rays with the robot gone see what the robot hid: same world
+    bare = LaserScanner(client, params).scan(pose=(scan.origin_world, (0, 0, 0, 1)))
+    assert np.isin(bare.hit_body, [robot]).any()  # the robot really is in the way
+    p.removeBody(robot, physicsClientId=client)
+    after = LaserScanner(client, params).scan(pose=(scan.origin_world, (0, 0, 0, 1)))
+    assert np.array_equal(after.hit, scan.hit)
+    assert np.allclose(after.ranges[after.hit], scan.ranges[scan.hit], atol=2e-3)
+    assert (scan.hit_body == wall).any()
+
+
+def test_exclude_link_pairs_only(client):
+    add_floor(client)
+    robot = box_robot(client, [0, 0, 0.2])
+    p.performCollisionDetection(physicsClientId=client)
+    params = ScannerParams(beams=180, layers=8, vertical_fov_deg=(-30, 5))
+    only_front = LaserScanner(client, params, exclude_bodies=[(robot, 0)])
+    scan = only_front.scan(pose=([0, 0, 0.5], (0, 0, 0, 1)))
+    assert (scan.hit_body == robot).any()  # base and rear still seen
+    front = scan.azimuth_deg[np.abs(scan.azimuth_deg) < 20]
+    assert len(front)
+
+
+def test_mount_follows_the_link(client):
+    robot = box_robot(client, [1.0, 2.0, 0.2])
+    quat = p.getQuaternionFromEuler([0, 0, math.radians(90)])
+    p.resetBasePositionAndOrientation(robot, [1.0, 2.0, 0.2], quat, physicsClientId=client)
+    scan = LaserScanner(client, ScannerParams(beams=8), mount=(robot, 2)).scan()
+    assert np.allclose(scan.origin_world, [1.0, 2.0, 0.5], atol=1e-6)
+    assert np.allclose(scan.rotation_world[:, 0], [0, 1, 0], atol=1e-6)  # x forward now +y
+
+
+def test_noise_only_through_generator(client):
+    add_box(client, [3.0, 0.0, 0.5], [0.1, 5.0, 1.0])
+    params = ScannerParams(beams=90, fov_deg=90, noise_std_m=0.02)
+    scanner = LaserScanner(client, params)
+    clean1, clean2 = scanner.scan(pose=(0, 0, 0)), scanner.scan(pose=(0, 0, 0))
+    assert np.array_equal(clean1.ranges, clean2.ranges)
+    a = scanner.scan(rng=np.random.default_rng(1), pose=(0, 0, 0))
+    b = scanner.scan(rng=np.random.default_rng(1), pose=(0, 0, 0))
+    c = scanner.scan(rng=np.random.default_rng(2), pose=(0, 0, 0))
+    assert np.array_equal(a.ranges, b.ranges) and not np.array_equal(a.ranges, c.ranges)
+    err = a.ranges[a.hit] - clean1.ranges[clean1.hit]
+    assert 0.01 < err.std() < 0.03
+
+
+def test_planar_points_use_the_height_band(client):
+    add_floor(client)
+    add_box(client, [2.0, 0.0, 0.6], [0.5, 0.5, 0.05])  # slab, underside 0.55 m: not an obstacle
+    add_box(client, [-2.0, 0.0, 0.2], [0.1, 0.5, 0.2])  # low block, top 0.4 m: obstacle
+    params = ScannerParams(beams=360, layers=16, vertical_fov_deg=(-30, 15))
+    scan = LaserScanner(client, params).scan(pose=(0, 0, 0))
+    z = scan.points_world[:, 2]
+    assert (z > 0.5).any() and (np.abs(z) < 1e-3).any()  # slab and floor were seen
+    pts = scan.planar_points
+    assert len(pts) and np.all(pts[:, 0] < -1.8)  # only the low block
+    assert scan.sector_min_ranges(4)[0] < 2.0  # sector [-180, -90) ... block behind
+
+
+def test_params_validation():
+    with pytest.raises(UserInputError, match="beams"):
+        ScannerParams(beams=0)
+    with pytest.raises(UserInputError, match="range_max_m"):
+        ScannerParams(range_min_m=5.0, range_max_m=1.0)
+    with pytest.raises(UserInputError, match="noise_std_m"):
+        ScannerParams(noise_std_m=-1.0)
+    assert ScannerParams(rate_hz=20).period_s == 0.05
+    assert len(ScannerParams(beams=10, layers=3).directions()) == 30
