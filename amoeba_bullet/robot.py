@@ -1,0 +1,492 @@
+"""AMOEBA-I in PyBullet: joint actuation between configurations, track drive, waypoints.
+
+* :meth:`Robot.reconfigure` moves the four arm joints with their motors (effort and speed
+  limited) along a self-collision-free sequence while the simulation steps. It never sets
+  joint angles directly.
+* :meth:`Robot.set_twist` maps a body twist (forward speed, yaw rate) to the speed of every
+  road wheel of every module, for whatever shape the robot is in.
+* :meth:`Robot.drive_to` / :meth:`Robot.turn_to` close the loop on the measured base pose
+  (skid-steer turning in PyBullet is far from ideal, so nothing here assumes ideal kinematics).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pybullet as p
+
+from amoeba_bullet.configurations import ConfigurationCatalogue, default_catalogue
+from amoeba_bullet.errors import UserInputError
+from amoeba_bullet.kinematics import FootprintRect, footprint_from_poses
+from amoeba_bullet.robot_model import ARM_JOINTS, DEFAULT_GEOMETRY, URDF_PATH, RobotGeometry
+from amoeba_bullet.world import World
+
+
+def wrap_angle(a: float) -> float:
+    """Angle wrapped to [-pi, pi), rad."""
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+@dataclass(frozen=True)
+class DriveParams:
+    """Gains and limits of the track drive and the waypoint follower."""
+
+    control_rate_hz: float = 60.0  # how often the follower updates the track speeds
+    max_speed_m_s: float = 0.5  # forward speed limit
+    max_yaw_rate_rad_s: float = 0.8
+    heading_gain: float = 2.5  # yaw rate per rad of heading error, 1/s
+    speed_gain: float = 1.2  # forward speed per metre of distance, 1/s
+    turn_in_place_deg: float = 30.0  # heading error above which the robot turns on the spot
+    position_tolerance_m: float = 0.05
+    yaw_tolerance_deg: float = 2.0
+    stall_window_s: float = 4.0  # no progress of 2 cm in this long means blocked
+    tip_over_deg: float = 50.0  # roll or pitch beyond this counts as tipped over
+
+
+@dataclass(frozen=True)
+class ReconfigurationParams:
+    tolerance_rad: float = 0.01  # every arm joint within this of its target ends the move
+    settle_timeout_s: float = 4.0  # after the set-point arrives, time allowed to settle
+    timeout_s: float = 30.0
+    blocked_error_rad: float = 0.25  # set-point ahead of the joint by this much: blocked
+    position_gain: float = 0.4
+    velocity_gain: float = 1.0
+
+
+@dataclass
+class ReconfigurationResult:
+    """What :meth:`Robot.reconfigure` did."""
+
+    target: str
+    reached: bool
+    duration_s: float  # simulated seconds
+    max_joint_error_rad: float
+    reason: str | None = None  # why not reached: "blocked by ...", "timeout"
+    start: str | None = None  # name of the configuration it started from, if any
+
+    def as_dict(self) -> dict:
+        return {
+            "from": self.start,
+            "to": self.target,
+            "reached": self.reached,
+            "duration_s": round(self.duration_s, 4),
+            "max_joint_error_rad": round(self.max_joint_error_rad, 5),
+            "reason": self.reason,
+        }
+
+
+@dataclass
+class DriveResult:
+    reached: bool
+    duration_s: float
+    final_error_m: float
+    final_yaw_error_deg: float = 0.0
+    reason: str | None = None  # "timeout", "blocked", "tipped_over"
+
+
+@dataclass
+class _WheelSet:
+    indices: list[int] = field(default_factory=list)
+    names: list[str] = field(default_factory=list)
+    module: list[str] = field(default_factory=list)
+
+
+class Robot:
+    """AMOEBA-I loaded into a :class:`~amoeba_bullet.world.World`.
+
+    ``configuration`` is the shape it is spawned in (its joints are placed there once, before
+    the first step; every later change goes through :meth:`reconfigure`).
+    """
+
+    def __init__(
+        self,
+        world: World,
+        start_xy: tuple[float, float] = (0.0, 0.0),
+        start_yaw: float = 0.0,
+        configuration: str = "T",
+        urdf_path: str | Path = URDF_PATH,
+        geometry: RobotGeometry = DEFAULT_GEOMETRY,
+        drive: DriveParams | None = None,
+        reconfig: ReconfigurationParams | None = None,
+        catalogue: ConfigurationCatalogue | None = None,
+    ) -> None:
+        self.world = world
+        self.cid = world.client
+        self.geometry = geometry
+        self.drive_params = drive or DriveParams()
+        self.reconfig_params = reconfig or ReconfigurationParams()
+        self.catalogue = catalogue or (
+            default_catalogue() if Path(urdf_path) == URDF_PATH
+            else ConfigurationCatalogue(urdf_path)
+        )
+        start_cfg = self.catalogue[configuration]
+        z = 0.002
+        self.body = p.loadURDF(
+            str(urdf_path),
+            basePosition=[start_xy[0], start_xy[1], geometry.axle_height + z],
+            baseOrientation=p.getQuaternionFromEuler([0, 0, start_yaw]),
+            flags=p.URDF_USE_INERTIA_FROM_FILE,
+            physicsClientId=self.cid,
+        )
+        self.joint_index: dict[str, int] = {}
+        self.link_index: dict[str, int] = {"centre_module": -1}
+        for i in range(p.getNumJoints(self.body, physicsClientId=self.cid)):
+            info = p.getJointInfo(self.body, i, physicsClientId=self.cid)
+            self.joint_index[info[1].decode()] = i
+            self.link_index[info[12].decode()] = i
+        self.arm_idx = [self.joint_index[j] for j in ARM_JOINTS]
+        self.wheels = _WheelSet()
+        for name, i in self.joint_index.items():
+            if "_wheel_" in name:
+                self.wheels.indices.append(i)
+                self.wheels.names.append(name)
+                self.wheels.module.append(name.split("_wheel_")[0])
+        self.laser_link = self.link_index["laser_link"]
+        self._setup_dynamics()
+        # Spawn in the requested shape (placement before the first step, not actuation).
+        for j, q in zip(self.arm_idx, start_cfg.joint_vector(), strict=True):
+            p.resetJointState(self.body, j, q, 0.0, physicsClientId=self.cid)
+        self.configuration = start_cfg.name
+        self._hold_arms(start_cfg.joint_vector())
+        self._track_map = self._compute_track_map()
+        self.on_control: list[Callable[[Robot], None]] = []  # called at every control update
+
+    # -- set-up ----------------------------------------------------------------------------
+    def _setup_dynamics(self) -> None:
+        g, cid = self.geometry, self.cid
+        lateral = g.wheel_lateral_friction_ratio
+        for i in self.wheels.indices:
+            # Every revolute joint starts with a braking motor; wheels get velocity control
+            # from set_twist, here they start free.
+            p.setJointMotorControl2(self.body, i, p.VELOCITY_CONTROL, targetVelocity=0,
+                                    force=0, physicsClientId=cid)
+            p.changeDynamics(self.body, i, lateralFriction=g.wheel_friction,
+                             anisotropicFriction=[1.0, lateral, 1.0],
+                             rollingFriction=0.0, spinningFriction=0.0,
+                             physicsClientId=cid)
+        for link in ("centre_module", "front_module", "rear_module", "front_arm", "rear_arm"):
+            p.changeDynamics(self.body, self.link_index[link], lateralFriction=0.4,
+                             physicsClientId=cid)
+
+    def _hold_arms(self, q: np.ndarray, qdot: np.ndarray | None = None) -> None:
+        g, rp = self.geometry, self.reconfig_params
+        n = len(self.arm_idx)
+        p.setJointMotorControlArray(
+            self.body, self.arm_idx, p.POSITION_CONTROL,
+            targetPositions=list(map(float, q)),
+            targetVelocities=list(map(float, qdot if qdot is not None else np.zeros(n))),
+            forces=[g.arm_joint_effort] * n,
+            positionGains=[rp.position_gain] * n,
+            velocityGains=[rp.velocity_gain] * n,
+            physicsClientId=self.cid,
+        )
+
+    def _wheel_geometry(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Road-wheel centres (n, 2) and rolling directions (n, 2) in the body frame at arm
+        angles ``q`` (rad), by forward kinematics of the URDF."""
+        poses = self.catalogue.model.link_poses(dict(zip(ARM_JOINTS, q, strict=True)))
+        ts = [poses[name.removesuffix("_joint")] for name in self.wheels.names]
+        pos = np.array([[t[0, 3], t[1, 3]] for t in ts])
+        fwd = np.array([[t[0, 0], t[1, 0]] for t in ts])
+        return pos, fwd
+
+    def _compute_track_map(self, q: np.ndarray | None = None) -> np.ndarray:
+        """Matrix (n_wheels, 2) from body twist (v m/s forward, w rad/s about the wheels'
+        centroid) to road-wheel speeds (rad/s)."""
+        q = self.arm_angles() if q is None else q
+        pos, fwd = self._wheel_geometry(q)
+        # The yaw rate turns the body about the centroid c of its road wheels, so that the
+        # track forces of an asymmetric shape balance; for symmetric shapes c is the origin.
+        # The velocity of a wheel centre for twist (v, w) is then (v - w (y - cy), w (x - cx)).
+        rel = pos - pos.mean(axis=0)
+        col_v = fwd[:, 0]
+        col_w = -rel[:, 1] * fwd[:, 0] + rel[:, 0] * fwd[:, 1]
+        return np.stack([col_v, col_w], axis=1) / self.geometry.wheel_radius
+
+    def _joint_motion_wheel_speeds(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+        """Wheel speeds (rad/s) that let every module roll with the motion the arm joint
+        velocities ``qdot`` (rad/s) give it, the centre module standing still."""
+        eps = 1e-3
+        pos0, fwd = self._wheel_geometry(q)
+        pos1, _ = self._wheel_geometry(q + eps * qdot)
+        vel = (pos1 - pos0) / eps
+        return np.einsum("ij,ij->i", vel, fwd) / self.geometry.wheel_radius
+
+    # -- state -----------------------------------------------------------------------------
+    def pose(self) -> tuple[float, float, float]:
+        """Base (centre module) pose on the floor: x m, y m, yaw rad."""
+        pos, orn = p.getBasePositionAndOrientation(self.body, physicsClientId=self.cid)
+        yaw = p.getEulerFromQuaternion(orn)[2]
+        return float(pos[0]), float(pos[1]), float(yaw)
+
+    def roll_pitch(self) -> tuple[float, float]:
+        _, orn = p.getBasePositionAndOrientation(self.body, physicsClientId=self.cid)
+        r, pt, _ = p.getEulerFromQuaternion(orn)
+        return float(r), float(pt)
+
+    def tipped_over(self) -> bool:
+        r, pt = self.roll_pitch()
+        lim = math.radians(self.drive_params.tip_over_deg)
+        return abs(r) > lim or abs(pt) > lim
+
+    def arm_angles(self) -> np.ndarray:
+        states = p.getJointStates(self.body, self.arm_idx, physicsClientId=self.cid)
+        return np.array([s[0] for s in states])
+
+    def link_world_poses(self) -> dict[str, np.ndarray]:
+        """Every link frame (URDF frame, 4 x 4) in the world, as measured in physics."""
+        poses = {}
+        pos, orn = p.getBasePositionAndOrientation(self.body, physicsClientId=self.cid)
+        poses["centre_module"] = _pose_matrix(pos, orn)
+        named = [(n, i) for n, i in self.link_index.items() if i >= 0]
+        states = p.getLinkStates(self.body, [i for _, i in named], physicsClientId=self.cid)
+        for (name, _), st in zip(named, states, strict=True):
+            poses[name] = _pose_matrix(st[4], st[5])
+        return poses
+
+    def measured_footprint(self) -> FootprintRect:
+        """Footprint from the links' collision geometry at their poses in physics."""
+        return footprint_from_poses(self.link_world_poses(), self.catalogue.model.shapes,
+                                    "centre_module")
+
+    # -- driving ---------------------------------------------------------------------------
+    def wheel_speeds(self, v: float, w: float) -> np.ndarray:
+        """Road-wheel speeds (rad/s) for body twist (v m/s, w rad/s), scaled down together
+        when any wheel would exceed its speed limit."""
+        s = self._track_map @ np.array([v, w])
+        peak = np.max(np.abs(s)) if len(s) else 0.0
+        if peak > self.geometry.wheel_max_speed:
+            s *= self.geometry.wheel_max_speed / peak
+        return s
+
+    def set_twist(self, v: float, w: float) -> None:
+        """Command forward speed ``v`` (m/s) and yaw rate ``w`` (rad/s) of the body."""
+        self._command_wheels(self.wheel_speeds(v, w))
+
+    def _command_wheels(self, speeds: np.ndarray) -> None:
+        n = len(speeds)
+        p.setJointMotorControlArray(
+            self.body, self.wheels.indices, p.VELOCITY_CONTROL,
+            targetVelocities=list(map(float, speeds)),
+            forces=[self.geometry.wheel_effort] * n,
+            physicsClientId=self.cid,
+        )
+
+    def stop(self) -> None:
+        self.set_twist(0.0, 0.0)
+
+    def _control_steps(self) -> int:
+        return max(1, round(1.0 / (self.drive_params.control_rate_hz * self.world.dt)))
+
+    def _advance(self) -> None:
+        self.world.step(self._control_steps())
+        for cb in self.on_control:
+            cb(self)
+
+    def drive_to(
+        self, xy: tuple[float, float], timeout_s: float = 60.0, tolerance_m: float | None = None,
+        max_speed: float | None = None,
+    ) -> DriveResult:
+        """Drive the base to ``xy`` (m) with the closed-loop follower; turns on the spot
+        first when the heading error is large."""
+        dp = self.drive_params
+        tol = dp.position_tolerance_m if tolerance_m is None else tolerance_m
+        vmax = dp.max_speed_m_s if max_speed is None else max_speed
+        t0 = self.world.sim_time_s
+        best, best_t = math.inf, t0
+        while True:
+            x, y, yaw = self.pose()
+            dx, dy = xy[0] - x, xy[1] - y
+            dist = math.hypot(dx, dy)
+            t = self.world.sim_time_s
+            if dist < tol:
+                self.stop()
+                return DriveResult(True, t - t0, dist)
+            if self.tipped_over():
+                self.stop()
+                return DriveResult(False, t - t0, dist, reason="tipped_over")
+            if dist < best - 0.02:
+                best, best_t = dist, t
+            if t - best_t > dp.stall_window_s:
+                self.stop()
+                return DriveResult(False, t - t0, dist, reason="blocked")
+            if t - t0 > timeout_s:
+                self.stop()
+                return DriveResult(False, t - t0, dist, reason="timeout")
+            err = wrap_angle(math.atan2(dy, dx) - yaw)
+            reverse = abs(err) > math.radians(100) and dist < 0.4
+            if reverse:
+                err = wrap_angle(err + math.pi)
+            w = float(np.clip(dp.heading_gain * err, -dp.max_yaw_rate_rad_s,
+                              dp.max_yaw_rate_rad_s))
+            if abs(err) > math.radians(dp.turn_in_place_deg):
+                v = 0.0
+            else:
+                v = min(vmax, dp.speed_gain * dist) * math.cos(err)
+                v = -v if reverse else v
+            self.set_twist(v, w)
+            self._advance()
+
+    def turn_to(self, yaw_target: float, timeout_s: float = 30.0,
+                tolerance_deg: float | None = None) -> DriveResult:
+        """Turn on the spot to heading ``yaw_target`` (rad), closed loop on the measured yaw."""
+        dp = self.drive_params
+        tol = math.radians(dp.yaw_tolerance_deg if tolerance_deg is None else tolerance_deg)
+        t0 = self.world.sim_time_s
+        settled = 0
+        while True:
+            x, y, yaw = self.pose()
+            err = wrap_angle(yaw_target - yaw)
+            t = self.world.sim_time_s
+            if abs(err) < tol:
+                settled += 1
+                if settled >= 3:
+                    self.stop()
+                    return DriveResult(True, t - t0, 0.0, math.degrees(err))
+            else:
+                settled = 0
+            if t - t0 > timeout_s:
+                self.stop()
+                return DriveResult(False, t - t0, 0.0, math.degrees(err), reason="timeout")
+            w = float(np.clip(dp.heading_gain * err, -dp.max_yaw_rate_rad_s,
+                              dp.max_yaw_rate_rad_s))
+            # Skid-steer needs some yaw rate to break static friction; keep at least 0.15.
+            if abs(w) < 0.15:
+                w = math.copysign(0.15, err)
+            self.set_twist(0.0, w)
+            self._advance()
+
+    # -- reconfiguration -------------------------------------------------------------------
+    def reconfigure(self, name: str, timeout_s: float | None = None) -> ReconfigurationResult:
+        """Actuate the change to configuration ``name`` with the joint motors.
+
+        The arm set-points follow the catalogue's self-collision-free waypoints at the
+        joints' speed limit while the simulation steps; the centre module's tracks brake and
+        the end modules' road wheels roll freely. Returns whether every joint ended within
+        tolerance, the simulated duration, and why not (blocked by a body, timeout).
+        """
+        target = self.catalogue[name]
+        rp, g = self.reconfig_params, self.geometry
+        timeout = rp.timeout_s if timeout_s is None else timeout_s
+        start_name = self.configuration
+        t0 = self.world.sim_time_s
+        q = self.arm_angles()
+        waypoints = self.catalogue.transition(q, target.name)
+        goal = target.joint_vector()
+        self.stop()
+        x0, y0, yaw0 = self.pose()
+        n_ctrl = self._control_steps()
+        dt_ctrl = n_ctrl * self.world.dt
+        setpoint = q.copy()
+        reason = None
+        for wp in waypoints:
+            delta = wp - setpoint
+            span = float(np.max(np.abs(delta)))
+            steps = max(1, math.ceil(span / (g.arm_joint_speed * 0.95 * dt_ctrl)))
+            qdot = delta / (steps * dt_ctrl)
+            for k in range(1, steps + 1):
+                sp = setpoint + delta * (k / steps)
+                self._hold_arms(sp, qdot)
+                self._assist_tracks(self.arm_angles(), qdot, (x0, y0, yaw0))
+                self.world.step(n_ctrl)
+                for cb in self.on_control:
+                    cb(self)
+                lag = float(np.max(np.abs(sp - self.arm_angles())))
+                if lag > rp.blocked_error_rad:
+                    reason = self._blocked_reason()
+                    break
+                if self.world.sim_time_s - t0 > timeout:
+                    reason = "timeout"
+                    break
+            if reason:
+                break
+            setpoint = wp.copy()
+        if reason is None:
+            self._hold_arms(goal)
+            self.stop()
+            settle_t0 = self.world.sim_time_s
+            while True:
+                err = float(np.max(np.abs(goal - self.arm_angles())))
+                if err < rp.tolerance_rad:
+                    break
+                if (self.world.sim_time_s - settle_t0 > rp.settle_timeout_s
+                        or self.world.sim_time_s - t0 > timeout):
+                    reason = "timeout"
+                    break
+                self.world.step(n_ctrl)
+                for cb in self.on_control:
+                    cb(self)
+        q_now = self.arm_angles()
+        err = float(np.max(np.abs(goal - q_now)))
+        duration = self.world.sim_time_s - t0
+        if reason is None:
+            self.configuration = target.name
+        else:
+            # Hold where it stopped; the shape is no longer a catalogue one.
+            self._hold_arms(q_now)
+        self._track_map = self._compute_track_map(q_now)
+        self.stop()
+        return ReconfigurationResult(target.name, reason is None, duration, err, reason,
+                                     start=start_name)
+
+    def _assist_tracks(self, q: np.ndarray, qdot: np.ndarray,
+                       hold: tuple[float, float, float]) -> None:
+        """During a reconfiguration: the end modules' tracks roll with the motion the arms
+        give them, and every track corrects drift of the centre module from pose ``hold``."""
+        x, y, yaw = self.pose()
+        dx, dy = hold[0] - x, hold[1] - y
+        along = dx * math.cos(yaw) + dy * math.sin(yaw)
+        v = float(np.clip(2.0 * along, -0.2, 0.2))
+        w = float(np.clip(3.0 * wrap_angle(hold[2] - yaw), -0.4, 0.4))
+        track = self._compute_track_map(q)
+        speeds = track @ np.array([v, w]) + self._joint_motion_wheel_speeds(q, qdot)
+        self._command_wheels(np.clip(speeds, -self.geometry.wheel_max_speed,
+                                     self.geometry.wheel_max_speed))
+
+    def _blocked_reason(self) -> str:
+        others = set()
+        for c in p.getContactPoints(bodyA=self.body, physicsClientId=self.cid):
+            if c[2] != self.body and c[2] != self.world.floor_id:
+                others.add(c[2])
+        if others:
+            return "blocked by body " + ",".join(str(b) for b in sorted(others))
+        return "blocked"
+
+    def move_joints(self, joints: dict[str, float], timeout_s: float = 20.0) -> float:
+        """Drive the named arm joints to targets (rad) with their motors, outside the
+        catalogue; returns the largest remaining error (rad). Unknown joints and targets
+        outside the limits raise :class:`UserInputError` naming the value."""
+        self.catalogue.check_joint_targets(joints)
+        goal = self.arm_angles()
+        for name, v in joints.items():
+            goal[ARM_JOINTS.index(name)] = v
+        self._hold_arms(goal)
+        t0 = self.world.sim_time_s
+        while self.world.sim_time_s - t0 < timeout_s:
+            if np.max(np.abs(goal - self.arm_angles())) < self.reconfig_params.tolerance_rad:
+                break
+            self.world.step(self._control_steps())
+        self.configuration = self.catalogue.match(self.arm_angles())
+        self._track_map = self._compute_track_map()
+        return float(np.max(np.abs(goal - self.arm_angles())))
+
+
+def _pose_matrix(pos, orn) -> np.ndarray:
+    t = np.eye(4)
+    t[:3, :3] = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+    t[:3, 3] = pos
+    return t
+
+
+def check_configuration_name(name: str, catalogue: ConfigurationCatalogue | None = None) -> str:
+    """``name`` if it is a configuration of the catalogue, else a clear :class:`UserInputError`."""
+    cat = catalogue or default_catalogue()
+    if name not in cat.names:
+        raise UserInputError(
+            f"unknown configuration {name!r}; valid names are {', '.join(cat.names)}"
+        )
+    return name

@@ -1,0 +1,100 @@
+"""One place that opens a PyBullet client (DIRECT or GUI) and sets up the physics.
+
+Every PyBullet call in the project passes the client id it gets from here. GUI mode needs a
+display; without one :func:`connect` says so on stderr and falls back to DIRECT.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from dataclasses import dataclass
+
+import pybullet as p
+import pybullet_data
+
+
+@dataclass(frozen=True)
+class PhysicsParams:
+    """Physics settings shared by every world."""
+
+    time_step_s: float = 1.0 / 240.0
+    gravity_m_s2: float = 9.81
+    solver_iterations: int = 50
+    floor_friction: float = 1.0
+
+
+def display_available() -> bool:
+    """Whether a GUI window could open (an X11 or Wayland display is set)."""
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+class World:
+    """A PyBullet client with gravity, a fixed time step and a floor plane.
+
+    ``gui=True`` opens the PyBullet window when a display exists and falls back to headless
+    DIRECT mode (with a message on stderr) when it does not. ``world.gui`` tells which.
+    """
+
+    def __init__(self, gui: bool = False, params: PhysicsParams | None = None,
+                 floor: bool = True) -> None:
+        self.params = params or PhysicsParams()
+        self.gui = False
+        if gui and not display_available():
+            print("amoeba-bullet: no display found (DISPLAY is not set); running headless",
+                  file=sys.stderr)
+        if gui and display_available():
+            try:
+                self.client = p.connect(p.GUI)
+                self.gui = self.client >= 0
+            except p.error:
+                self.client = -1
+            if not self.gui:
+                print("amoeba-bullet: could not open the PyBullet GUI; running headless",
+                      file=sys.stderr)
+        if not self.gui:
+            self.client = p.connect(p.DIRECT)
+        if self.client < 0:
+            raise RuntimeError("could not connect to PyBullet")
+        cid = self.client
+        p.resetSimulation(physicsClientId=cid)
+        p.setPhysicsEngineParameter(
+            fixedTimeStep=self.params.time_step_s,
+            numSolverIterations=self.params.solver_iterations,
+            deterministicOverlappingPairs=1,
+            physicsClientId=cid,
+        )
+        p.setGravity(0, 0, -self.params.gravity_m_s2, physicsClientId=cid)
+        p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=cid)
+        if self.gui:
+            p.configureDebugVisualizer(p.COV_ENABLE_GUI, 0, physicsClientId=cid)
+        self.floor_id = -1
+        if floor:
+            self.floor_id = p.loadURDF("plane.urdf", physicsClientId=cid)
+            p.changeDynamics(self.floor_id, -1, lateralFriction=self.params.floor_friction,
+                             physicsClientId=cid)
+        self.sim_time_s = 0.0
+
+    @property
+    def dt(self) -> float:
+        return self.params.time_step_s
+
+    def step(self, n: int = 1) -> None:
+        """Advance the physics by ``n`` fixed time steps."""
+        for _ in range(n):
+            p.stepSimulation(physicsClientId=self.client)
+        self.sim_time_s += n * self.params.time_step_s
+
+    def close(self) -> None:
+        if self.client >= 0:
+            try:
+                p.disconnect(physicsClientId=self.client)
+            except p.error:
+                pass
+            self.client = -1
+
+    def __enter__(self) -> World:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
