@@ -53,6 +53,10 @@ class ReconfigurationParams:
     settle_timeout_s: float = 4.0  # after the set-point arrives, time allowed to settle
     timeout_s: float = 30.0
     blocked_error_rad: float = 0.25  # set-point ahead of the joint by this much: blocked
+    blocked_force_n: float = 40.0  # a scene body pressing on the robot this hard ...
+    blocked_time_s: float = 0.3  # ... for this long stops the move: blocked
+    max_base_drift_m: float = 0.2  # centre module pushed this far while touching: blocked
+    max_base_drift_deg: float = 25.0
     position_gain: float = 0.4
     velocity_gain: float = 1.0
 
@@ -173,17 +177,17 @@ class Robot:
                              physicsClientId=cid)
 
     def _hold_arms(self, q: np.ndarray, qdot: np.ndarray | None = None) -> None:
+        """Position set-points (rad) and feed-forward velocities (rad/s) for the arm motors,
+        limited to the joints' effort and speed."""
         g, rp = self.geometry, self.reconfig_params
-        n = len(self.arm_idx)
-        p.setJointMotorControlArray(
-            self.body, self.arm_idx, p.POSITION_CONTROL,
-            targetPositions=list(map(float, q)),
-            targetVelocities=list(map(float, qdot if qdot is not None else np.zeros(n))),
-            forces=[g.arm_joint_effort] * n,
-            positionGains=[rp.position_gain] * n,
-            velocityGains=[rp.velocity_gain] * n,
-            physicsClientId=self.cid,
-        )
+        qdot = np.zeros(len(self.arm_idx)) if qdot is None else qdot
+        for j, qj, vj in zip(self.arm_idx, q, qdot, strict=True):
+            p.setJointMotorControl2(
+                self.body, j, p.POSITION_CONTROL, targetPosition=float(qj),
+                targetVelocity=float(vj), force=g.arm_joint_effort,
+                positionGain=rp.position_gain, velocityGain=rp.velocity_gain,
+                maxVelocity=g.arm_joint_speed, physicsClientId=self.cid,
+            )
 
     def _wheel_geometry(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Road-wheel centres (n, 2) and rolling directions (n, 2) in the body frame at arm
@@ -338,9 +342,13 @@ class Robot:
         tol = math.radians(dp.yaw_tolerance_deg if tolerance_deg is None else tolerance_deg)
         t0 = self.world.sim_time_s
         settled = 0
+        hold = self.pose()
         while True:
             x, y, yaw = self.pose()
             err = wrap_angle(yaw_target - yaw)
+            # Hold the start position along the current heading while turning.
+            along = (hold[0] - x) * math.cos(yaw) + (hold[1] - y) * math.sin(yaw)
+            v = float(np.clip(1.5 * along, -0.15, 0.15))
             t = self.world.sim_time_s
             if abs(err) < tol:
                 settled += 1
@@ -357,7 +365,7 @@ class Robot:
             # Skid-steer needs some yaw rate to break static friction; keep at least 0.15.
             if abs(w) < 0.15:
                 w = math.copysign(0.15, err)
-            self.set_twist(0.0, w)
+            self.set_twist(v, w)
             self._advance()
 
     # -- reconfiguration -------------------------------------------------------------------
@@ -383,6 +391,7 @@ class Robot:
         dt_ctrl = n_ctrl * self.world.dt
         setpoint = q.copy()
         reason = None
+        pressed_s, touched = 0.0, set()
         for wp in waypoints:
             delta = wp - setpoint
             span = float(np.max(np.abs(delta)))
@@ -396,8 +405,12 @@ class Robot:
                 for cb in self.on_control:
                     cb(self)
                 lag = float(np.max(np.abs(sp - self.arm_angles())))
-                if lag > rp.blocked_error_rad:
-                    reason = self._blocked_reason()
+                pushing = self._scene_contacts(rp.blocked_force_n)
+                touched |= self._scene_contacts()
+                pressed_s = pressed_s + dt_ctrl if pushing else 0.0
+                if (lag > rp.blocked_error_rad or pressed_s > rp.blocked_time_s
+                        or (touched and self._pushed_away((x0, y0, yaw0)))):
+                    reason = self._blocked_reason(touched)
                     break
                 if self.world.sim_time_s - t0 > timeout:
                     reason = "timeout"
@@ -447,11 +460,24 @@ class Robot:
         self._command_wheels(np.clip(speeds, -self.geometry.wheel_max_speed,
                                      self.geometry.wheel_max_speed))
 
-    def _blocked_reason(self) -> str:
-        others = set()
-        for c in p.getContactPoints(bodyA=self.body, physicsClientId=self.cid):
-            if c[2] != self.body and c[2] != self.world.floor_id:
-                others.add(c[2])
+    def _pushed_away(self, hold: tuple[float, float, float]) -> bool:
+        """Whether the centre module moved more than the reconfiguration allows from
+        ``hold`` (a scene body is pushing the robot around instead of giving way)."""
+        rp = self.reconfig_params
+        x, y, yaw = self.pose()
+        return (math.hypot(x - hold[0], y - hold[1]) > rp.max_base_drift_m
+                or abs(wrap_angle(yaw - hold[2])) > math.radians(rp.max_base_drift_deg))
+
+    def _scene_contacts(self, min_force_n: float = 0.0) -> set[int]:
+        """Bodies other than the robot and the floor touching the robot with a normal force
+        above ``min_force_n`` (N)."""
+        return {
+            c[2] for c in p.getContactPoints(bodyA=self.body, physicsClientId=self.cid)
+            if c[2] not in (self.body, self.world.floor_id) and c[9] > min_force_n
+        }
+
+    def _blocked_reason(self, touched: set[int]) -> str:
+        others = self._scene_contacts() | touched
         if others:
             return "blocked by body " + ",".join(str(b) for b in sorted(others))
         return "blocked"

@@ -1,0 +1,104 @@
+"""The robot in physics: actuated reconfiguration and closed-loop track drive."""
+
+import math
+
+import numpy as np
+import pytest
+
+from amoeba_bullet.errors import UserInputError
+from amoeba_bullet.robot import Robot
+from amoeba_bullet.world import World
+
+
+@pytest.fixture
+def world():
+    w = World()
+    yield w
+    w.close()
+
+
+def test_reconfigure_moves_joints_with_motors_not_teleport(world):
+    robot = Robot(world, configuration="T")
+    world.step(60)
+    angles = []
+    robot.on_control.append(lambda r: angles.append(r.arm_angles().copy()))
+    res = robot.reconfigure("d")
+    assert res.reached and res.reason is None
+    assert res.max_joint_error_rad < 0.02
+    # The joints pass through intermediate angles no faster than their speed limit.
+    steps = np.abs(np.diff(np.array(angles), axis=0)).max(axis=0)
+    dt = 1.0 / robot.drive_params.control_rate_hz
+    assert steps.max() / dt < robot.geometry.arm_joint_speed * 1.5
+    assert res.duration_s > (math.pi / 2) / robot.geometry.arm_joint_speed
+    assert robot.configuration == "d"
+
+
+@pytest.mark.slow
+def test_all_nine_reached_with_measured_footprints():
+    from amoeba_bullet.commands.configs_cmd import actuate_all
+
+    rows = actuate_all()
+    assert len(rows) == 9
+    for r in rows:
+        assert r["reached"], r
+        assert r["max_joint_error_rad"] < 0.02, r
+        for k in ("length_m", "width_m"):
+            assert abs(r["measured_footprint"][k] - r["footprint"][k]) < 0.03, r
+
+
+def test_reconfiguration_blocked_by_an_obstacle_is_reported(world):
+    import pybullet as p
+
+    robot = Robot(world, configuration="d")
+    world.step(60)
+    # A heavy fixed pillar where the front module swings to when folding left.
+    col = p.createCollisionShape(p.GEOM_BOX, halfExtents=[0.15, 0.15, 0.4],
+                                 physicsClientId=world.client)
+    p.createMultiBody(0, col, basePosition=[0.9, 0.55, 0.4], physicsClientId=world.client)
+    res = robot.reconfigure("pL", timeout_s=20)
+    assert not res.reached
+    assert res.reason.startswith("blocked") or res.reason == "timeout"
+    assert robot.configuration == "d"
+
+
+def test_unknown_configuration_is_a_clear_error(world):
+    with pytest.raises(UserInputError, match="unknown configuration 'Q'"):
+        Robot(world, configuration="Q")
+
+
+def test_move_joints_rejects_targets_outside_limits(world):
+    robot = Robot(world, configuration="T")
+    with pytest.raises(UserInputError, match="rear_arm_base.*outside its limits"):
+        robot.move_joints({"rear_arm_base": 2.5})
+
+
+def _drive_and_turn(configuration):
+    with World() as world:
+        robot = Robot(world, configuration=configuration)
+        world.step(60)
+        res = robot.drive_to((3.0, 0.0), tolerance_m=0.03)
+        assert res.reached, res
+        _, _, yaw = robot.pose()
+        turn = robot.turn_to(yaw + math.pi / 2)
+        assert turn.reached, turn
+        x, y, yaw_end = robot.pose()
+        return math.hypot(x - 3.0, y), math.degrees(abs(yaw_end - math.pi / 2))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("configuration", ["T", "d"])
+def test_drive_three_metres_and_turn_in_place(configuration):
+    pos_err, yaw_err = _drive_and_turn(configuration)
+    print(f"{configuration}: position error {pos_err:.3f} m, heading error {yaw_err:.2f} deg")
+    assert pos_err < 0.10
+    assert yaw_err < 5.0
+
+
+def test_wheel_speeds_for_a_pure_turn_of_the_symmetric_shape(world):
+    robot = Robot(world, configuration="d")
+    s = robot.wheel_speeds(0.0, 0.5)
+    # In line, every wheel's surface speed is the yaw rate times its lateral offset.
+    expect = 0.5 * robot.geometry.track_y / robot.geometry.wheel_radius
+    assert np.allclose(np.abs(s), expect, atol=1e-6)
+    s = robot.wheel_speeds(0.3, 0.0)
+    assert np.allclose(np.abs(s), 0.3 / robot.geometry.wheel_radius)
