@@ -190,17 +190,26 @@ class Wall:
         return out
 
     def boxes(self) -> list[Box]:
-        """The wall as one box per polyline segment (segments extended by half a thickness
-        at both ends so that corners close)."""
+        """The wall as one box per polyline segment. Segments are extended by half a
+        thickness at interior joints so that corners close; the free ends stay exact, so an
+        opening between two walls keeps its stated width."""
         out = []
-        for (x0, y0), (x1, y1) in zip(self.points[:-1], self.points[1:], strict=True):
+        n = len(self.points)
+        for k, ((x0, y0), (x1, y1)) in enumerate(
+            zip(self.points[:-1], self.points[1:], strict=True)
+        ):
             length = math.hypot(x1 - x0, y1 - y0)
             if length == 0:
                 continue
+            ux, uy = (x1 - x0) / length, (y1 - y0) / length
+            ext0 = self.thickness / 2 if k > 0 else 0.0
+            ext1 = self.thickness / 2 if k + 2 < n else 0.0
+            cx = (x0 + x1) / 2 + (ext1 - ext0) / 2 * ux
+            cy = (y0 + y1) / 2 + (ext1 - ext0) / 2 * uy
             out.append(
                 Box(
-                    center=((x0 + x1) / 2, (y0 + y1) / 2, self.base_z + self.height / 2),
-                    size=(length + self.thickness, self.thickness, self.height),
+                    center=(cx, cy, self.base_z + self.height / 2),
+                    size=(length + ext0 + ext1, self.thickness, self.height),
                     yaw_deg=math.degrees(math.atan2(y1 - y0, x1 - x0)),
                     color=self.color or DEFAULT_COLORS["wall"],
                     tag=self.tag,

@@ -1,0 +1,720 @@
+"""A procedural collapsed building, seeded and deterministic.
+
+Layout: an outer shell (the scene boundary) split into a grid of rooms by interior walls.
+Each wall between two adjacent rooms gets one opening kind:
+
+* ``doorway`` - the travelling shape "T" passes (width >= ``doorway_min_m``); a random
+  spanning tree of the ordinary rooms gets doorways, so every ordinary room is reachable in T;
+* ``d_gap`` - wider than the narrow shape "d" plus twice the safe distance, narrower than T's
+  width: only "d" fits. ``d_only_rooms`` rooms are reached only through such a gap, and
+  further d-gaps are short cuts between ordinary rooms;
+* ``narrow`` - narrower than "d": nothing fits;
+* ``solid`` - no opening; ``n_collapsed_walls`` of these have a broken section (a low, jagged
+  stub with debris).
+
+Then: leaning slabs against walls (their low end blocks the body band, the high part not),
+flat slabs on posts leaving low overhangs the robot passes under, and rubble fields of cinder
+blocks (0.41 x 0.20 x 0.20 m), lumber (0.61 to 2.44 x 0.10 x 0.05 m) and concrete chunks
+(convex, 0.15 to 0.5 m), kept clear of openings and of the start and goal.
+
+All numbers are rounded to 0.1 mm before they enter the scene, so a written and re-read scene
+is the same scene, and the same seed and parameters give byte-identical files.
+
+Reachability (the start/goal pair and each gap's ``fits``) is checked on the occupancy grid
+of the body band: a configuration of width b can be at a cell when no obstacle cell lies
+within b / 2 of it (a necessary condition for the rectangle to get there).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from amoeba_bullet.errors import UserInputError
+from amoeba_bullet.scene import geometry as geo
+from amoeba_bullet.scene.model import DEFAULT_Z_BAND, Boundary, Box, MeshItem, Pose2D, Scene, Wall
+
+COLORS = {
+    "wall": (0.72, 0.68, 0.62),
+    "broken_wall": (0.62, 0.58, 0.52),
+    "slab": (0.55, 0.57, 0.62),
+    "post": (0.45, 0.45, 0.48),
+    "cinder_block": (0.58, 0.58, 0.56),
+    "lumber": (0.70, 0.52, 0.30),
+    "concrete": (0.52, 0.50, 0.47),
+}
+
+
+@dataclass
+class BuildingParams:
+    """Generator parameters (metres unless stated). Gap thresholds follow the footprints.
+
+    ``footprint_T_m`` / ``footprint_d_m`` are (length, width) of the travelling and narrow
+    configurations; ``safe_distance_m`` is the planner's d_s.
+    """
+
+    extent: tuple[float, float] = (20.0, 12.0)
+    rooms: tuple[int, int] = (3, 2)
+    wall_thickness: float = 0.2
+    wall_height: float = 1.5
+    boundary_height: float = 1.8
+    rubble_density: float = 0.25
+    n_d_gaps: int = 2
+    n_narrow_gaps: int = 1
+    d_only_rooms: int = 1
+    n_slabs: int = 3
+    n_collapsed_walls: int = 2
+    footprint_T_m: tuple[float, float] = (0.67, 1.08)
+    footprint_d_m: tuple[float, float] = (2.56, 0.32)
+    safe_distance_m: float = 0.1
+    doorway_min_m: float = 1.4
+    gap_margin_m: float = 0.03
+    t_block_margin_m: float = 0.18
+    grid_resolution_m: float = 0.05
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        self.extent = tuple(float(v) for v in self.extent)
+        self.rooms = tuple(int(v) for v in self.rooms)
+        self.footprint_T_m = tuple(float(v) for v in self.footprint_T_m)
+        self.footprint_d_m = tuple(float(v) for v in self.footprint_d_m)
+        if len(self.extent) != 2 or min(self.extent) < 4.0:
+            raise UserInputError(
+                f"extent: expected [x, y] of at least 4 m each (got {self.extent})"
+            )
+        cols, rows = self.rooms
+        if cols < 1 or rows < 1 or cols * rows < 2:
+            raise UserInputError(
+                f"rooms: expected [cols, rows] with at least 2 rooms (got {self.rooms})"
+            )
+        if self.extent[0] / cols < 3.0 or self.extent[1] / rows < 3.0:
+            raise UserInputError(
+                f"rooms: {self.rooms} makes rooms smaller than 3 m for extent {self.extent}"
+            )
+        if self.rubble_density < 0:
+            raise UserInputError(
+                f"rubble_density: expected pieces per m^2 >= 0 (got {self.rubble_density})"
+            )
+        for key in ("n_d_gaps", "n_narrow_gaps", "d_only_rooms", "n_slabs", "n_collapsed_walls"):
+            if int(getattr(self, key)) < 0:
+                raise UserInputError(f"{key}: expected an integer >= 0 (got {getattr(self, key)})")
+        lo, hi = self.d_gap_range()
+        if lo >= hi:
+            raise UserInputError(
+                f"footprints: no d-only gap width exists between {lo:.2f} and {hi:.2f} m; "
+                "expected the d width + 2 safe distances to be well below the T width"
+            )
+
+    # thresholds derived from the footprints ---------------------------------------------
+    def d_gap_range(self) -> tuple[float, float]:
+        """(min, max) width of a gap only "d" fits: d width + 2 d_s + margin .. T width - margin."""
+        b_t, b_d = self.footprint_T_m[1], self.footprint_d_m[1]
+        return (b_d + 2 * self.safe_distance_m + self.gap_margin_m, b_t - self.t_block_margin_m)
+
+    def narrow_range(self) -> tuple[float, float]:
+        """(min, max) width of a gap nothing fits through: below the d width."""
+        b_d = self.footprint_d_m[1]
+        return (0.4 * b_d, b_d - 0.05)
+
+    def doorway_range(self) -> tuple[float, float]:
+        """(min, max) doorway width: T width + 2 d_s + margin, at least ``doorway_min_m``."""
+        lo = max(self.doorway_min_m, self.footprint_T_m[1] + 2 * self.safe_distance_m + 0.12)
+        return (lo, lo + 0.4)
+
+    def fits(self, width_m: float) -> list[str]:
+        """Configurations whose width plus twice the safe distance fit a gap of ``width_m``."""
+        out = []
+        for name, (_, b) in (("T", self.footprint_T_m), ("d", self.footprint_d_m)):
+            if width_m >= b + 2 * self.safe_distance_m:
+                out.append(name)
+        return out
+
+
+@dataclass
+class BuildingMetadata:
+    """What the generator knows about its building (metres, degrees).
+
+    ``gaps``: dicts with ``kind``, ``center`` [x, y], ``width_m``, ``wall_axis`` ('x' or 'y':
+    the direction the wall runs), ``fits`` (configurations). ``reachable_by``: the
+    configurations that reach the goal from the start. ``grid``: the occupancy grid (ny, nx)
+    bool of the body band, origin (0, 0), ``grid_resolution_m`` cells.
+    """
+
+    seed: int
+    params: dict
+    start: dict
+    goal: dict
+    gaps: list[dict]
+    reachable_by: list[str]
+    rooms: list[dict]
+    thresholds: dict
+    grid_resolution_m: float
+    grid: np.ndarray = field(repr=False)
+
+    def to_json_dict(self) -> dict:
+        d = {k: v for k, v in asdict(self).items() if k != "grid"}
+        d["grid_shape"] = list(self.grid.shape)
+        return d
+
+
+def _r(x: float) -> float:
+    v = round(float(x), 4)
+    return 0.0 if v == 0 else v
+
+
+# ------------------------------------------------------------------------------ grids
+def dilate(grid: np.ndarray, radius_cells: float) -> np.ndarray:
+    """Binary dilation of a bool grid by a disc of ``radius_cells`` (numpy shifts)."""
+    r = int(math.floor(radius_cells))
+    if r <= 0:
+        return grid.copy()
+    ny, nx = grid.shape
+    padded = np.pad(grid, r, constant_values=True)  # outside the floor is blocked
+    out = np.zeros_like(grid)
+    for dj in range(-r, r + 1):
+        span = int(math.floor(math.sqrt(max(radius_cells**2 - dj * dj, 0.0))))
+        # OR of a horizontal run of the padded grid: shift by each di in [-span, span]
+        rows = padded[r + dj : r + dj + ny]
+        for di in range(-span, span + 1):
+            out |= rows[:, r + di : r + di + nx]
+    return out
+
+
+def flood_fill(free: np.ndarray, seed_ij: tuple[int, int]) -> np.ndarray:
+    """Cells 4-connected to ``seed_ij`` = (row, col) through ``free`` cells (bool grid)."""
+    reached = np.zeros_like(free)
+    j, i = seed_ij
+    if not (0 <= j < free.shape[0] and 0 <= i < free.shape[1]) or not free[j, i]:
+        return reached
+    reached[j, i] = True
+    while True:
+        grown = reached.copy()
+        grown[1:] |= reached[:-1]
+        grown[:-1] |= reached[1:]
+        grown[:, 1:] |= reached[:, :-1]
+        grown[:, :-1] |= reached[:, 1:]
+        grown &= free
+        if np.array_equal(grown, reached):
+            return reached
+        # several steps per comparison keep the loop count low
+        for _ in range(8):
+            g = grown.copy()
+            g[1:] |= grown[:-1]
+            g[:-1] |= grown[1:]
+            g[:, 1:] |= grown[:, :-1]
+            g[:, :-1] |= grown[:, 1:]
+            grown = g & free
+        reached = grown
+
+
+# ------------------------------------------------------------------------------ pieces
+def _icosahedron() -> tuple[np.ndarray, np.ndarray]:
+    t = (1.0 + math.sqrt(5.0)) / 2.0
+    v = np.array(
+        [
+            [-1, t, 0],
+            [1, t, 0],
+            [-1, -t, 0],
+            [1, -t, 0],
+            [0, -1, t],
+            [0, 1, t],
+            [0, -1, -t],
+            [0, 1, -t],
+            [t, 0, -1],
+            [t, 0, 1],
+            [-t, 0, -1],
+            [-t, 0, 1],
+        ],
+        float,
+    )
+    f = np.array(
+        [
+            [0, 11, 5],
+            [0, 5, 1],
+            [0, 1, 7],
+            [0, 7, 10],
+            [0, 10, 11],
+            [1, 5, 9],
+            [5, 11, 4],
+            [11, 10, 2],
+            [10, 7, 6],
+            [7, 1, 8],
+            [3, 9, 4],
+            [3, 4, 2],
+            [3, 2, 6],
+            [3, 6, 8],
+            [3, 8, 9],
+            [4, 9, 5],
+            [2, 4, 11],
+            [6, 2, 10],
+            [8, 6, 7],
+            [9, 8, 1],
+        ],
+        dtype=np.int64,
+    )
+    return v / np.linalg.norm(v[0]), f
+
+
+def concrete_chunk(rng: np.random.Generator, xy, size_m: float):
+    """A convex chunk: an icosahedron scaled per axis (affine, so still convex), rotated,
+    resting on the floor at ``xy``. Returns (vertices (12, 3), faces (20, 3))."""
+    v, f = _icosahedron()
+    scale = size_m / 2 * rng.uniform([0.7, 0.5, 0.35], [1.0, 0.9, 0.6])
+    rot = geo.rotation_matrix(*rng.uniform([-15, -15, -180], [15, 15, 180]))
+    v = (v * scale) @ rot.T
+    v[:, 0] += xy[0]
+    v[:, 1] += xy[1]
+    v[:, 2] -= v[:, 2].min() + 0.01  # sunk 1 cm into the floor
+    return np.round(v, 5), f
+
+
+def write_obj(path: Path, chunks: list[tuple[np.ndarray, np.ndarray]]) -> None:
+    """Write chunks (vertices, faces) as one OBJ, one ``o`` object each. Deterministic text."""
+    lines = ["# concrete rubble chunks, world coordinates in metres (amoeba-bullet)"]
+    offset = 1
+    for k, (v, f) in enumerate(chunks):
+        lines.append(f"o chunk_{k:03d}")
+        lines.extend(f"v {x:.5f} {y:.5f} {z:.5f}" for x, y, z in v)
+        lines.extend(f"f {a + offset} {b + offset} {c + offset}" for a, b, c in f)
+        offset += len(v)
+    path.write_text("\n".join(lines) + "\n")
+
+
+class _Keepout:
+    """Axis-aligned rectangles rubble must stay out of."""
+
+    def __init__(self) -> None:
+        self.rects: list[tuple[float, float, float, float]] = []
+
+    def add(self, x0, y0, x1, y1) -> None:
+        self.rects.append((min(x0, x1), min(y0, y1), max(x0, x1), max(y0, y1)))
+
+    def hits(self, pts: np.ndarray) -> bool:
+        for x0, y0, x1, y1 in self.rects:
+            if np.any(
+                (pts[:, 0] >= x0) & (pts[:, 0] <= x1) & (pts[:, 1] >= y0) & (pts[:, 1] <= y1)
+            ):
+                return True
+        return False
+
+
+# ------------------------------------------------------------------------------ generator
+def generate_building(seed: int, **params) -> tuple[Scene, BuildingMetadata]:
+    """Generate a collapsed building from ``seed`` and :class:`BuildingParams` fields.
+
+    Returns ``(scene, metadata)``; the scene's rubble chunks are an in-memory mesh item
+    (``file="rubble.obj"``) that :func:`write_building` writes. Raises UserInputError on bad
+    parameters, RuntimeError if no reachable start/goal pair is found.
+    """
+    unknown = [k for k in params if k not in BuildingParams.__dataclass_fields__]
+    if unknown:
+        raise UserInputError(
+            f"generator: unknown parameter {unknown[0]!r}; expected one of "
+            f"{', '.join(BuildingParams.__dataclass_fields__)}"
+        )
+    prm = BuildingParams(**params)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise UserInputError(f"seed: expected an integer >= 0 (got {seed!r})")
+    rng = np.random.default_rng(int(seed))
+    sx, sy = prm.extent
+    cols, rows = prm.rooms
+    t = prm.wall_thickness
+    xs = np.linspace(0.0, sx, cols + 1)
+    ys = np.linspace(0.0, sy, rows + 1)
+    room_id = {(i, j): j * cols + i for j in range(rows) for i in range(cols)}
+    rooms = [
+        {
+            "index": room_id[(i, j)],
+            "cell": [i, j],
+            "bounds": [_r(xs[i]), _r(ys[j]), _r(xs[i + 1]), _r(ys[j + 1])],
+        }
+        for j in range(rows)
+        for i in range(cols)
+    ]
+
+    # wall segments between adjacent rooms: (room_a, room_b, axis, fixed, lo, hi)
+    segments = []
+    for j in range(rows):
+        for i in range(cols - 1):  # vertical wall at x = xs[i+1], runs along y
+            segments.append(
+                (room_id[(i, j)], room_id[(i + 1, j)], "y", xs[i + 1], ys[j], ys[j + 1])
+            )
+    for j in range(rows - 1):
+        for i in range(cols):  # horizontal wall at y = ys[j+1], runs along x
+            segments.append(
+                (room_id[(i, j)], room_id[(i, j + 1)], "x", ys[j + 1], xs[i], xs[i + 1])
+            )
+
+    n_rooms = cols * rows
+    start_room = room_id[(0, int(rng.integers(rows)))]
+    goal_room = room_id[(cols - 1, int(rng.integers(rows)))]
+    candidates = [r for r in range(n_rooms) if r != start_room]
+    n_donly = min(prm.d_only_rooms, max(len(candidates) - 1, 0))
+    d_only = set(rng.choice(candidates, size=n_donly, replace=False).tolist()) if n_donly else set()
+
+    kinds = ["solid"] * len(segments)
+    # spanning tree of the ordinary rooms (random Kruskal)
+    parent = list(range(n_rooms))
+
+    def find(a):
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    order = rng.permutation(len(segments)).tolist()
+    for s in order:
+        a, b = segments[s][0], segments[s][1]
+        if a in d_only or b in d_only:
+            continue
+        ra, rb = find(a), find(b)
+        if ra != rb:
+            parent[ra] = rb
+            kinds[s] = "doorway"
+    # each d-only room: one d-gap to an ordinary neighbour
+    n_d = 0
+    for room in sorted(d_only):
+        options = [
+            s
+            for s in order
+            if kinds[s] == "solid"
+            and room in segments[s][:2]
+            and (set(segments[s][:2]) - {room}).isdisjoint(d_only)
+        ]
+        if options:
+            kinds[options[0]] = "d_gap"
+            n_d += 1
+    for s in order:
+        if n_d >= prm.n_d_gaps:
+            break
+        a, b = segments[s][0], segments[s][1]
+        if kinds[s] == "solid" and a not in d_only and b not in d_only:
+            kinds[s] = "d_gap"
+            n_d += 1
+    n_narrow = 0
+    for s in order:
+        if n_narrow >= prm.n_narrow_gaps:
+            break
+        if kinds[s] == "solid":
+            kinds[s] = "narrow"
+            n_narrow += 1
+    solid_left = [s for s in order if kinds[s] == "solid"]
+    for s in solid_left[: prm.n_collapsed_walls]:
+        kinds[s] = "collapsed"
+
+    walls: list[Wall] = []
+    boxes: list[Box] = []
+    gaps: list[dict] = []
+    keep = _Keepout()
+    chunks: list[tuple[np.ndarray, np.ndarray]] = []
+
+    def wall_piece(axis, fixed, a, b, height=prm.wall_height, tag="wall", color=COLORS["wall"]):
+        if b - a < 0.05:
+            return
+        pts = (
+            [[_r(a), _r(fixed)], [_r(b), _r(fixed)]]
+            if axis == "x"
+            else ([[_r(fixed), _r(a)], [_r(fixed), _r(b)]])
+        )
+        walls.append(
+            Wall(
+                points=[tuple(p) for p in pts], thickness=t, height=_r(height), color=color, tag=tag
+            )
+        )
+
+    ranges = {
+        "doorway": prm.doorway_range(),
+        "d_gap": prm.d_gap_range(),
+        "narrow": prm.narrow_range(),
+    }
+    for (ra, rb, axis, fixed, lo, hi), kind in zip(segments, kinds, strict=True):
+        # walls meet the boundary or other walls: keep segment ends flush
+        # at junctions, walls running along y go through and walls along x stop at them
+        inner = t / 2 if axis == "x" else -t / 2
+        lo_w = lo + (t if lo <= 1e-9 else inner)
+        hi_w = hi - (t if hi >= (sx if axis == "x" else sy) - 1e-9 else inner)
+        if kind in ranges:
+            w_lo, w_hi = ranges[kind]
+            width = _r(rng.uniform(w_lo, w_hi))
+            margin = 0.5 + width / 2
+            centre = _r(rng.uniform(lo_w + margin, hi_w - margin))
+            wall_piece(axis, fixed, lo_w, centre - width / 2)
+            wall_piece(axis, fixed, centre + width / 2, hi_w)
+            cxy = [centre, _r(fixed)] if axis == "x" else [_r(fixed), centre]
+            gaps.append(
+                {
+                    "kind": kind,
+                    "center": cxy,
+                    "width_m": _r(width),
+                    "wall_axis": axis,
+                    "rooms": [int(ra), int(rb)],
+                    "fits": prm.fits(width),
+                }
+            )
+            along, across = width / 2 + 0.4, 1.6
+            if axis == "x":
+                keep.add(centre - along, fixed - across, centre + along, fixed + across)
+            else:
+                keep.add(fixed - across, centre - along, fixed + across, centre + along)
+        elif kind == "collapsed":
+            length = rng.uniform(1.0, min(2.2, hi_w - lo_w - 1.0))
+            a = rng.uniform(lo_w + 0.5, hi_w - 0.5 - length)
+            wall_piece(axis, fixed, lo_w, a)
+            wall_piece(axis, fixed, a + length, hi_w)
+            # a jagged low stub: pieces of random height
+            n_pieces = int(rng.integers(3, 6))
+            edges_ = np.linspace(a, a + length, n_pieces + 1)
+            for e0, e1 in zip(edges_[:-1], edges_[1:], strict=True):
+                wall_piece(
+                    axis,
+                    fixed,
+                    e0,
+                    e1,
+                    height=rng.uniform(0.15, 0.6),
+                    tag="broken_wall",
+                    color=COLORS["broken_wall"],
+                )
+            for _ in range(int(rng.integers(2, 5))):  # debris next to the break
+                u = rng.uniform(a, a + length)
+                off = rng.choice([-1.0, 1.0]) * rng.uniform(0.25, 0.7)
+                xy = (u, fixed + off) if axis == "x" else (fixed + off, u)
+                chunks.append(concrete_chunk(rng, xy, rng.uniform(0.2, 0.45)))
+        else:
+            wall_piece(axis, fixed, lo_w, hi_w)
+
+    # start and goal: keep rubble away from a disc around each room's candidate spot
+    def room_point(room, margin=1.2):
+        i, j = rooms[room]["cell"]
+        return np.array(
+            [
+                rng.uniform(xs[i] + margin, xs[i + 1] - margin),
+                rng.uniform(ys[j] + margin, ys[j + 1] - margin),
+            ]
+        )
+
+    start_xy = np.round(room_point(start_room), 3)
+    goal_xy = np.round(room_point(goal_room), 3)
+    for xy in (start_xy, goal_xy):
+        keep.add(xy[0] - 1.0, xy[1] - 1.0, xy[0] + 1.0, xy[1] + 1.0)
+
+    # slabs: leaning against a wall, or flat on posts (low overhang)
+    def room_interior(room, margin):
+        i, j = rooms[room]["cell"]
+        return (xs[i] + margin, ys[j] + margin, xs[i + 1] - margin, ys[j + 1] - margin)
+
+    for k in range(prm.n_slabs):
+        room = int(rng.integers(n_rooms))
+        x0, y0, x1, y1 = room_interior(room, t / 2)
+        length, width, thick = rng.uniform(1.6, 2.4), rng.uniform(0.9, 1.4), 0.12
+        if k % 2 == 0:  # leaning: foot on the floor, top on a wall of this room
+            side = int(rng.integers(4))
+            top_h = rng.uniform(0.9, 1.4)
+            run = math.sqrt(max(length**2 - top_h**2, 0.25))
+            pitch = math.degrees(math.atan2(top_h, run))
+            u = rng.uniform(0.3, 0.7)
+            # the slab's long axis points away from the wall; yaw gives that direction
+            if side == 0:
+                wall_xy, yaw = (x0 + u * (x1 - x0), y0), 90.0
+            elif side == 1:
+                wall_xy, yaw = (x0 + u * (x1 - x0), y1), -90.0
+            elif side == 2:
+                wall_xy, yaw = (x0, y0 + u * (y1 - y0)), 0.0
+            else:
+                wall_xy, yaw = (x1, y0 + u * (y1 - y0)), 180.0
+            c, s = math.cos(math.radians(yaw)), math.sin(math.radians(yaw))
+            cx, cy = wall_xy[0] + c * run / 2, wall_xy[1] + s * run / 2
+            # pitch the far (foot) end down: about the slab's y axis
+            boxes.append(
+                Box(
+                    (_r(cx), _r(cy), _r(top_h / 2)),
+                    (_r(length), _r(width), thick),
+                    yaw_deg=_r(yaw),
+                    pitch_deg=_r(pitch),
+                    color=COLORS["slab"],
+                    tag="slab",
+                )
+            )
+        else:  # flat slab on four posts, underside 0.5 to 0.7 m up
+            under = rng.uniform(0.5, 0.7)
+            cx, cy = rng.uniform(x0 + 1.4, x1 - 1.4), rng.uniform(y0 + 1.4, y1 - 1.4)
+            yaw = rng.uniform(-90, 90)
+            boxes.append(
+                Box(
+                    (_r(cx), _r(cy), _r(under + thick / 2)),
+                    (_r(length), _r(width), thick),
+                    yaw_deg=_r(yaw),
+                    color=COLORS["slab"],
+                    tag="overhang_slab",
+                )
+            )
+            c, s = math.cos(math.radians(yaw)), math.sin(math.radians(yaw))
+            for fx, fy in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
+                lx, ly = fx * (length / 2 - 0.15), fy * (width / 2 - 0.15)
+                px, py = cx + c * lx - s * ly, cy + s * lx + c * ly
+                boxes.append(
+                    Box(
+                        (_r(px), _r(py), _r(under / 2)),
+                        (0.2, 0.2, _r(under)),
+                        yaw_deg=_r(yaw),
+                        color=COLORS["post"],
+                        tag="post",
+                    )
+                )
+
+    # rubble fields
+    n_pieces = int(round(prm.rubble_density * sx * sy))
+    n_fields = max(1, n_rooms)
+    field_centres = [room_point(r, 1.0) for r in rng.permutation(n_rooms)[:n_fields]]
+    placed = 0
+    tries = 0
+    while placed < n_pieces and tries < 20 * n_pieces + 20:
+        tries += 1
+        fc = field_centres[tries % len(field_centres)]
+        xy = fc + rng.normal(0.0, 0.8, size=2)
+        if not (t + 0.3 < xy[0] < sx - t - 0.3 and t + 0.3 < xy[1] < sy - t - 0.3):
+            continue
+        kind = rng.choice(["cinder_block", "lumber", "concrete"], p=[0.35, 0.3, 0.35])
+        yaw = rng.uniform(-180, 180)
+        if kind == "concrete":
+            v, f = concrete_chunk(rng, xy, rng.uniform(0.15, 0.5))
+            if keep.hits(v[:, :2]):
+                continue
+            chunks.append((v, f))
+        else:
+            if kind == "cinder_block":
+                size = (0.41, 0.2, 0.2) if rng.random() < 0.7 else (0.2, 0.2, 0.41)
+                roll = 0.0
+            else:
+                size = (rng.uniform(0.61, 2.44), 0.1, 0.05)
+                roll = 90.0 if rng.random() < 0.3 else 0.0
+            box = Box(
+                (0.0, 0.0, 0.0),
+                tuple(_r(s) for s in size),
+                yaw_deg=_r(yaw),
+                roll_deg=roll,
+                color=COLORS[kind],
+                tag=str(kind),
+            )
+            corners = geo.box_vertices((0, 0, 0), box.size, box.rotation)
+            z = -corners[:, 2].min()
+            box.center = (_r(xy[0]), _r(xy[1]), _r(z))
+            if keep.hits(corners[:, :2] + xy):
+                continue
+            boxes.append(box)
+        placed += 1
+
+    boundary = Boundary(height=prm.boundary_height, thickness=t)
+    scene = Scene(
+        name=prm.name or f"collapsed-building-{int(seed)}",
+        size=(sx, sy),
+        boundary=boundary,
+        walls=walls,
+        boxes=boxes,
+        description=f"collapsed building, seed {int(seed)} (amoeba-bullet scene generate)",
+    )
+    if chunks:
+        import trimesh
+
+        offs = np.cumsum([0] + [len(v) for v, _ in chunks[:-1]])
+        mesh = trimesh.Trimesh(
+            np.concatenate([v for v, _ in chunks]),
+            np.concatenate([f + o for (_, f), o in zip(chunks, offs, strict=True)]),
+            process=False,
+        )
+        scene.meshes.append(
+            MeshItem("rubble.obj", color=COLORS["concrete"], tag="concrete", mesh=mesh)
+        )
+        scene.meshes[0].chunks = chunks
+
+    # reachability on the body-band grid
+    res = prm.grid_resolution_m
+    grid, _, _ = scene.occupancy_grid(res, DEFAULT_Z_BAND)
+
+    def cell(xy):
+        return (int(xy[1] / res), int(xy[0] / res))
+
+    free = {
+        name: ~dilate(grid, (fp[1] / 2) / res)
+        for name, fp in (("T", prm.footprint_T_m), ("d", prm.footprint_d_m))
+    }
+    reach = {name: flood_fill(free[name], cell(start_xy)) for name in free}
+    reachable_by: list[str] = []
+    for attempt in range(60):
+        j, i = cell(goal_xy)
+        reachable_by = [n for n in ("T", "d") if reach[n][j, i]]
+        if reachable_by and reach["T"][cell(start_xy)]:
+            break
+        # move the goal (later attempts: any room), then the start if T cannot stand there
+        room = goal_room if attempt < 20 else int(rng.integers(n_rooms))
+        goal_xy = np.round(room_point(room, 0.8), 3)
+        if not reach["T"][cell(start_xy)]:
+            start_xy = np.round(room_point(start_room, 0.8), 3)
+            reach = {name: flood_fill(free[name], cell(start_xy)) for name in free}
+    else:
+        raise RuntimeError(f"seed {seed}: found no start/goal pair that some configuration reaches")
+    scene.start = Pose2D((float(start_xy[0]), float(start_xy[1])), 0.0)
+    scene.goal = Pose2D((float(goal_xy[0]), float(goal_xy[1])), 0.0)
+    for gap in gaps:  # check the declared fits on the grid: a free cell at the gap centre
+        j, i = cell(gap["center"])
+        gap["fits_on_grid"] = [n for n in ("T", "d") if free[n][j, i]]
+
+    meta = BuildingMetadata(
+        seed=int(seed),
+        params=_jsonable(asdict(prm)),
+        start=scene.start.to_dict(),
+        goal=scene.goal.to_dict(),
+        gaps=gaps,
+        reachable_by=reachable_by,
+        rooms=rooms,
+        thresholds={
+            "d_gap_m": [_r(v) for v in prm.d_gap_range()],
+            "narrow_m": [_r(v) for v in prm.narrow_range()],
+            "doorway_m": [_r(v) for v in prm.doorway_range()],
+        },
+        grid_resolution_m=res,
+        grid=grid,
+    )
+    meta.d_only_rooms = sorted(int(r) for r in d_only)
+    return scene, meta
+
+
+def _jsonable(value):
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, float):
+        return _r(value)
+    return value
+
+
+def write_building(scene: Scene, meta: BuildingMetadata, out_dir, png: bool = True) -> dict:
+    """Write ``<name>.yaml``, ``rubble.obj``, ``metadata.json``, ``occupancy.npy`` and a
+    top-down ``topdown.png`` into ``out_dir``. Returns {kind: path}. Byte-deterministic."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    files: dict[str, Path] = {}
+    for item in scene.meshes:
+        chunks = getattr(item, "chunks", None)
+        if chunks is not None:
+            write_obj(out / item.file, chunks)
+            item.base_dir = out.resolve()
+            files["mesh"] = out / item.file
+    files["scene"] = scene.save(out / f"{scene.name}.yaml")
+    md = meta.to_json_dict()
+    md["d_only_rooms"] = getattr(meta, "d_only_rooms", [])
+    (out / "metadata.json").write_text(json.dumps(md, indent=1, sort_keys=True) + "\n")
+    files["metadata"] = out / "metadata.json"
+    np.save(out / "occupancy.npy", meta.grid)
+    files["grid"] = out / "occupancy.npy"
+    if png:
+        from amoeba_bullet.scene.topdown import save_topdown_png
+
+        files["png"] = save_topdown_png(
+            scene, out / "topdown.png", meta=md, grid=meta.grid, resolution_m=meta.grid_resolution_m
+        )
+    return files

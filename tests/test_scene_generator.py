@@ -1,0 +1,95 @@
+"""Collapsed-building generator: determinism, variety, gaps sized to the footprints."""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet as p
+import pytest
+
+from amoeba_bullet.errors import UserInputError
+from amoeba_bullet.scene import load_into_bullet, load_scene_file, preset_names, resolve_scene
+from amoeba_bullet.scene.generator import BuildingParams, generate_building, write_building
+
+SMALL = {"extent": (12.0, 9.0), "rooms": (2, 2)}
+
+
+def test_same_seed_gives_identical_files(tmp_path):
+    files = []
+    for run in ("a", "b"):
+        scene, meta = generate_building(4, **SMALL)
+        files.append(write_building(scene, meta, tmp_path / run))
+    for kind in ("scene", "mesh", "metadata", "grid", "png"):
+        assert files[0][kind].read_bytes() == files[1][kind].read_bytes(), kind
+    again = load_scene_file(files[0]["scene"])
+    grid, _, _ = again.occupancy_grid(0.05)
+    assert np.array_equal(grid, np.load(files[0]["grid"]))
+
+
+def test_five_seeds_five_buildings_each_with_a_d_only_gap():
+    signatures = set()
+    for seed in range(5):
+        scene, meta = generate_building(seed)
+        d_only = [g for g in meta.gaps if g["fits"] == ["d"]]
+        assert d_only, seed
+        lo, hi = BuildingParams().d_gap_range()
+        for gap in d_only:
+            assert lo <= gap["width_m"] <= hi and 0.55 <= gap["width_m"] <= 0.9
+            assert gap["fits_on_grid"] == ["d"]  # T's width blocked at the gap, d's not
+        for gap in meta.gaps:
+            if gap["kind"] == "narrow":
+                assert gap["width_m"] < 0.3 and gap["fits_on_grid"] == []
+            if gap["kind"] == "doorway":
+                assert gap["width_m"] >= 1.4 and "T" in gap["fits_on_grid"]
+        assert meta.reachable_by
+        assert not scene.point_blocked(scene.start.xy) and not scene.point_blocked(scene.goal.xy)
+        signatures.add(meta.grid.tobytes())
+    assert len(signatures) == 5
+
+
+def test_thresholds_follow_the_footprints():
+    default = BuildingParams()
+    assert default.d_gap_range() == pytest.approx((0.55, 0.90))
+    assert default.doorway_range()[0] >= 1.4
+    assert default.narrow_range()[1] < 0.3
+    wide = BuildingParams(footprint_T_m=(0.8, 1.4), footprint_d_m=(2.6, 0.5))
+    lo, hi = wide.d_gap_range()
+    assert lo == pytest.approx(0.5 + 0.2 + 0.03) and hi == pytest.approx(1.4 - 0.18)
+    assert wide.fits(0.8) == ["d"] and wide.fits(2.0) == ["T", "d"]
+    with pytest.raises(UserInputError, match="footprints"):
+        BuildingParams(footprint_T_m=(0.7, 0.5))
+
+
+def test_bad_parameters():
+    with pytest.raises(UserInputError, match="rooms"):
+        generate_building(1, rooms=(1, 1))
+    with pytest.raises(UserInputError, match="unknown parameter 'roms'"):
+        generate_building(1, roms=(2, 2))
+    with pytest.raises(UserInputError, match="seed"):
+        generate_building(-1)
+
+
+def test_generator_key_in_a_scene_file(tmp_path):
+    path = tmp_path / "gen.yaml"
+    path.write_text(
+        "name: g\nsize: [12.0, 9.0]\ngenerator: {kind: collapsed_building, seed: 2, rooms: [2, 2]}\n"
+    )
+    scene = load_scene_file(path)
+    direct, meta = generate_building(2, **SMALL)
+    assert scene.start == direct.start and scene.goal == direct.goal
+    assert len(scene.solids()) == len(direct.solids())
+    path.write_text("name: g\nsize: [12.0, 9.0]\ngenerator: {seed: 2, rooms: [2, 2], colour: 1}\n")
+    with pytest.raises(UserInputError, match="colour"):
+        load_scene_file(path)
+
+
+def test_presets_load_and_go_into_bullet():
+    assert {"narrow-passage", "building-s7", "building-small"} <= set(preset_names())
+    cid = p.connect(p.DIRECT)
+    try:
+        for name in preset_names():
+            scene = load_scene_file(resolve_scene(name))
+            handle = load_into_bullet(cid, scene)
+            assert len(handle.body_ids) == len(scene.solids())
+            handle.remove()
+    finally:
+        p.disconnect(cid)
