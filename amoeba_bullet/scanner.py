@@ -144,15 +144,23 @@ class Scan:
     def n_points(self) -> int:
         return int(self.points_world.shape[0])
 
-    def sector_min_ranges(self, n_sectors: int = 8) -> list[float]:
+    def sector_min_ranges(self, n_sectors: int = 8, in_band: bool = False) -> list[float]:
         """Minimum range (m, ``inf`` if no return) in ``n_sectors`` equal azimuth sectors.
 
         Sector k covers azimuths [-180 + k * 360 / n, -180 + (k + 1) * 360 / n) degrees in
-        the sensor frame, over all layers.
+        the sensor frame, over all layers. ``in_band``: only returns whose world height lies
+        in ``z_band_m`` (obstacles to the body; floor and overhead returns ignored).
         """
+        ranges = self.ranges
+        if in_band:
+            z = np.full(self.hit.size, np.nan)
+            z[self.hit.reshape(-1)] = self.points_world[:, 2]
+            z = z.reshape(self.hit.shape)
+            keep = (z >= self.z_band_m[0]) & (z <= self.z_band_m[1])
+            ranges = np.where(keep, ranges, np.inf)
         width = 360.0 / n_sectors
         k = np.floor((np.mod(self.azimuth_deg + 180.0, 360.0)) / width).astype(int) % n_sectors
-        per_beam = np.min(self.ranges, axis=0)
+        per_beam = np.min(ranges, axis=0)
         return [
             float(np.min(per_beam[k == s])) if np.any(k == s) else math.inf
             for s in range(n_sectors)
