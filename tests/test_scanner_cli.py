@@ -33,7 +33,8 @@ def test_scan_command_writes_cloud_and_json(tmp_path, capsys):
     assert len(info["sector_min_range_m"]) == 8
     obstacle = info["sector_min_obstacle_range_m"]  # floor and high returns left out
     assert len(obstacle) == 8 and any(r is not None for r in obstacle)
-    assert all(o is None or o >= r for o, r in zip(obstacle, info["sector_min_range_m"], strict=True))
+    every = info["sector_min_range_m"]
+    assert all(o is None or o >= r for o, r in zip(obstacle, every, strict=True))
 
 
 @pytest.mark.parametrize(

@@ -71,7 +71,8 @@ def test_bad_parameters():
 def test_generator_key_in_a_scene_file(tmp_path):
     path = tmp_path / "gen.yaml"
     path.write_text(
-        "name: g\nsize: [12.0, 9.0]\ngenerator: {kind: collapsed_building, seed: 2, rooms: [2, 2]}\n"
+        "name: g\nsize: [12.0, 9.0]\n"
+        "generator: {kind: collapsed_building, seed: 2, rooms: [2, 2]}\n"
     )
     scene = load_scene_file(path)
     direct, meta = generate_building(2, **SMALL)
