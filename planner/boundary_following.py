@@ -1,0 +1,118 @@
+"""Boundary Following (paper III.C): deadlock detection, the tracking distance, the choice.
+
+Decisions made here where the paper is open (see planner/README.md):
+- a *reversal* is a heading change |delta alpha_i| >= phi between successive moves; a
+  deadlock is ``deadlock_reversals`` reversals within the last ``deadlock_window`` moves
+  (default: one reversal, the paper's literal test);
+- the followed side is chosen at the deadlock ("auto": the robot goes round on the side of the
+  admissible direction closest to the goal bearing, keeping the obstacle on the other side) and
+  kept: candidates whose nearest obstacle point lies on the wrong side are dropped unless no
+  other candidate is left.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+
+import numpy as np
+
+from planner.footprint import Footprint
+from planner.geometry import rectangle_signed_distance, to_local, wrap_angle
+from planner.params import PlannerParams
+
+
+class DeadlockDetector:
+    """Counts reversals |delta alpha_i| >= phi over a sliding window of moves."""
+
+    def __init__(self, params: PlannerParams) -> None:
+        self.phi = params.deadlock_angle_rad
+        self.needed = int(params.deadlock_reversals)
+        self.window: deque[bool] = deque(maxlen=int(params.deadlock_window))
+
+    def clear(self) -> None:
+        """Forget the history (after a deadlock has been handled)."""
+        self.window.clear()
+
+    def would_deadlock(self, heading_change_rad: float) -> bool:
+        """Whether adding this move's heading change would declare a deadlock (no update)."""
+        reversal = abs(heading_change_rad) >= self.phi - 1e-12
+        return reversal and sum(self.window) + 1 >= self.needed
+
+    def push(self, heading_change_rad: float) -> bool:
+        """Record one move's heading change delta alpha_i (rad); True on a deadlock."""
+        dead = self.would_deadlock(heading_change_rad)
+        self.window.append(abs(heading_change_rad) >= self.phi - 1e-12)
+        return dead
+
+
+def tracking_distance(previous_m: float, params: PlannerParams) -> float:
+    """d_fo: keep d_ro(i-1) when it lies in [D_fo - xi, D_fo + xi], else D_fo (III.C), m."""
+    lo = params.tracking_distance_m - params.tracking_tolerance_m
+    hi = params.tracking_distance_m + params.tracking_tolerance_m
+    if math.isfinite(previous_m) and lo <= previous_m <= hi:
+        return float(previous_m)
+    return float(params.tracking_distance_m)
+
+
+def choose_side(turns_to_goal: np.ndarray, admissible: np.ndarray) -> str:
+    """The "auto" side rule: find the admissible candidate heading closest to the goal bearing
+    (``turns_to_goal`` = candidate heading minus goal bearing, rad); if it lies to the left
+    the robot goes round leftwards with the boundary on its right ("right"), else "left"."""
+    if not admissible.any():
+        return "right"
+    idx = np.flatnonzero(admissible)
+    best = idx[np.argmin(np.abs(turns_to_goal[idx]))]
+    return "right" if turns_to_goal[best] >= 0 else "left"
+
+
+def nearest_point_side(points: np.ndarray, positions: np.ndarray, headings: np.ndarray,
+                       footprint: Footprint) -> np.ndarray:
+    """Lateral coordinate (local y, m) of the point nearest to each placed rectangle, (K,)."""
+    if len(points) == 0:
+        return np.zeros(len(positions))
+    table = rectangle_signed_distance(points, positions, headings, footprint)
+    _, yl = to_local(points, positions, headings)
+    nearest = table.argmin(axis=1)
+    return yl[np.arange(len(positions)), nearest] - footprint.offset_m[1]
+
+
+def select_following(d_ro: np.ndarray, turns: np.ndarray, admissible: np.ndarray,
+                     d_fo: float, phi_rad: float, tie_m: float,
+                     side_ok: np.ndarray | None = None) -> int | None:
+    """The boundary-following choice (III.C).
+
+    Among admissible candidates with |delta alpha| <= phi (and on the followed side when
+    ``side_ok`` is given and leaves any), minimise |d_ro(i)(k) - d_fo|; candidates within
+    ``tie_m`` of the best are ties and the smallest |delta alpha| wins.
+
+    Args:
+        d_ro: clearance of each candidate, (K,) m. turns: delta alpha per candidate, (K,) rad.
+        admissible: (K,) bool. d_fo: tracking distance, m. phi_rad: limit, rad.
+
+    Returns:
+        index of the chosen candidate, or None.
+    """
+    ok = admissible & (np.abs(turns) <= phi_rad + 1e-12)
+    if side_ok is not None and (ok & side_ok).any():
+        ok = ok & side_ok
+    if not ok.any():
+        return None
+    idx = np.flatnonzero(ok)
+    err = np.abs(np.where(np.isfinite(d_ro[idx]), d_ro[idx], 1e9) - d_fo)
+    ties = idx[err <= err.min() + tie_m]
+    return int(ties[np.argmin(np.abs(turns[ties]))])
+
+
+def side_filter(side: str, lateral_m: np.ndarray, footprint: Footprint) -> np.ndarray:
+    """Candidates keeping the boundary on ``side``: the nearest point is not beyond the
+    rectangle's half width on the other side. (K,) bool."""
+    hy = footprint.half_extent_m[1]
+    if side == "right":
+        return lateral_m <= hy
+    return lateral_m >= -hy
+
+
+def heading_change(new_heading: float, old_heading: float) -> float:
+    """delta alpha_i, the signed change between successive motion headings, rad."""
+    return float(wrap_angle(new_heading - old_heading))

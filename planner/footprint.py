@@ -1,0 +1,162 @@
+"""Footprints: each configuration's rectangle R_X, and the catalogue of all of them.
+
+The robot team computes the real catalogue from the robot description; the planner takes any
+catalogue with at least one entry and only needs each rectangle's size and placement.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Iterator, Mapping
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Footprint:
+    """The simplified shape R_X of one configuration (paper section III.A).
+
+    Attributes:
+        name: configuration name, e.g. ``"T"`` or ``"d"``.
+        code: binary code stored in the reconfiguration memory (``"00"`` for T, ``"01"`` for d).
+        length_m: extent along the robot's x axis (forward), m.
+        width_m: extent along the robot's y axis (left), m.
+        offset_m: rectangle centre in the body frame relative to the reference point (the
+            centre module's origin), (x, y) in m; (0, 0) for symmetric shapes.
+    """
+
+    name: str
+    code: str
+    length_m: float
+    width_m: float
+    offset_m: tuple[float, float] = (0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError(f"footprint name must be a non-empty string, got {self.name!r}")
+        if not isinstance(self.code, str) or not self.code or set(self.code) - {"0", "1"}:
+            raise ValueError(
+                f"footprint {self.name!r}: code must be a binary string, got {self.code!r}"
+            )
+        for label, value in (("length_m", self.length_m), ("width_m", self.width_m)):
+            if not math.isfinite(float(value)) or value <= 0:
+                raise ValueError(
+                    f"footprint {self.name!r}: {label} must be a finite number > 0, got {value!r}"
+                )
+        offset = tuple(float(v) for v in self.offset_m)
+        if len(offset) != 2 or not all(math.isfinite(v) for v in offset):
+            raise ValueError(
+                f"footprint {self.name!r}: offset_m must be two finite numbers, "
+                f"got {self.offset_m!r}"
+            )
+        object.__setattr__(self, "offset_m", offset)
+
+    @property
+    def half_extent_m(self) -> tuple[float, float]:
+        """(length / 2, width / 2), m."""
+        return (0.5 * self.length_m, 0.5 * self.width_m)
+
+    @property
+    def bounding_radius_m(self) -> float:
+        """Largest distance from the reference point to a corner of the rectangle, m."""
+        hx, hy = self.half_extent_m
+        ox, oy = self.offset_m
+        return math.hypot(abs(ox) + hx, abs(oy) + hy)
+
+
+class FootprintCatalogue(Mapping[str, Footprint]):
+    """An ordered, validated set of footprints keyed by configuration name.
+
+    Args:
+        footprints: the footprints (a mapping name -> Footprint or an iterable of them).
+        travelling: name of the travelling configuration (default ``"T"``; if absent and only
+            one footprint is given, that one).
+        narrow: optional name of the configuration meant for narrow spaces (default: the one
+            with the smallest width).
+    """
+
+    def __init__(
+        self,
+        footprints: Mapping[str, Footprint] | Iterable[Footprint],
+        travelling: str = "T",
+        narrow: str | None = None,
+    ) -> None:
+        items = list(footprints.values()) if isinstance(footprints, Mapping) else list(footprints)
+        if not items:
+            raise ValueError("footprint catalogue is empty; expected at least one Footprint")
+        table: dict[str, Footprint] = {}
+        codes: dict[str, str] = {}
+        for fp in items:
+            if not isinstance(fp, Footprint):
+                raise ValueError(f"catalogue entries must be Footprint objects, got {fp!r}")
+            if fp.name in table:
+                raise ValueError(f"configuration {fp.name!r} appears twice in the catalogue")
+            if fp.code in codes:
+                raise ValueError(
+                    f"configurations {codes[fp.code]!r} and {fp.name!r} share code {fp.code!r}"
+                )
+            table[fp.name] = fp
+            codes[fp.code] = fp.name
+        if isinstance(footprints, Mapping):
+            for key, fp in footprints.items():
+                if key != fp.name:
+                    raise ValueError(f"catalogue key {key!r} differs from footprint name "
+                                     f"{fp.name!r}")
+        if travelling not in table:
+            if len(table) == 1:
+                travelling = next(iter(table))
+            else:
+                raise ValueError(
+                    f"travelling configuration {travelling!r} is not in the catalogue "
+                    f"({', '.join(table)})"
+                )
+        if narrow is None:
+            narrow = min(table.values(), key=lambda f: (f.width_m, f.name)).name
+        elif narrow not in table:
+            raise ValueError(f"narrow configuration {narrow!r} is not in the catalogue "
+                             f"({', '.join(table)})")
+        self._table = table
+        self.travelling = travelling
+        self.narrow = narrow
+
+    def __getitem__(self, name: str) -> Footprint:
+        try:
+            return self._table[name]
+        except KeyError:
+            raise KeyError(
+                f"unknown configuration {name!r}; catalogue has {', '.join(self._table)}"
+            ) from None
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._table)
+
+    def __len__(self) -> int:
+        return len(self._table)
+
+    def __repr__(self) -> str:
+        return f"FootprintCatalogue({list(self._table)}, travelling={self.travelling!r})"
+
+    def by_code(self, code: str) -> Footprint:
+        """The footprint with the given binary code."""
+        for fp in self._table.values():
+            if fp.code == code:
+                return fp
+        raise KeyError(f"no configuration with code {code!r}")
+
+    def preference_order(self, exclude: str | None = None) -> list[str]:
+        """Names in the order the narrow-space rule tries them: the travelling shape first,
+        then the others from the widest to the narrowest (the least drastic change first),
+        ties by name."""
+        others = sorted(
+            (fp for fp in self._table.values() if fp.name != self.travelling),
+            key=lambda f: (-f.width_m, f.name),
+        )
+        order = [self.travelling] + [fp.name for fp in others]
+        return [n for n in order if n != exclude]
+
+
+def as_catalogue(catalogue: FootprintCatalogue | Mapping[str, Footprint] | Iterable[Footprint],
+                 travelling: str = "T") -> FootprintCatalogue:
+    """Accept a catalogue, a dict name -> Footprint or a list of footprints."""
+    if isinstance(catalogue, FootprintCatalogue):
+        return catalogue
+    return FootprintCatalogue(catalogue, travelling=travelling)

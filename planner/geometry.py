@@ -1,0 +1,228 @@
+"""Vectorised planar geometry of the footprint rectangles and obstacle points.
+
+Conventions: poses are (x m, y m, heading rad); a footprint placed at a pose has its centre at
+``(x, y) + Rot(heading) @ offset`` and its length along the heading. Arrays of K poses and N
+points give (K, N) distance tables.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from planner.footprint import Footprint
+
+
+def wrap_angle(angle):
+    """Wrap an angle (rad, scalar or array) to (-pi, pi]."""
+    wrapped = np.mod(np.asarray(angle, dtype=float) + np.pi, 2.0 * np.pi) - np.pi
+    wrapped = np.where(wrapped == -np.pi, np.pi, wrapped)
+    return float(wrapped) if np.ndim(wrapped) == 0 else wrapped
+
+
+def body_heading(motion_heading, current_heading):
+    """The robot drives forwards or backwards along its axis, whichever needs the smaller turn:
+    returns (body heading rad, signed turn rad, +1 forwards / -1 backwards), scalars or arrays.
+    """
+    motion = np.asarray(motion_heading, dtype=float)
+    fwd = wrap_angle(motion - current_heading)
+    rev = wrap_angle(motion + np.pi - current_heading)
+    forwards = np.abs(fwd) <= np.abs(rev)
+    turn = np.where(forwards, fwd, rev)
+    body = wrap_angle(current_heading + turn)
+    direction = np.where(forwards, 1.0, -1.0)
+    if np.ndim(motion) == 0:
+        return float(body), float(turn), float(direction)
+    return body, turn, direction
+
+
+def to_local(points: np.ndarray, positions: np.ndarray, headings: np.ndarray) -> tuple:
+    """Points (N, 2) in the frames of K poses: returns (x_local, y_local), each (K, N), m."""
+    positions = np.atleast_2d(positions)
+    headings = np.atleast_1d(headings)
+    dx = points[None, :, 0] - positions[:, 0:1]
+    dy = points[None, :, 1] - positions[:, 1:2]
+    c = np.cos(headings)[:, None]
+    s = np.sin(headings)[:, None]
+    return c * dx + s * dy, -s * dx + c * dy
+
+
+def rectangle_signed_distance(
+    points: np.ndarray,
+    positions: np.ndarray,
+    headings: np.ndarray,
+    footprint: Footprint,
+    extend_back_m: np.ndarray | float = 0.0,
+) -> np.ndarray:
+    """Signed Euclidean distance from each point to each placed rectangle.
+
+    Args:
+        points: obstacle points, (N, 2), m.
+        positions: reference points of K poses, (K, 2), m.
+        headings: headings of the K poses, (K,), rad.
+        footprint: the rectangle.
+        extend_back_m: lengthen each rectangle backwards by this, (K,) or scalar, m (the area
+            swept when the robot drives straight to the pose from that far behind); a negative
+            value lengthens it forwards (the robot reversed into the pose).
+
+    Returns:
+        (K, N) distances, m: positive outside the rectangle, negative inside.
+    """
+    xl, yl = to_local(points, positions, headings)
+    hx, hy = footprint.half_extent_m
+    ox, oy = footprint.offset_m
+    back = np.broadcast_to(np.asarray(extend_back_m, dtype=float), (xl.shape[0],))[:, None]
+    cx = ox - 0.5 * back
+    qx = np.abs(xl - cx) - (hx + 0.5 * np.abs(back))
+    qy = np.abs(yl - oy) - hy
+    outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
+    inside = np.minimum(np.maximum(qx, qy), 0.0)
+    return outside + inside
+
+
+def rectangle_ray_distance(
+    points: np.ndarray, positions: np.ndarray, headings: np.ndarray, footprint: Footprint
+) -> np.ndarray:
+    """The paper's d_Xk(j) = |r_j - p_j| (eq. 4), r_j where segment x_i(k) p_j leaves R_X.
+
+    Same arguments as :func:`rectangle_signed_distance`; returns (K, N), m, negative for a
+    point inside the rectangle. Never smaller than the Euclidean distance.
+    """
+    xl, yl = to_local(points, positions, headings)
+    hx, hy = footprint.half_extent_m
+    ox, oy = footprint.offset_m
+    # ray from the reference point (local origin) towards each point
+    norm = np.hypot(xl, yl)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tx = np.where(xl > 0, (ox + hx) / xl, np.where(xl < 0, (ox - hx) / xl, np.inf))
+        ty = np.where(yl > 0, (oy + hy) / yl, np.where(yl < 0, (oy - hy) / yl, np.inf))
+    t_exit = np.minimum(tx, ty)
+    return (1.0 - t_exit) * norm  # eq. (4)
+
+
+def footprint_clearance(
+    points: np.ndarray,
+    positions: np.ndarray,
+    headings: np.ndarray,
+    footprint: Footprint,
+    metric: str = "euclidean",
+) -> np.ndarray:
+    """D_k = d_Xk(1) (eq. 4): the smallest distance of any point to each placed rectangle.
+
+    Returns (K,), m; ``inf`` when there are no points.
+    """
+    positions = np.atleast_2d(np.asarray(positions, dtype=float))
+    headings = np.atleast_1d(np.asarray(headings, dtype=float))
+    if len(points) == 0:
+        return np.full(len(positions), np.inf)
+    if metric == "ray":
+        table = rectangle_ray_distance(points, positions, headings, footprint)
+    else:
+        table = rectangle_signed_distance(points, positions, headings, footprint)
+    return table.min(axis=1)
+
+
+def side_clearances(
+    points: np.ndarray,
+    positions: np.ndarray,
+    headings: np.ndarray,
+    footprint: Footprint,
+    metric: str = "euclidean",
+) -> tuple[np.ndarray, np.ndarray]:
+    """(d_XLk(1), d_XRk(1)): clearance to the points left (y > 0) and right of each pose.
+
+    Returns two (K,) arrays, m (``inf`` for a side without points).
+    """
+    positions = np.atleast_2d(np.asarray(positions, dtype=float))
+    headings = np.atleast_1d(np.asarray(headings, dtype=float))
+    k = len(positions)
+    if len(points) == 0:
+        return np.full(k, np.inf), np.full(k, np.inf)
+    if metric == "ray":
+        table = rectangle_ray_distance(points, positions, headings, footprint)
+    else:
+        table = rectangle_signed_distance(points, positions, headings, footprint)
+    _, yl = to_local(points, positions, headings)
+    left = np.where(yl > footprint.offset_m[1], table, np.inf).min(axis=1)
+    right = np.where(yl <= footprint.offset_m[1], table, np.inf).min(axis=1)
+    return left, right
+
+
+def points_in_region(
+    points: np.ndarray,
+    positions: np.ndarray,
+    headings: np.ndarray,
+    length_m: float,
+    width_m: float,
+) -> np.ndarray:
+    """Whether any point lies in the region A_d ahead of each pose (eq. 8).
+
+    The region starts at the reference point and reaches ``length_m`` forward, ``width_m``
+    wide, centred on the heading. Returns (K,) bool.
+    """
+    positions = np.atleast_2d(np.asarray(positions, dtype=float))
+    headings = np.atleast_1d(np.asarray(headings, dtype=float))
+    if len(points) == 0:
+        return np.zeros(len(positions), dtype=bool)
+    xl, yl = to_local(points, positions, headings)
+    inside = (xl >= 0.0) & (xl <= length_m) & (np.abs(yl) <= 0.5 * width_m)
+    return inside.any(axis=1)
+
+
+def turn_is_clear(
+    points: np.ndarray,
+    position: np.ndarray,
+    heading: float,
+    turns: np.ndarray,
+    footprint: Footprint,
+    tolerance_m: float,
+) -> np.ndarray:
+    """Whether turning in place from ``heading`` by each of ``turns`` keeps off every point.
+
+    The turn is sampled so that no part of the rectangle moves more than ``2 * tolerance_m``
+    between samples, and each sample needs a clearance > ``tolerance_m``: then no point is
+    touched between samples either.
+
+    Args:
+        points: (N, 2) m. position: (2,) m. heading: rad.
+        turns: signed turns (short way), (K,), rad.
+        footprint: the rectangle turning. tolerance_m: m.
+
+    Returns:
+        (K,) bool.
+    """
+    turns = np.atleast_1d(np.asarray(turns, dtype=float))
+    if len(points) == 0:
+        return np.ones(len(turns), dtype=bool)
+    radius = footprint.bounding_radius_m
+    near = points[np.hypot(points[:, 0] - position[0], points[:, 1] - position[1])
+                  <= radius + 2.0 * tolerance_m]
+    if len(near) == 0:
+        return np.ones(len(turns), dtype=bool)
+    step = max(2.0 * tolerance_m / radius, 1e-3)
+    n_side = int(math.ceil(math.pi / step))
+    offsets = np.arange(-n_side, n_side + 1) * step
+    clearance = footprint_clearance(
+        near, np.repeat(np.asarray(position, dtype=float)[None, :], len(offsets), axis=0),
+        heading + offsets, footprint,
+    )
+    clear = clearance > tolerance_m
+    pos_ok = np.cumprod(clear[n_side:]).astype(bool)  # offsets 0, +step, ...
+    neg_ok = np.cumprod(clear[n_side::-1]).astype(bool)  # offsets 0, -step, ...
+    idx = np.minimum(np.ceil(np.abs(turns) / step).astype(int), n_side)
+    return np.where(turns >= 0, pos_ok[idx], neg_ok[idx])
+
+
+def rectangle_corners(position, heading: float, footprint: Footprint,
+                      extend_back_m: float = 0.0) -> np.ndarray:
+    """Corners of the placed rectangle, counter-clockwise, (4, 2), m."""
+    hx, hy = footprint.half_extent_m
+    ox, oy = footprint.offset_m
+    hx = hx + 0.5 * abs(extend_back_m)
+    ox = ox - 0.5 * extend_back_m
+    local = np.array([[ox + hx, oy + hy], [ox - hx, oy + hy], [ox - hx, oy - hy],
+                      [ox + hx, oy - hy]])
+    c, s = math.cos(heading), math.sin(heading)
+    rot = np.array([[c, -s], [s, c]])
+    return local @ rot.T + np.asarray(position, dtype=float)[None, :2]

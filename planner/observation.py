@@ -1,0 +1,132 @@
+"""What a planner sees (:class:`Observation`) and what it answers (:class:`Decision`).
+
+Both worlds (the planar one here and the PyBullet one) build the same Observation, so one
+planner object runs in either.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+class PlannerState(str, enum.Enum):
+    """The four states of the paper's Fig. 3 (string values are stable names)."""
+
+    REACHING_GOAL = "reaching_goal"
+    """Reaching The Goal (III.A): entered first; eqs. (1)-(7)."""
+    NARROW_SPACE = "narrow_space"
+    """Accessibility to Narrow Space (III.B): the robot is in a non-travelling shape."""
+    BOUNDARY_FOLLOWING = "boundary_following"
+    """Boundary Following (III.C): after a deadlock, until D_rG < D_block."""
+    RECONFIGURATION_MEMORY = "reconfiguration_memory"
+    """Reconfiguration Memory (III.D): heading back to a stored reconfiguration position."""
+
+
+class Reason(str, enum.Enum):
+    """Why a state changed (the labels of Fig. 3 plus the memory events)."""
+
+    DEADLOCK = "DL"
+    ENVIRONMENTAL_VARIATION = "EV"
+    RECONFIGURATION_END = "RE"
+    ESCAPED = "D_rG<D_block"
+    MEMORY_RETURN = "memory_return"
+    MEMORY_TARGET_REACHED = "memory_target_reached"
+    MEMORY_ABANDONED = "memory_abandoned"
+    GOAL_REACHED = "goal_reached"
+
+
+@dataclass(frozen=True)
+class Observation:
+    """One sense step.
+
+    Attributes:
+        pose: robot reference point and heading in the world frame, (x m, y m, yaw rad).
+        configuration: name of the configuration the robot is in.
+        obstacle_points: detected obstacle points p_j in the world frame, shape (N, 2), m.
+        goal: the goal G in the world frame, (x, y) m.
+        time_s: time of the scan, s.
+        last_reconfiguration_ok: whether the last requested reconfiguration succeeded (None
+            when none was requested).
+    """
+
+    pose: tuple[float, float, float]
+    configuration: str
+    obstacle_points: np.ndarray
+    goal: tuple[float, float]
+    time_s: float = 0.0
+    last_reconfiguration_ok: bool | None = None
+
+    def __post_init__(self) -> None:
+        pose = tuple(float(v) for v in self.pose)
+        if len(pose) != 3 or not all(math.isfinite(v) for v in pose):
+            raise ValueError(f"pose must be three finite numbers (x, y, yaw), got {self.pose!r}")
+        goal = tuple(float(v) for v in self.goal)
+        if len(goal) != 2 or not all(math.isfinite(v) for v in goal):
+            raise ValueError(f"goal must be two finite numbers (x, y), got {self.goal!r}")
+        pts = np.asarray(self.obstacle_points, dtype=float)
+        if pts.size == 0:
+            pts = np.zeros((0, 2))
+        if pts.ndim != 2 or pts.shape[1] != 2:
+            raise ValueError(f"obstacle_points must have shape (N, 2), got {pts.shape}")
+        pts = pts[np.all(np.isfinite(pts), axis=1)]
+        object.__setattr__(self, "pose", pose)
+        object.__setattr__(self, "goal", goal)
+        object.__setattr__(self, "obstacle_points", pts)
+
+    @property
+    def position(self) -> np.ndarray:
+        """Reference point (x, y), m, shape (2,)."""
+        return np.array(self.pose[:2])
+
+
+@dataclass
+class Decision:
+    """One planner answer.
+
+    Attributes:
+        target_xy: next position q_i of the reference point, (x, y) m.
+        configuration: configuration to be in while moving there (differs from the
+            observation's configuration when a reconfiguration is requested; it is made in
+            place at the current position, before turning).
+        state: planner state after this decision.
+        heading_rad: heading while moving, rad (the motion direction; the current heading
+            when the robot stays).
+        reason: why the state changed at this decision, else None.
+        candidates: candidate positions x_i(k) considered, shape (c3, 2), m (for drawing).
+        admissible: mask of candidates that survived, shape (c3,).
+        clearance_m: clearance D_k of the decided position in the decided configuration, m.
+        target_goal: the goal the planner steered to (G, or a memory position P_mi).
+        index: decision number since reset, starting at 0.
+    """
+
+    target_xy: tuple[float, float]
+    configuration: str
+    state: PlannerState
+    heading_rad: float = 0.0
+    reason: str | None = None
+    candidates: np.ndarray | None = None
+    admissible: np.ndarray | None = None
+    clearance_m: float = math.inf
+    target_goal: tuple[float, float] | None = None
+    index: int = 0
+    info: dict = field(default_factory=dict)
+
+    @property
+    def reconfigures_from(self) -> str | None:
+        """Set by the planner to the previous configuration when this decision changes it."""
+        return self.info.get("reconfigured_from")
+
+
+@dataclass(frozen=True)
+class Transition:
+    """One recorded state change: from, to, reason, where, at which decision."""
+
+    from_state: PlannerState
+    to_state: PlannerState
+    reason: str
+    position: tuple[float, float]
+    decision_index: int

@@ -1,0 +1,477 @@
+"""A kinematic 2-D world: polygon or grid obstacles, a laser scanner, footprint collisions.
+
+It hands a planner the same :class:`~planner.observation.Observation` the PyBullet world does,
+moves the robot along each decided segment (reconfigure in place, turn in place, drive
+straight) and reports a collision instead of passing through an obstacle.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from planner.footprint import Footprint
+from planner.geometry import rectangle_signed_distance, wrap_angle
+from planner.observation import Observation, PlannerState, Reason
+from planner.reaching_goal import turns_in_first
+
+BOUNDARY_SPACING_M = 0.02
+"""Spacing of the points sampled along obstacle edges for the collision test, m."""
+
+
+@dataclass(frozen=True)
+class ScannerLayout:
+    """Beam layout of the planar laser scanner.
+
+    Attributes:
+        beams: number of beams. fov_deg: field of view, deg (360: all round, beams evenly
+            spaced; less: centred on the heading, end beams included).
+        max_range_m: beams without a hit within this report nothing, m.
+        noise_sigma_m: standard deviation of Gaussian range noise, m (needs a Generator).
+    """
+
+    beams: int = 360
+    fov_deg: float = 360.0
+    max_range_m: float = 8.0
+    noise_sigma_m: float = 0.0
+
+    def __post_init__(self) -> None:
+        if int(self.beams) != self.beams or self.beams < 1:
+            raise ValueError(f"scanner beams must be an integer >= 1, got {self.beams!r}")
+        if not 0 < self.fov_deg <= 360:
+            raise ValueError(f"scanner fov_deg must be in (0, 360], got {self.fov_deg!r}")
+        if not self.max_range_m > 0:
+            raise ValueError(f"scanner max_range_m must be > 0, got {self.max_range_m!r}")
+        if not self.noise_sigma_m >= 0:
+            raise ValueError(f"scanner noise_sigma_m must be >= 0, got {self.noise_sigma_m!r}")
+
+    def beam_angles(self) -> np.ndarray:
+        """Beam directions relative to the heading, (beams,) rad."""
+        if self.fov_deg >= 360.0:
+            return np.arange(self.beams) * (2 * math.pi / self.beams)
+        half = math.radians(self.fov_deg) / 2
+        return np.linspace(-half, half, self.beams)
+
+
+@dataclass
+class StepResult:
+    """Outcome of executing one decision: the new pose, the configuration, a collision."""
+
+    pose: tuple[float, float, float]
+    configuration: str
+    collided: bool
+    reconfiguration_ok: bool | None
+    travelled_m: float
+
+
+def _polygon_edges(poly: np.ndarray) -> np.ndarray:
+    return np.hstack([poly, np.roll(poly, -1, axis=0)])
+
+
+class PlanarWorld:
+    """Obstacles in the plane.
+
+    Args:
+        polygons: obstacle polygons, each an (M, 2) array of vertices in m (M >= 3).
+        bounds: (xmin, ymin, xmax, ymax) of the world, m.
+        walled: whether the bounds are walls the scanner sees and the robot may not cross.
+    """
+
+    def __init__(self, polygons, bounds, walled: bool = True) -> None:
+        b = tuple(float(v) for v in bounds)
+        if len(b) != 4 or not (b[0] < b[2] and b[1] < b[3]):
+            raise ValueError(f"bounds must be (xmin, ymin, xmax, ymax) with min < max, "
+                             f"got {bounds!r}")
+        self.bounds = b
+        self.polygons = []
+        for i, poly in enumerate(polygons):
+            arr = np.asarray(poly, dtype=float)
+            if arr.ndim != 2 or arr.shape[1] != 2 or len(arr) < 3:
+                raise ValueError(f"polygon {i} must be an (M, 2) array with M >= 3, "
+                                 f"got shape {arr.shape}")
+            self.polygons.append(arr)
+        self._grid = None
+        edges = [_polygon_edges(p) for p in self.polygons]
+        self.walled = walled
+        if walled:
+            x0, y0, x1, y1 = b
+            edges.append(_polygon_edges(np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])))
+        self._set_segments(np.vstack(edges) if edges else np.zeros((0, 4)))
+
+    # ------------------------------------------------------------------------------------
+    @classmethod
+    def from_grid(cls, grid, origin_xy, resolution_m: float, walled: bool = True):
+        """A world from an occupancy grid ``grid[ny, nx]`` (True = occupied) whose cell (0, 0)
+        has its lower-left corner at ``origin_xy`` (m), cells ``resolution_m`` wide."""
+        occ = np.asarray(grid, dtype=bool)
+        if occ.ndim != 2 or occ.size == 0:
+            raise ValueError(f"grid must be a non-empty 2-D boolean array, got shape {occ.shape}")
+        if not resolution_m > 0:
+            raise ValueError(f"resolution_m must be > 0, got {resolution_m!r}")
+        ny, nx = occ.shape
+        ox, oy = float(origin_xy[0]), float(origin_xy[1])
+        world = cls([], (ox, oy, ox + nx * resolution_m, oy + ny * resolution_m), walled)
+        padded = np.pad(occ, 1, constant_values=False)
+        segs = []
+        r = resolution_m
+        jj, ii = np.nonzero(occ)
+        x = ox + ii * r
+        y = oy + jj * r
+        # an edge is a boundary when the neighbour across it is free
+        for dj, di, seg in (
+            (0, -1, lambda x, y: (x, y, x, y + r)),
+            (0, 1, lambda x, y: (x + r, y, x + r, y + r)),
+            (-1, 0, lambda x, y: (x, y, x + r, y)),
+            (1, 0, lambda x, y: (x, y + r, x + r, y + r)),
+        ):
+            free = ~padded[jj + 1 + dj, ii + 1 + di]
+            if free.any():
+                segs.append(np.stack(seg(x[free], y[free]), axis=1))
+        world._grid = (occ, (ox, oy), r)
+        extra = np.vstack(segs) if segs else np.zeros((0, 4))
+        world._set_segments(np.vstack([world.segments, extra]))
+        return world
+
+    def _set_segments(self, segments: np.ndarray) -> None:
+        self.segments = np.asarray(segments, dtype=float).reshape(-1, 4)
+        pts = []
+        for x0, y0, x1, y1 in self.segments:
+            n = max(int(math.ceil(math.hypot(x1 - x0, y1 - y0) / BOUNDARY_SPACING_M)), 1)
+            t = np.arange(n + 1) / n
+            pts.append(np.stack([x0 + t * (x1 - x0), y0 + t * (y1 - y0)], axis=1))
+        self.boundary_points = np.vstack(pts) if pts else np.zeros((0, 2))
+
+    # ------------------------------------------------------------------------------------
+    def contains(self, xy) -> bool:
+        """Whether a point lies inside the bounds, (x, y) m."""
+        x, y = float(xy[0]), float(xy[1])
+        x0, y0, x1, y1 = self.bounds
+        return x0 <= x <= x1 and y0 <= y <= y1
+
+    def check_inside(self, xy, what: str = "goal") -> None:
+        """Raise ValueError when ``xy`` is outside the bounds."""
+        if not self.contains(xy):
+            raise ValueError(f"{what} {tuple(float(v) for v in xy)} is outside the world "
+                             f"bounds {self.bounds}")
+
+    def inside_obstacle(self, points) -> np.ndarray:
+        """Whether each point (N, 2) m lies inside an obstacle (or outside walled bounds)."""
+        pts = np.atleast_2d(np.asarray(points, dtype=float))
+        inside = np.zeros(len(pts), dtype=bool)
+        if self._grid is not None:
+            occ, (ox, oy), r = self._grid
+            i = np.floor((pts[:, 0] - ox) / r).astype(int)
+            j = np.floor((pts[:, 1] - oy) / r).astype(int)
+            valid = (i >= 0) & (j >= 0) & (i < occ.shape[1]) & (j < occ.shape[0])
+            inside[valid] = occ[j[valid], i[valid]]
+        for poly in self.polygons:
+            x, y = pts[:, 0:1], pts[:, 1:2]
+            x0, y0 = poly[None, :, 0], poly[None, :, 1]
+            x1, y1 = np.roll(poly[:, 0], -1)[None, :], np.roll(poly[:, 1], -1)[None, :]
+            crosses = (y0 > y) != (y1 > y)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                xi = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
+            inside ^= (np.sum(crosses & (x < xi), axis=1) % 2).astype(bool)
+        if self.walled:
+            inside |= ~np.array([self.contains(p) for p in pts])
+        return inside
+
+    # ------------------------------------------------------------------------------------
+    def cast_rays(self, origin, angles: np.ndarray, max_range_m: float) -> np.ndarray:
+        """Distance along each ray to the first obstacle edge, (B,) m (inf without a hit)."""
+        o = np.asarray(origin, dtype=float)[:2]
+        seg = self.segments
+        if len(seg) == 0:
+            return np.full(len(angles), np.inf)
+        # keep segments that can be within range
+        ax, ay, bx, by = seg.T
+        ex, ey = bx - ax, by - ay
+        l2 = np.maximum(ex * ex + ey * ey, 1e-18)
+        t = np.clip(((o[0] - ax) * ex + (o[1] - ay) * ey) / l2, 0, 1)
+        near = np.hypot(ax + t * ex - o[0], ay + t * ey - o[1]) <= max_range_m
+        ax, ay, ex, ey = ax[near], ay[near], ex[near], ey[near]
+        if len(ax) == 0:
+            return np.full(len(angles), np.inf)
+        dx, dy = np.cos(angles)[:, None], np.sin(angles)[:, None]
+        denom = dx * ey[None, :] - dy * ex[None, :]
+        wx, wy = (ax - o[0])[None, :], (ay - o[1])[None, :]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t_ray = (wx * ey[None, :] - wy * ex[None, :]) / denom
+            s_seg = (wx * dy - wy * dx) / denom
+        valid = (np.abs(denom) > 1e-12) & (t_ray >= 0) & (s_seg >= 0) & (s_seg <= 1)
+        dist = np.where(valid, t_ray, np.inf).min(axis=1)
+        return np.where(dist <= max_range_m, dist, np.inf)
+
+    def scan(self, pose, layout: ScannerLayout | None = None,
+             rng: np.random.Generator | None = None) -> np.ndarray:
+        """Obstacle points p_j seen from ``pose`` (x, y, yaw), world frame, (N, 2) m.
+
+        Range noise needs ``rng`` when ``layout.noise_sigma_m`` > 0.
+        """
+        layout = layout or ScannerLayout()
+        angles = pose[2] + layout.beam_angles()
+        dist = self.cast_rays(pose, angles, layout.max_range_m)
+        hit = np.isfinite(dist)
+        d = dist[hit]
+        if layout.noise_sigma_m > 0:
+            if rng is None:
+                raise ValueError("scanner noise_sigma_m > 0 needs a numpy Generator (rng)")
+            d = np.maximum(d + rng.normal(0.0, layout.noise_sigma_m, d.shape), 0.0)
+        a = angles[hit]
+        return np.stack([pose[0] + d * np.cos(a), pose[1] + d * np.sin(a)], axis=1)
+
+    def observe(self, pose, configuration: str, goal, time_s: float = 0.0,
+                layout: ScannerLayout | None = None, rng: np.random.Generator | None = None,
+                last_reconfiguration_ok: bool | None = None) -> Observation:
+        """The Observation at ``pose`` (the same the PyBullet world builds)."""
+        return Observation(pose=tuple(pose), configuration=configuration,
+                           obstacle_points=self.scan(pose, layout, rng), goal=tuple(goal),
+                           time_s=time_s, last_reconfiguration_ok=last_reconfiguration_ok)
+
+    # ------------------------------------------------------------------------------------
+    def clearance(self, xy, footprint: Footprint, heading: float,
+                  extend_back_m: float = 0.0) -> float:
+        """True clearance of the footprint at (xy, heading) to every obstacle, m (negative
+        when overlapping; accurate to the boundary sampling, ``BOUNDARY_SPACING_M``)."""
+        pos = np.asarray(xy, dtype=float)[:2]
+        reach = footprint.bounding_radius_m + abs(extend_back_m) + 10.0
+        pts = self.boundary_points
+        near = pts[np.hypot(pts[:, 0] - pos[0], pts[:, 1] - pos[1]) <= reach]
+        d = math.inf
+        if len(near):
+            d = float(rectangle_signed_distance(near, pos[None, :], np.array([heading]),
+                                                footprint, extend_back_m).min())
+        if self.inside_obstacle(pos[None, :])[0]:
+            d = min(d, -1e-9)
+        return d
+
+    def _clear_many(self, position, headings, footprint: Footprint) -> np.ndarray:
+        pts = self.boundary_points
+        pos = np.asarray(position, dtype=float)
+        near = pts[np.hypot(pts[:, 0] - pos[0], pts[:, 1] - pos[1])
+                   <= footprint.bounding_radius_m + 0.05]
+        if len(near) == 0:
+            return np.full(len(headings), np.inf)
+        return rectangle_signed_distance(near, np.repeat(pos[None, :], len(headings), 0),
+                                         headings, footprint).min(axis=1)
+
+    def step(self, pose, configuration: str, decision, catalogue,
+             tolerance_m: float = 0.02) -> StepResult:
+        """Execute a decision: turn in place to ``decision.heading_rad`` (sampled so the
+        footprint moves at most ``tolerance_m`` between checks) and reconfigure in place (the
+        turn is made in the more compact of the two shapes), then drive straight (forwards or
+        backwards) to ``decision.target_xy``. Stops before the first colliding pose."""
+        x, y, yaw = (float(v) for v in pose)
+        pos = np.array([x, y])
+        new_cfg = decision.configuration
+        reconf_ok = None
+        heading = float(decision.heading_rad)
+        turn = wrap_angle(heading - yaw)
+        turn_cfg = configuration
+        if new_cfg != configuration:
+            turn_first = turns_in_first(catalogue[configuration], catalogue[new_cfg])
+            place_heading = yaw + turn if turn_first else yaw
+            if not turn_first:
+                turn_cfg = new_cfg
+        fp_turn = catalogue[turn_cfg]
+        n = max(int(math.ceil(abs(turn) * fp_turn.bounding_radius_m / tolerance_m)), 1)
+        headings = yaw + turn * np.arange(1, n + 1) / n
+        if new_cfg != configuration and not turn_first:
+            reconf_ok = self.clearance(pos, catalogue[new_cfg], place_heading) > 0
+            if not reconf_ok:
+                return StepResult((x, y, yaw), configuration, True, False, 0.0)
+            configuration = new_cfg
+        if abs(turn) > 0:
+            clear = self._clear_many(pos, headings, fp_turn) > 0
+            if not clear.all():
+                bad = int(np.argmin(clear))
+                last = float(headings[bad - 1]) if bad > 0 else yaw
+                return StepResult((x, y, last), configuration, True, reconf_ok, 0.0)
+        if new_cfg != configuration:
+            reconf_ok = self.clearance(pos, catalogue[new_cfg], place_heading) > 0
+            if not reconf_ok:
+                return StepResult((x, y, heading), configuration, True, False, 0.0)
+            configuration = new_cfg
+        fp = catalogue[configuration]
+        target = np.asarray(decision.target_xy, dtype=float)
+        travel = float(np.hypot(*(target - pos)))
+        if travel < 1e-9:
+            return StepResult((x, y, heading), configuration, False, reconf_ok, 0.0)
+        along = (target - pos) @ np.array([math.cos(heading), math.sin(heading)])
+        back = travel if along >= 0 else -travel
+        if self.clearance(target, fp, heading, extend_back_m=back) <= 0:
+            # find the last free point along the segment
+            ts = np.linspace(0, 1, max(int(travel / tolerance_m), 2))
+            last = pos
+            for t in ts[1:]:
+                p_t = pos + t * (target - pos)
+                if self.clearance(p_t, fp, heading) <= 0:
+                    break
+                last = p_t
+            return StepResult((float(last[0]), float(last[1]), heading), configuration, True,
+                              reconf_ok, float(np.hypot(*(last - pos))))
+        return StepResult((float(target[0]), float(target[1]), heading), configuration, False,
+                          reconf_ok, travel)
+
+    # ------------------------------------------------------------------------------------
+    def to_grid(self, resolution_m: float = 0.05):
+        """Rasterise the obstacles: (grid[ny, nx] bool, origin_xy, resolution_m). A cell is
+        occupied when its centre is inside an obstacle or an edge passes through it."""
+        if self._grid is not None and math.isclose(self._grid[2], resolution_m):
+            occ, origin, r = self._grid
+            return occ.copy(), origin, r
+        x0, y0, x1, y1 = self.bounds
+        nx = int(math.ceil((x1 - x0) / resolution_m))
+        ny = int(math.ceil((y1 - y0) / resolution_m))
+        xs = x0 + (np.arange(nx) + 0.5) * resolution_m
+        ys = y0 + (np.arange(ny) + 0.5) * resolution_m
+        gx, gy = np.meshgrid(xs, ys)
+        centres = np.stack([gx.ravel(), gy.ravel()], axis=1)
+        saved, self.walled = self.walled, False
+        occ = self.inside_obstacle(centres).reshape(ny, nx)
+        self.walled = saved
+        if len(self.polygons):
+            pts = np.vstack([self.boundary_points])
+            i = np.floor((pts[:, 0] - x0) / resolution_m).astype(int)
+            j = np.floor((pts[:, 1] - y0) / resolution_m).astype(int)
+            ok = (i >= 0) & (j >= 0) & (i < nx) & (j < ny)
+            occ[j[ok], i[ok]] = True
+            if self.walled:
+                occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
+        return occ, (x0, y0), resolution_m
+
+
+# ----------------------------------------------------------------------------------------
+@dataclass
+class EpisodeRecord:
+    """What happened in one planar run.
+
+    Attributes:
+        status: "reached", "timeout", "stuck" or "collision".
+        path: reference point after each step, starting at the start, (M, 2) m.
+        headings: heading after each step, (M,) rad. configurations: one per pose.
+        states: planner state of each decision (string values).
+        decisions: number of decisions made.
+        reconfigurations: reconfigurations made. deadlocks: DL transitions.
+        memory_returns: rule-1 returns started. boundary_following_decisions: decisions in
+            boundary following.
+        min_clearance_m: smallest true clearance at a decided position, m.
+        min_planner_clearance_m: smallest clearance the planner measured at its decisions, m.
+        path_length_m: length of the driven path, m. transitions: the planner's record.
+        memory: the memory table rows (shape-shifting planners).
+        goal_distance: distance to the goal after each step, (M,) m (Fig. 10(b)).
+    """
+
+    status: str
+    path: np.ndarray
+    headings: np.ndarray
+    configurations: list
+    states: list
+    decisions: int
+    reconfigurations: int
+    deadlocks: int
+    memory_returns: int
+    boundary_following_decisions: int
+    min_clearance_m: float
+    min_planner_clearance_m: float
+    path_length_m: float
+    transitions: list = field(default_factory=list)
+    memory: list = field(default_factory=list)
+    goal_distance: np.ndarray | None = None
+    targets: list = field(default_factory=list)
+
+
+def run_episode(world: PlanarWorld, planner, start_pose, goal, configuration: str | None = None,
+                max_decisions: int = 1500, layout: ScannerLayout | None = None,
+                rng: np.random.Generator | None = None, stuck_decisions: int = 60,
+                goal_tolerance_m: float | None = None,
+                record_decisions: bool = False) -> EpisodeRecord:
+    """Run ``planner`` in ``world`` from ``start_pose`` (x, y, yaw) to ``goal`` (x, y).
+
+    Stops when the goal is within the planner's goal tolerance ("reached"), on a collision,
+    when the robot has not moved 1 cm over ``stuck_decisions`` decisions ("stuck"), or after
+    ``max_decisions`` ("timeout"). ``rng`` drives the scanner noise only.
+    """
+    world.check_inside(goal, "goal")
+    world.check_inside(start_pose[:2], "start")
+    catalogue = planner.catalogue
+    configuration = configuration or getattr(planner, "home", catalogue.travelling)
+    if configuration not in catalogue:
+        raise ValueError(f"unknown configuration {configuration!r}; catalogue has "
+                         f"{', '.join(catalogue)}")
+    if world.clearance(start_pose[:2], catalogue[configuration], start_pose[2]) <= 0:
+        raise ValueError(f"start pose {tuple(start_pose)} collides in configuration "
+                         f"{configuration!r}")
+    tol = goal_tolerance_m if goal_tolerance_m is not None else planner.params.goal_tolerance_m
+    planner.reset(start_pose, goal, configuration)
+    pose = tuple(float(v) for v in start_pose)
+    goal = (float(goal[0]), float(goal[1]))
+    path, heads, cfgs, states, targets = [pose[:2]], [pose[2]], [configuration], [], []
+    min_true = math.inf
+    min_planner = math.inf
+    status = "timeout"
+    last_ok = None
+    still = 0
+    decisions = []
+    for i in range(max_decisions):
+        if math.dist(pose[:2], goal) <= tol:
+            status = "reached"
+            break
+        obs = world.observe(pose, configuration, goal, float(i), layout, rng, last_ok)
+        dec = planner.decide(obs)
+        if record_decisions:
+            decisions.append(dec)
+        states.append(dec.state.value if isinstance(dec.state, PlannerState) else str(dec.state))
+        targets.append(dec.target_goal)
+        moved = math.dist(dec.target_xy, pose[:2]) > 1e-9
+        if moved:
+            min_planner = min(min_planner, dec.clearance_m)
+            min_true = min(min_true, world.clearance(dec.target_xy,
+                                                     catalogue[dec.configuration],
+                                                     dec.heading_rad))
+        res = world.step(pose, configuration, dec, catalogue, planner.params.sweep_tolerance_m)
+        last_ok = res.reconfiguration_ok
+        moved_m = math.dist(res.pose[:2], pose[:2])
+        pose, configuration = res.pose, res.configuration
+        path.append(pose[:2])
+        heads.append(pose[2])
+        cfgs.append(configuration)
+        if res.collided:
+            status = "collision"
+            break
+        still = still + 1 if moved_m < 0.01 else 0
+        if still >= stuck_decisions:
+            status = "stuck"
+            break
+    else:
+        if math.dist(pose[:2], goal) <= tol:
+            status = "reached"
+    path_arr = np.asarray(path, dtype=float)
+    transitions = list(getattr(planner, "transitions", []))
+    memory = planner.memory.as_rows() if getattr(planner, "memory", None) is not None else []
+    recon = sum(1 for a, b in zip(cfgs[:-1], cfgs[1:], strict=True) if a != b)
+    record = EpisodeRecord(
+        status=status,
+        path=path_arr,
+        headings=np.asarray(heads),
+        configurations=cfgs,
+        states=states,
+        decisions=len(states),
+        reconfigurations=recon,
+        deadlocks=sum(1 for t in transitions if t.reason == Reason.DEADLOCK.value),
+        memory_returns=sum(1 for t in transitions if t.reason == Reason.MEMORY_RETURN.value),
+        boundary_following_decisions=sum(
+            1 for s in states if s == PlannerState.BOUNDARY_FOLLOWING.value),
+        min_clearance_m=min_true,
+        min_planner_clearance_m=min_planner,
+        path_length_m=float(np.hypot(*np.diff(path_arr, axis=0).T).sum()),
+        transitions=transitions,
+        memory=memory,
+        goal_distance=np.hypot(path_arr[:, 0] - goal[0], path_arr[:, 1] - goal[1]),
+        targets=targets,
+    )
+    if record_decisions:
+        record.decision_list = decisions
+    return record

@@ -1,0 +1,188 @@
+"""Reaching The Goal (paper III.A, eqs. (1)-(7)).
+
+Candidate generation, the candidates' clearance D_k and admissibility, the cost f and the
+eq. (7) perturbation. All functions are vectorised over the c3 candidates.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.footprint import Footprint
+from planner.geometry import (
+    body_heading,
+    footprint_clearance,
+    rectangle_signed_distance,
+    turn_is_clear,
+    wrap_angle,
+)
+from planner.params import PlannerParams
+
+
+@dataclass
+class Candidates:
+    """The c3 candidate positions x_i(k) of one decision.
+
+    Attributes:
+        positions: (c3, 2) m. headings: motion directions theta_k, (c3,) rad.
+        body_headings: the robot's heading at each candidate, theta_k or theta_k + pi (it
+            drives forwards or backwards, whichever needs the smaller turn), (c3,) rad.
+        turns: signed turn in place from the current heading, (c3,) rad.
+        directions: +1 driving forwards, -1 backwards, (c3,).
+        step_m: lambda after eq. (3), m. nearest_m: min |q_{i-1} - p_j|, m (inf if none).
+    """
+
+    positions: np.ndarray
+    headings: np.ndarray
+    body_headings: np.ndarray
+    turns: np.ndarray
+    directions: np.ndarray
+    step_m: float
+    nearest_m: float
+
+
+def nearest_distance(points: np.ndarray, position: np.ndarray) -> float:
+    """min_j |q_{i-1} - p_j|, m (inf without points)."""
+    if len(points) == 0:
+        return math.inf
+    return float(np.hypot(points[:, 0] - position[0], points[:, 1] - position[1]).min())
+
+
+def step_length(nearest_m: float, goal_distance_m: float, params: PlannerParams,
+                rng: np.random.Generator) -> float:
+    """lambda of eq. (2), bounded to [min_step, max_step], then clipped by eq. (3), m."""
+    u = rng.random()
+    if math.isfinite(nearest_m):
+        lam = params.step_gain * nearest_m + params.step_disturbance * nearest_m * (2 * u - 1)
+    else:
+        lam = params.max_step_m
+    lam = min(max(lam, params.min_step_m), params.max_step_m)  # eq. (2), bounded
+    return min(lam, goal_distance_m)  # eq. (3)
+
+
+def candidate_headings(heading: float, params: PlannerParams,
+                       rng: np.random.Generator) -> np.ndarray:
+    """theta_k, k = 1..c3 (eq. 2): theta_1 is the current heading plus the c4 disturbance,
+    each next one 2 pi / c3 further plus its own disturbance. Returns (c3,) rad."""
+    c3 = int(params.candidate_count)
+    noise = (math.pi / params.heading_disturbance_divisor) * (2 * rng.random(c3) - 1)
+    steps = np.full(c3, 2 * math.pi / c3)
+    steps[0] = 0.0
+    return heading + np.cumsum(steps) + noise  # eq. (2)
+
+
+def generate_candidates(points: np.ndarray, position: np.ndarray, heading: float,
+                        target: np.ndarray, params: PlannerParams,
+                        rng: np.random.Generator) -> Candidates:
+    """Eqs. (1)-(3): x_i(k) = q_{i-1} + (lambda, theta_k) in polar form."""
+    nearest = nearest_distance(points, position)
+    goal_distance = float(np.hypot(*(np.asarray(target) - position)))
+    lam = step_length(nearest, goal_distance, params, rng)
+    theta = candidate_headings(heading, params, rng)
+    positions = position[None, :] + lam * np.stack([np.cos(theta), np.sin(theta)], axis=1)
+    body, turns, direction = body_heading(np.atleast_1d(theta), heading)
+    return Candidates(positions, np.atleast_1d(wrap_angle(theta)), body, turns, direction, lam,
+                      nearest)
+
+
+def turns_in_first(current: Footprint, new: Footprint) -> bool:
+    """Order of a reconfiguration and an in-place turn: the turn is made in the more compact
+    shape (smaller bounding radius), so True means "turn in the current shape, then
+    reconfigure at the new heading", False "reconfigure, then turn in the new shape"."""
+    return current.bounding_radius_m <= new.bounding_radius_m
+
+
+def motion_admissible(points: np.ndarray, position: np.ndarray, heading: float,
+                      end_positions: np.ndarray, end_headings: np.ndarray, turns: np.ndarray,
+                      footprint: Footprint, params: PlannerParams,
+                      reconfigure_from: Footprint | None = None
+                      ) -> tuple[np.ndarray, np.ndarray]:
+    """Clearance D_k at each end pose and whether the whole motion there is admissible.
+
+    A motion is: turn in place by ``turns`` to ``end_headings`` (body headings), then drive
+    straight (forwards or backwards along the body axis) to the end position, in
+    ``footprint``. With ``reconfigure_from`` (the current shape, when it differs) the
+    reconfiguration is made in place at q_{i-1}, before or after the turn as
+    :func:`turns_in_first` says. Admissible when D_k > d_s at the end (eq. 4;
+    ``clearance_metric`` picks the distance) and the turn, the reconfigured pose and the
+    straight drive keep a clearance > ``sweep_tolerance_m`` from every point.
+
+    Returns:
+        (D_k (K,) m, admissible (K,) bool).
+    """
+    end_positions = np.atleast_2d(end_positions)
+    end_headings = np.atleast_1d(end_headings)
+    turns = np.atleast_1d(np.asarray(turns, dtype=float))
+    clearance = footprint_clearance(points, end_positions, end_headings, footprint,
+                                    params.clearance_metric)
+    ok = clearance > params.safe_distance_m  # eq. (4): abolished when d_Xk(1) <= d_s
+    if len(points) == 0 or not ok.any():
+        return clearance, ok
+    tol = params.sweep_tolerance_m
+    idx = np.flatnonzero(ok)
+    delta = end_positions[idx] - position[None, :]
+    travel = np.hypot(*delta.T)
+    forwards = delta[:, 0] * np.cos(end_headings[idx]) + delta[:, 1] * np.sin(end_headings[idx])
+    travel = np.where(forwards >= 0, travel, -travel)
+    swept = rectangle_signed_distance(points, end_positions[idx], end_headings[idx],
+                                      footprint, extend_back_m=travel).min(axis=1)
+    ok[idx] = swept > tol
+    turn_fp = footprint
+    if reconfigure_from is not None and ok.any():
+        idx = np.flatnonzero(ok)
+        if turns_in_first(reconfigure_from, footprint):
+            turn_fp = reconfigure_from
+            placed_headings = end_headings[idx]
+        else:
+            placed_headings = np.array([heading])
+        here = footprint_clearance(points, position, placed_headings, footprint)
+        ok[idx] = here > tol
+    idx = np.flatnonzero(ok)
+    if len(idx):
+        ok[idx] = turn_is_clear(points, position, heading, turns[idx], turn_fp, tol)
+    return clearance, ok
+
+
+def goal_cost(clearance: np.ndarray, positions: np.ndarray, target: np.ndarray,
+              params: PlannerParams) -> np.ndarray:
+    """f_k = K / (1 + D_k^2) + d_goal(k) (eqs. 5-6), (K,) m; D_k = inf gives the bare
+    goal distance."""
+    d_goal = np.hypot(positions[:, 0] - target[0], positions[:, 1] - target[1])  # eq. (6)
+    with np.errstate(over="ignore"):
+        obstacle = params.distance_factor_m / (1.0 + np.square(clearance))
+    return obstacle + d_goal  # eq. (5)
+
+
+def perturb(points: np.ndarray, position: np.ndarray, heading: float, chosen: np.ndarray,
+            footprint: Footprint, params: PlannerParams, rng: np.random.Generator,
+            reconfigure_from: Footprint | None = None) -> tuple[np.ndarray, float, float]:
+    """Eq. (7): q_i = f(x_i(k)) + (rand - 1/2), here scaled by ``perturbation_m`` per axis.
+
+    The offset per axis is at most a quarter of the step (so it cannot reverse a short step)
+    and is halved up to ``perturbation_retries`` times while the perturbed motion is
+    not admissible (it must keep D > d_s); if none is, the unperturbed point is kept.
+
+    Returns:
+        (q_i (2,) m, body heading rad, clearance m) of the kept point.
+    """
+    step = float(np.hypot(*(chosen - position)))
+    scale = min(params.perturbation_m, 0.5 * step)  # never more than a quarter step per axis
+    offset = scale * (rng.random(2) - 0.5)  # eq. (7)
+    base_heading, _, _ = body_heading(
+        math.atan2(chosen[1] - position[1], chosen[0] - position[0]), heading)
+    if params.perturbation_m == 0:
+        d0 = footprint_clearance(points, chosen, np.array([base_heading]), footprint,
+                                 params.clearance_metric)[0]
+        return chosen, base_heading, float(d0)
+    scales = 0.5 ** np.arange(params.perturbation_retries + 1)
+    tries = np.vstack([chosen[None, :] + scales[:, None] * offset[None, :], chosen[None, :]])
+    heads, turns, _ = body_heading(
+        np.arctan2(tries[:, 1] - position[1], tries[:, 0] - position[0]), heading)
+    clearance, ok = motion_admissible(points, position, heading, tries, heads, turns,
+                                      footprint, params, reconfigure_from)
+    good = np.flatnonzero(ok)
+    pick = int(good[0]) if len(good) else len(tries) - 1
+    return tries[pick], float(heads[pick]), float(clearance[pick])
