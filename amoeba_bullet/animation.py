@@ -1,0 +1,97 @@
+"""Animations of runs: TinyRenderer frames of the robot beside the top-down view."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+
+def render_frame(client: int, target_xyz, yaw_deg: float, width: int = 320, height: int = 240,
+                 distance: float = 4.5, pitch_deg: float = -35.0) -> np.ndarray:
+    """An RGB image (height, width, 3) uint8 from a camera looking at ``target_xyz`` (m),
+    rendered with PyBullet's TinyRenderer (works without a display or GPU)."""
+    import pybullet as p
+
+    view = p.computeViewMatrixFromYawPitchRoll(
+        cameraTargetPosition=list(target_xyz), distance=distance, yaw=yaw_deg,
+        pitch=pitch_deg, roll=0, upAxisIndex=2, physicsClientId=client)
+    proj = p.computeProjectionMatrixFOV(fov=60, aspect=width / height, nearVal=0.05,
+                                        farVal=40.0, physicsClientId=client)
+    _, _, rgba, _, _ = p.getCameraImage(width, height, view, proj,
+                                        renderer=p.ER_TINY_RENDERER, physicsClientId=client)
+    return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
+
+
+class GifRecorder:
+    """Collects a frame every ``every_s`` simulated seconds of a Simulation (bullet engine:
+    a chase-camera render; either engine: the top-down view so far) and writes a GIF."""
+
+    def __init__(self, sim, every_s: float = 1.5, size: tuple[int, int] = (320, 240)) -> None:
+        self.sim = sim
+        self.every_s = every_s
+        self.size = size
+        self.frames: list[tuple[np.ndarray | None, int]] = []
+        self._next_t = 0.0
+        if sim.engine == "bullet":
+            sim.robot.on_control.append(self._on_control)
+
+    def _on_control(self, robot) -> None:
+        t = self.sim.current_time()
+        if t < self._next_t:
+            return
+        self._next_t = t + self.every_s
+        x, y, yaw = robot.pose()
+        img = render_frame(self.sim.world.client, (x, y, 0.2), math.degrees(yaw) - 90,
+                           *self.size)
+        self.frames.append((img, len(self.sim.trajectory)))
+
+    def write(self, path: Path, fps: float = 8.0) -> Path:
+        import imageio.v2 as imageio
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from amoeba_bullet.figures import STATE_COLOURS, draw_scene
+
+        frames = self.frames or [(None, i) for i in
+                                 range(1, len(self.sim.trajectory) + 1,
+                                       max(1, len(self.sim.trajectory) // 60))]
+        traj = self.sim.trajectory
+        w, h = self.size
+        images = []
+        fig, ax = plt.subplots(figsize=(w / 80, h / 80), dpi=80)
+        for img, upto in frames:
+            ax.clear()
+            draw_scene(ax, self.sim.scene)
+            xy = np.array([[r["x"], r["y"]] for r in traj[:max(upto, 1)]])
+            colour = STATE_COLOURS.get(traj[max(upto, 1) - 1]["state"], "k")
+            ax.plot(xy[:, 0], xy[:, 1], color=colour, lw=1.5)
+            ax.plot(xy[-1, 0], xy[-1, 1], "o", color=colour, ms=4)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            ax.set_xlabel("")
+            ax.set_ylabel("")
+            fig.subplots_adjust(0, 0, 1, 1)
+            fig.canvas.draw()
+            top = np.asarray(fig.canvas.buffer_rgba())[:, :, :3]
+            top = _fit(top, h)
+            panel = top if img is None else np.concatenate([img, top], axis=1)
+            images.append(panel)
+        plt.close(fig)
+        widest = max(i.shape[1] for i in images)
+        images = [np.pad(i, ((0, 0), (0, widest - i.shape[1]), (0, 0)), constant_values=255)
+                  for i in images]
+        imageio.mimsave(path, images, duration=1.0 / fps, loop=0)
+        return Path(path)
+
+
+def _fit(img: np.ndarray, height: int) -> np.ndarray:
+    """Nearest-neighbour resize of ``img`` to ``height`` rows, keeping the aspect ratio."""
+    scale = height / img.shape[0]
+    width = max(1, int(round(img.shape[1] * scale)))
+    rows = np.minimum((np.arange(height) / scale).astype(int), img.shape[0] - 1)
+    cols = np.minimum((np.arange(width) / scale).astype(int), img.shape[1] - 1)
+    return img[rows][:, cols]

@@ -1,0 +1,77 @@
+"""``amoeba-bullet demo``: the main job, headless. Generates a collapsed building, runs the
+shape-shifting planner and the fixed-shape robot on it in physics, and writes results,
+figures and a point cloud."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+EPILOG = """examples:
+  amoeba-bullet demo --out out/demo
+  amoeba-bullet demo --seed 3 --engine planar --out out/demo-planar
+
+writes into OUT: scene/ (the generated building), shape-shifting/ and fixed/ (result.json,
+trajectory.csv, path.png, distance.png each), compare.png (both paths), cloud.ply (the
+shape-shifting run's scans) and summary.json.
+"""
+
+
+def register(sub) -> None:
+    ap = sub.add_parser(
+        "demo", help="generate a building, run shape-shifting and fixed, write everything",
+        description=__doc__, epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
+    ap.add_argument("--seed", type=int, default=0, help="planner seed (default 0)")
+    ap.add_argument("--scene", default="narrow-passage",
+                    help="scene file or preset to run in (default: the narrow-passage "
+                    "preset); 'generate' makes a new collapsed building from --building-seed")
+    ap.add_argument("--building-seed", type=int, default=7,
+                    help="generator seed when --scene generate (default 7)")
+    ap.add_argument("--engine", choices=("bullet", "planar"), default="bullet")
+    ap.add_argument("--max-time", type=float, default=600.0, metavar="S",
+                    help="simulated time budget per run (default 600 s)")
+    ap.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from amoeba_bullet.commands.export_cloud_cmd import export_run_cloud
+    from amoeba_bullet.figures import overlay_figure
+    from amoeba_bullet.run_output import atomic_write_text, prepare_out_dir, write_run
+    from amoeba_bullet.simulation import Simulation, load_scene
+
+    out = prepare_out_dir(args.out)
+    if args.scene == "generate":
+        from amoeba_bullet.scene import generate_building, write_building
+
+        scene, meta = generate_building(args.building_seed)
+        files = write_building(scene, meta, out / "scene")
+        scene_ref = str(files["scene"])
+    else:
+        scene_ref = args.scene
+    scene = load_scene(scene_ref)
+    summary = {"scene": scene.name, "engine": args.engine, "runs": {}}
+    overlay = []
+    for planner, cfg in (("shape-shifting", None), ("fixed", "T")):
+        print(f"running {planner} in {scene.name} ({args.engine}) ...", flush=True)
+        with Simulation(scene, planner=planner, seed=args.seed, engine=args.engine,
+                        configuration=cfg, max_time_s=args.max_time,
+                        record_points=planner == "shape-shifting") as sim:
+            sim.run(progress=True)
+            res = write_run(sim, out / planner)
+            overlay.append((planner, sim.trajectory))
+        summary["runs"][planner] = {
+            k: res[k] for k in ("status", "path_length_m", "oracle_length_m", "decisions",
+                                "sim_time_s", "wall_time_s", "boundary_following_decisions",
+                                "final_distance_m")}
+        summary["runs"][planner]["reconfigurations"] = len(res["reconfigurations"])
+    overlay_figure(scene, overlay, out / "compare.png",
+                   title=f"{scene.name}: shape-shifting vs fixed T")
+    if (out / "shape-shifting" / "scans.npz").exists():
+        summary["cloud"] = export_run_cloud(out / "shape-shifting", out / "cloud.ply")
+    atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    print(json.dumps(summary, indent=2))
+    print(f"results, figures and the point cloud are in {Path(out).resolve()}")
+    return 0

@@ -1,0 +1,65 @@
+"""Writing a run's files: result.json, trajectory.csv, path.png, distance.png, scans.npz."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from amoeba_bullet.errors import UserInputError
+
+
+def prepare_out_dir(out: str | os.PathLike) -> Path:
+    """Create ``out`` (and parents) or raise a one-line error if it cannot be written."""
+    path = Path(out)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UserInputError(
+            f"--out {str(path)!r}: cannot create the folder ({exc.strerror})") from None
+    if not path.is_dir() or not os.access(path, os.W_OK):
+        raise UserInputError(f"--out {str(path)!r}: is not a writable folder")
+    return path
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write via a temporary file and rename, so a reader never sees half a file."""
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def write_run(sim, out: str | os.PathLike, figures: bool = True) -> dict:
+    """Write every file of a finished :class:`~amoeba_bullet.simulation.Simulation` into
+    ``out``; returns the result dict (with ``files``)."""
+    from amoeba_bullet.figures import distance_figure, path_figure
+    from amoeba_bullet.simulation import write_trajectory_csv
+
+    out = prepare_out_dir(out)
+    result = sim.result()
+    files = {"result": "result.json", "trajectory": "trajectory.csv"}
+    write_trajectory_csv(sim.trajectory, out / "trajectory.csv")
+    if sim.points:
+        np.savez_compressed(
+            out / "scans.npz",
+            points=np.concatenate(sim.points),
+            scan_index=np.concatenate([np.full(len(p), i, np.int32)
+                                       for i, p in enumerate(sim.points)]),
+            time_s=np.array(sim.point_times),
+            origins=np.array(sim.sensor_origins),
+        )
+        files["scans"] = "scans.npz"
+    if figures:
+        memory = getattr(sim.planner, "memory", None)
+        targets = [row["P_mi"] for row in memory.as_rows()] if memory is not None else None
+        path_figure(sim.scene, result, sim.trajectory, out / "path.png",
+                    memory_targets=targets or None)
+        dists = [r.distance_to_goal_m for r in sim.decisions]
+        distance_figure(dists, out / "distance.png",
+                        title=f"{result['planner']}: distance to the goal")
+        files.update(path="path.png", distance="distance.png")
+    result["files"] = files
+    atomic_write_text(out / "result.json", json.dumps(result, indent=2, sort_keys=True) + "\n")
+    return result

@@ -1,0 +1,463 @@
+"""The sense-plan-act loop: Scene -> World -> Scanner -> Observation -> Planner -> Decision
+-> Robot -> physics -> trajectory record -> result.
+
+:class:`Simulation` ties one scene, one robot, one scanner and one planner together.
+:meth:`Simulation.step` is one cycle (returns a :class:`StepRecord` a notebook can print or
+plot) and :meth:`Simulation.run` runs to the end and returns the result as a dict with the
+fields of ``result.json``.
+
+Two engines run the same loop from the same scene file and the same planner object:
+
+* ``bullet``: PyBullet physics; the tracks drive the robot to each ``q_i`` under closed-loop
+  control and a change of configuration is actuated with the joint motors;
+* ``planar``: the planner package's kinematic 2-D world, for fast experiments.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from amoeba_bullet.configurations import ConfigurationCatalogue, default_catalogue
+from amoeba_bullet.errors import UserInputError
+
+ENGINES = ("bullet", "planar")
+STATUSES = ("reached", "timeout", "stuck", "tipped_over")
+
+
+def planner_catalogue(cat: ConfigurationCatalogue | None = None):
+    """The planner's footprint catalogue built from the robot's configurations."""
+    from planner.footprint import Footprint, FootprintCatalogue
+
+    cat = cat or default_catalogue()
+    fps = [Footprint(c.name, c.code, c.footprint.length_m, c.footprint.width_m,
+                     c.footprint.offset_m) for c in cat]
+    return FootprintCatalogue(fps, travelling="T", narrow="d")
+
+
+def load_scene(scene) -> object:
+    """A :class:`~amoeba_bullet.scene.Scene` from a Scene, a file path or a preset name."""
+    from amoeba_bullet.scene import Scene, resolve_scene
+
+    if isinstance(scene, Scene):
+        return scene
+    return Scene.load(resolve_scene(str(scene)))
+
+
+def parse_params(items: list[str] | None) -> dict:
+    """``KEY=VALUE`` strings (``--param``) to a dict of floats/ints/bools."""
+    out: dict = {}
+    for item in items or []:
+        if "=" not in item:
+            raise UserInputError(f"--param {item!r}: expected KEY=VALUE, e.g. c3=16")
+        key, _, raw = item.partition("=")
+        key, raw = key.strip(), raw.strip()
+        if not key or not raw:
+            raise UserInputError(f"--param {item!r}: expected KEY=VALUE, e.g. c3=16")
+        low = raw.lower()
+        if low in ("true", "false"):
+            value: object = low == "true"
+        else:
+            try:
+                value = int(raw)
+            except ValueError:
+                try:
+                    value = float(raw)
+                except ValueError:
+                    raise UserInputError(
+                        f"--param {item!r}: value {raw!r} is not a number") from None
+        out[key] = value
+    return out
+
+
+@dataclass
+class StepRecord:
+    """One sense-plan-act cycle."""
+
+    index: int
+    time_s: float
+    pose: tuple[float, float, float]
+    configuration: str
+    state: str
+    target_xy: tuple[float, float]
+    reason: str | None
+    n_points: int
+    reconfiguration: dict | None = None
+    moved_m: float = 0.0
+    clearance_m: float = math.inf
+    distance_to_goal_m: float = math.nan
+    candidates: np.ndarray | None = None
+
+
+@dataclass
+class _Track:
+    rows: list[dict] = field(default_factory=list)
+
+
+class Simulation:
+    """One run of one planner in one scene.
+
+    Args:
+        scene: a Scene, a scene file path or a preset name.
+        planner: planner name (``planner.PLANNER_NAMES``).
+        seed: seeds the planner's Generator and the scanner noise.
+        engine: ``bullet`` or ``planar``.
+        configuration: the shape to start in (default: travelling, or the fixed planner's).
+        params: planner parameters (field names or the paper's symbols).
+        max_time_s: simulated time budget; max_decisions: decision budget.
+        stuck_decisions: decisions without 1 cm of progress before giving up ("stuck").
+        noise_std_m: scanner range noise (m).
+        gui: open the PyBullet window (falls back to headless without a display).
+        record_points: keep every scan's world points (for point-cloud export).
+    """
+
+    def __init__(
+        self,
+        scene,
+        planner: str = "shape-shifting",
+        seed: int = 0,
+        engine: str = "bullet",
+        configuration: str | None = None,
+        params: dict | None = None,
+        max_time_s: float = 900.0,
+        max_decisions: int = 600,
+        stuck_decisions: int = 40,
+        noise_std_m: float = 0.0,
+        gui: bool = False,
+        record_points: bool = False,
+    ) -> None:
+        import planner as planner_pkg
+        from planner.params import PlannerParams
+
+        if engine not in ENGINES:
+            raise UserInputError(f"unknown engine {engine!r}; valid engines are "
+                                 f"{', '.join(ENGINES)}")
+        if planner not in planner_pkg.PLANNER_NAMES:
+            raise UserInputError(f"unknown planner {planner!r}; valid planners are "
+                                 f"{', '.join(planner_pkg.PLANNER_NAMES)}")
+        self.scene = load_scene(scene)
+        if self.scene.start is None or self.scene.goal is None:
+            raise UserInputError(f"scene {self.scene.name!r} has no start or no goal")
+        self.catalogue = default_catalogue()
+        self.fp_catalogue = planner_catalogue(self.catalogue)
+        cfg = configuration or "T"
+        if cfg not in self.catalogue.names:
+            raise UserInputError(f"unknown configuration {cfg!r}; valid names are "
+                                 f"{', '.join(self.catalogue.names)}")
+        try:
+            self.params = PlannerParams.from_mapping(params or {})
+            self.params.validate()
+        except ValueError as exc:
+            raise UserInputError(f"--param: {exc}") from None
+        self.planner_name, self.seed, self.engine = planner, int(seed), engine
+        self.max_time_s, self.max_decisions = float(max_time_s), int(max_decisions)
+        self.stuck_decisions = int(stuck_decisions)
+        self.rng = np.random.default_rng(self.seed + 7919)
+        self.noise_std_m = float(noise_std_m)
+        self.record_points = record_points
+        self.start = (*self.scene.start.xy, math.radians(self.scene.start.yaw_deg))
+        self.goal = tuple(self.scene.goal.xy)
+        kw = {}
+        if planner == "fixed":
+            kw["configuration"] = cfg
+        if planner == "oracle":
+            grid, origin, res = self.scene.occupancy_grid(0.05)
+            kw.update(grid=grid, origin_xy=origin, resolution_m=res)
+        try:
+            self.planner = planner_pkg.make_planner(planner, self.fp_catalogue, self.params,
+                                                    seed=self.seed, **kw)
+        except ValueError as exc:
+            raise UserInputError(str(exc)) from None
+        self.planner.reset(self.start, self.goal, cfg)
+        self.configuration = cfg
+        self.sim_time_s = 0.0
+        self.decisions: list[StepRecord] = []
+        self.reconfigurations: list[dict] = []
+        self.trajectory: list[dict] = []
+        self.points: list[np.ndarray] = []
+        self.point_times: list[float] = []
+        self.sensor_origins: list[np.ndarray] = []
+        self.contacts_with_scene = 0
+        self.min_clearance_m = math.inf
+        self.status: str | None = None
+        self._last_ok: bool | None = None
+        self._still = 0
+        self._wall0 = time.perf_counter()
+        if engine == "bullet":
+            self._init_bullet(gui)
+        else:
+            self._init_planar()
+        self._record_row()
+
+    # -- engines ---------------------------------------------------------------------------
+    def _init_bullet(self, gui: bool) -> None:
+        from amoeba_bullet.robot import Robot
+        from amoeba_bullet.scanner import LaserScanner, ScannerParams
+        from amoeba_bullet.scene import load_into_bullet
+        from amoeba_bullet.world import World
+
+        self.world = World(gui=gui, floor=False)
+        self.handle = load_into_bullet(self.world.client, self.scene)
+        self.world.floor_id = self.handle.floor_id
+        self.robot = Robot(self.world, self.start[:2], self.start[2], self.configuration,
+                           catalogue=self.catalogue)
+        self.scanner = LaserScanner(
+            self.world.client, ScannerParams(noise_std_m=self.noise_std_m),
+            mount=(self.robot.body, self.robot.laser_link))
+        self.world.step(48)  # let the robot settle on its tracks
+        self._scene_ids = set(self.handle.body_ids)
+        self._ctrl_count = 0
+        self.robot.on_control.append(self._on_control)
+
+    def _init_planar(self) -> None:
+        from planner.planar_world import PlanarWorld, ScannerLayout
+
+        sx, sy = self.scene.size
+        self.planar = PlanarWorld(self.scene.obstacle_polygons(), (0.0, 0.0, sx, sy))
+        self.layout = ScannerLayout(noise_std_m=self.noise_std_m) if self.noise_std_m else None
+        self.pose = tuple(float(v) for v in self.start)
+
+    def _on_control(self, robot) -> None:
+        self._ctrl_count += 1
+        if self._ctrl_count % 6 == 0:  # 10 Hz trajectory rows
+            self._record_row()
+        if self._ctrl_count % 3 == 0:
+            import pybullet as p
+
+            for c in p.getContactPoints(bodyA=robot.body, physicsClientId=self.world.client):
+                if c[2] in self._scene_ids:
+                    self.contacts_with_scene += 1
+                    break
+
+    def current_pose(self) -> tuple[float, float, float]:
+        if self.engine == "bullet":
+            return self.robot.pose()
+        return self.pose
+
+    def current_time(self) -> float:
+        return self.world.sim_time_s if self.engine == "bullet" else self.sim_time_s
+
+    def arm_angles(self) -> np.ndarray:
+        if self.engine == "bullet":
+            return self.robot.arm_angles()
+        return self.catalogue[self.configuration].joint_vector()
+
+    def _record_row(self) -> None:
+        x, y, yaw = self.current_pose()
+        q = self.arm_angles()
+        state = self.decisions[-1].state if self.decisions else "reaching_goal"
+        self.trajectory.append({
+            "time_s": round(self.current_time(), 4), "x": round(x, 5), "y": round(y, 5),
+            "yaw": round(yaw, 5), "configuration": self.configuration, "state": state,
+            **{f"q_{i}": round(float(v), 5) for i, v in enumerate(q)},
+        })
+
+    def _sense(self) -> np.ndarray:
+        if self.engine == "bullet":
+            scan = self.scanner.scan(rng=self.rng if self.noise_std_m else None,
+                                     time_s=self.current_time())
+            if self.record_points:
+                self.points.append(scan.points_world.astype(np.float32))
+                self.point_times.append(self.current_time())
+                self.sensor_origins.append(np.asarray(scan.origin_world))
+            return scan.planar_points
+        return self.planar.scan(self.pose, self.layout, self.rng if self.noise_std_m else None)
+
+    # -- the loop --------------------------------------------------------------------------
+    def done(self) -> bool:
+        return self.status is not None
+
+    def step(self) -> StepRecord:
+        """One sense-plan-act cycle; sets :attr:`status` when the run ends."""
+        from planner.observation import Observation
+        from planner.planar_world import StepResult  # noqa: F401 - documents the planar path
+
+        if self.status is not None:
+            raise RuntimeError(f"the run has ended ({self.status})")
+        pose = self.current_pose()
+        pts = self._sense()
+        obs = Observation(pose, self.configuration, pts, self.goal, self.current_time(),
+                          self._last_ok)
+        dec = self.planner.decide(obs)
+        state = getattr(dec.state, "value", str(dec.state))
+        rec = StepRecord(len(self.decisions), self.current_time(), pose, self.configuration,
+                         state, tuple(map(float, dec.target_xy)), dec.reason, len(pts),
+                         clearance_m=float(dec.clearance_m), candidates=dec.candidates)
+        self.decisions.append(rec)
+        if math.dist(dec.target_xy, pose[:2]) > 1e-6 and math.isfinite(dec.clearance_m):
+            self.min_clearance_m = min(self.min_clearance_m, float(dec.clearance_m))
+        if self.engine == "bullet":
+            self._act_bullet(dec, rec)
+        else:
+            self._act_planar(dec, rec)
+        new_pose = self.current_pose()
+        rec.moved_m = math.dist(new_pose[:2], pose[:2])
+        rec.distance_to_goal_m = math.dist(new_pose[:2], self.goal)
+        self._record_row()
+        self._still = self._still + 1 if rec.moved_m < 0.01 else 0
+        self._check_end(rec)
+        return rec
+
+    def _act_bullet(self, dec, rec: StepRecord) -> None:
+        robot = self.robot
+        self._last_ok = None
+        if dec.configuration != self.configuration:
+            xy = self.current_pose()[:2]
+            res = robot.reconfigure(dec.configuration)
+            self._last_ok = res.reached
+            entry = {"decision": rec.index, "xy": [round(xy[0], 4), round(xy[1], 4)],
+                     **res.as_dict(), "ok": res.reached}
+            entry["from"] = self.configuration
+            self.reconfigurations.append(entry)
+            rec.reconfiguration = entry
+            if not res.reached:
+                # Report to the planner and do not move on with a half-changed shape.
+                back = robot.reconfigure(self.configuration)
+                if not back.reached:
+                    self.configuration = robot.catalogue.match(robot.arm_angles()) or \
+                        self.configuration
+                return
+            self.configuration = dec.configuration
+        dist = math.dist(dec.target_xy, self.current_pose()[:2])
+        timeout = 8.0 + 4.0 * dist / robot.drive_params.max_speed_m_s
+        robot.drive_to(dec.target_xy, timeout_s=timeout, tolerance_m=0.06)
+
+    def _act_planar(self, dec, rec: StepRecord) -> None:
+        res = self.planar.step(self.pose, self.configuration, dec, self.fp_catalogue,
+                               self.params.sweep_tolerance_m)
+        if res.reconfiguration_ok is not None:
+            entry = {"decision": rec.index,
+                     "xy": [round(self.pose[0], 4), round(self.pose[1], 4)],
+                     "from": self.configuration, "to": dec.configuration,
+                     "reached": bool(res.reconfiguration_ok), "duration_s": 0.0,
+                     "max_joint_error_rad": 0.0, "reason": None if res.reconfiguration_ok
+                     else "blocked", "ok": bool(res.reconfiguration_ok)}
+            self.reconfigurations.append(entry)
+            rec.reconfiguration = entry
+        self._last_ok = res.reconfiguration_ok
+        if res.collided:
+            self.contacts_with_scene += 1
+        # Time in the planar world: travel at the robot's top speed, 3 s per reconfiguration.
+        self.sim_time_s += res.travelled_m / 0.5 + (3.0 if res.reconfiguration_ok else 0.0)
+        self.pose, self.configuration = res.pose, res.configuration
+
+    def _check_end(self, rec: StepRecord) -> None:
+        if rec.distance_to_goal_m <= self.params.goal_tolerance_m + 0.05:
+            self.status = "reached"
+        elif self.engine == "bullet" and self.robot.tipped_over():
+            self.status = "tipped_over"
+        elif self.current_time() >= self.max_time_s or len(self.decisions) >= self.max_decisions:
+            self.status = "timeout"
+        elif self._still >= self.stuck_decisions:
+            self.status = "stuck"
+
+    def run(self, progress: bool = False) -> dict:
+        """Step until the run ends; returns :meth:`result`."""
+        bar = None
+        if progress:
+            from amoeba_bullet.progress import progress_bar
+
+            bar = progress_bar(None, total=self.max_decisions, desc=self.planner_name)
+            bar = bar if hasattr(bar, "update") else None
+        while not self.done():
+            rec = self.step()
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix(d=f"{rec.distance_to_goal_m:.1f}m", s=rec.state[:8])
+        if bar is not None:
+            bar.close()
+        return self.result()
+
+    # -- results ---------------------------------------------------------------------------
+    def path_xy(self) -> np.ndarray:
+        return np.array([[r["x"], r["y"]] for r in self.trajectory])
+
+    def result(self) -> dict:
+        from planner.observation import Reason
+
+        xy = self.path_xy()
+        length = float(np.hypot(*np.diff(xy, axis=0).T).sum()) if len(xy) > 1 else 0.0
+        transitions = list(getattr(self.planner, "transitions", []))
+        deadlocks = [
+            {"decision": t.decision_index, "xy": [round(t.position[0], 4),
+                                                  round(t.position[1], 4)],
+             "D_block": round(math.dist(t.position, self.goal), 4)}
+            for t in transitions if t.reason == Reason.DEADLOCK.value
+        ]
+        states: dict[str, int] = {}
+        for r in self.decisions:
+            states[r.state] = states.get(r.state, 0) + 1
+        x, y, _ = self.current_pose()
+        return {
+            "status": self.status or "running",
+            "planner": self.planner_name,
+            "engine": self.engine,
+            "seed": self.seed,
+            "scene": self.scene.name,
+            "params": self.params.to_dict(),
+            "start": [round(v, 4) for v in self.start],
+            "goal": [round(v, 4) for v in self.goal],
+            "path_length_m": round(length, 4),
+            "straight_line_m": round(math.dist(self.start[:2], self.goal), 4),
+            "oracle_length_m": self.oracle_length(),
+            "decisions": len(self.decisions),
+            "sim_time_s": round(self.current_time(), 3),
+            "wall_time_s": round(time.perf_counter() - self._wall0, 3),
+            "reconfigurations": self.reconfigurations,
+            "deadlocks": deadlocks,
+            "boundary_following_decisions": states.get("boundary_following", 0),
+            "memory_returns": sum(1 for t in transitions
+                                  if t.reason == Reason.MEMORY_RETURN.value),
+            "min_clearance_m": None if not math.isfinite(self.min_clearance_m)
+            else round(self.min_clearance_m, 4),
+            "contacts_with_scene": self.contacts_with_scene,
+            "final_distance_m": round(math.dist((x, y), self.goal), 4),
+            "state_counts": states,
+            "final_configuration": self.configuration,
+        }
+
+    _oracle_cache: dict = {}
+
+    def oracle_length(self) -> float | None:
+        """Length of the oracle's shortest path with reconfigurations (None if unknown)."""
+        key = (self.scene.name, self.start, self.goal)
+        if key in Simulation._oracle_cache:
+            return Simulation._oracle_cache[key]
+        value = None
+        try:
+            from planner.oracle import shortest_path_length
+
+            grid, origin, res = self.scene.occupancy_grid(0.05)
+            length = shortest_path_length(grid, origin, res, self.fp_catalogue,
+                                          self.start[:2], self.goal)
+            value = None if length is None or not math.isfinite(length) else round(length, 4)
+        except (ImportError, AttributeError):
+            value = None
+        Simulation._oracle_cache[key] = value
+        return value
+
+    def close(self) -> None:
+        if self.engine == "bullet":
+            self.world.close()
+
+    def __enter__(self) -> Simulation:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def write_trajectory_csv(rows: list[dict], path: Path) -> Path:
+    """Write trajectory rows (dicts with the same keys) as CSV."""
+    import csv
+
+    path = Path(path)
+    with path.open("w", newline="", encoding="utf-8") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    return path
