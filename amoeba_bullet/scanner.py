@@ -181,15 +181,22 @@ def rotation_from_quaternion(q) -> np.ndarray:
     )
 
 
-def cast_rays(client_id: int, ray_from: np.ndarray, ray_to: np.ndarray, threads: int = 0):
+def cast_rays(
+    client_id: int,
+    ray_from: np.ndarray,
+    ray_to: np.ndarray,
+    threads: int = 0,
+    want_links: bool = True,
+):
     """Cast rays (N, 3) -> (N, 3) in chunks under the batch limit.
 
     Returns ``(body_ids (N,) int, link_ids (N,) int, fractions (N,) float)``; body -1 and
-    fraction 1 where nothing was hit. Raises RuntimeError if PyBullet returns a wrong count.
+    fraction 1 where nothing was hit; link ids are -1 unless ``want_links``. Raises
+    RuntimeError if PyBullet returns a wrong count.
     """
     n = len(ray_from)
     bodies = np.empty(n, dtype=np.int64)
-    links = np.empty(n, dtype=np.int64)
+    links = np.full(n, -1, dtype=np.int64)
     fractions = np.empty(n, dtype=np.float64)
     for start in range(0, n, MAX_RAYS_PER_BATCH):
         stop = min(start + MAX_RAYS_PER_BATCH, n)
@@ -198,9 +205,12 @@ def cast_rays(client_id: int, ray_from: np.ndarray, ray_to: np.ndarray, threads:
         )
         if len(res) != stop - start:
             raise RuntimeError(f"rayTestBatch returned {len(res)} results for {stop - start} rays")
-        bodies[start:stop] = [r[0] for r in res]
-        links[start:stop] = [r[1] for r in res]
-        fractions[start:stop] = [r[2] for r in res]
+        # np.fromiter over only the fields needed is the cheapest way to read the tuples
+        m = stop - start
+        bodies[start:stop] = np.fromiter((r[0] for r in res), np.int64, m)
+        fractions[start:stop] = np.fromiter((r[2] for r in res), np.float64, m)
+        if want_links:
+            links[start:stop] = np.fromiter((r[1] for r in res), np.int64, m)
     return bodies, links, fractions
 
 
@@ -287,7 +297,8 @@ class LaserScanner:
         dirs_w = self._dirs @ rot.T
         start = origin + dirs_w * prm.range_min_m
         end = origin + dirs_w * prm.range_max_m
-        bodies, links, frac = cast_rays(self.client_id, start, end, prm.threads)
+        want_links = bool(len(self._pair_keys))
+        bodies, links, frac = cast_rays(self.client_id, start, end, prm.threads, want_links)
         dist = prm.range_min_m + frac * (prm.range_max_m - prm.range_min_m)
         again = self._excluded(bodies, links)
         # a ray restarted within a link's collision margin reports that link again at

@@ -89,8 +89,11 @@ def test_presets_load_and_go_into_bullet():
     try:
         for name in preset_names():
             scene = load_scene_file(resolve_scene(name))
-            handle = load_into_bullet(cid, scene)
+            handle = load_into_bullet(cid, scene, collision="convex")
             assert len(handle.body_ids) == len(scene.solids())
+            handle.remove()
+            handle = load_into_bullet(cid, scene)  # concave meshes by default
+            assert handle.collision == "concave" and handle.body_ids
             handle.remove()
     finally:
         p.disconnect(cid)

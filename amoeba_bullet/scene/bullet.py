@@ -1,10 +1,14 @@
 """Loading a :class:`~amoeba_bullet.scene.model.Scene` into a PyBullet client as static bodies.
 
 Boxes and walls become box primitives (the fastest, most robust collision shape). Mesh
-components become either convex hulls (``collision="convex"``, one per connected component,
-the default, chosen by ``benchmarks/bench_scanner.py``'s rubble-driving figure) or concave
-triangle meshes (``collision="concave"``, chunked below PyBullet's per-shape limits of
-131072 vertices and 524288 indices). Visual shapes carry each solid's colour.
+components become either convex hulls (``collision="convex"``, one body per connected
+component) or concave triangle meshes (``collision="concave"``, the default: one body per
+mesh item and colour, chunked below PyBullet's per-shape limits of 131072 vertices and
+524288 indices). Visual shapes carry each solid's colour.
+
+Measured by ``benchmarks/bench_scanner.py`` (a 6-wheel chassis driving 1200 steps at 240 Hz
+over 120 concrete chunks and 20 blocks): concave 0.055-0.079 ms/step with 21 bodies, convex
+0.084-0.128 ms/step with 140 bodies, the same distance covered; so concave is the default.
 """
 
 from __future__ import annotations
@@ -40,7 +44,7 @@ class SceneHandle:
     floor_id: int
     body_ids: list[int] = field(default_factory=list)
     tags: list[str] = field(default_factory=list)
-    collision: str = "convex"
+    collision: str = "concave"
 
     @property
     def all_ids(self) -> list[int]:
@@ -106,7 +110,7 @@ def _concave_chunks(vertices: np.ndarray, faces: np.ndarray):
         yield vertices[used], inverse.reshape(-1, 3)
 
 
-def load_into_bullet(client_id: int, scene: Scene, collision: str = "convex") -> SceneHandle:
+def load_into_bullet(client_id: int, scene: Scene, collision: str = "concave") -> SceneHandle:
     """Create the scene's floor and static obstacles in PyBullet client ``client_id``.
 
     The floor is a 0.1 m thick box whose top is z = 0, 1 m larger than ``scene.size`` on each

@@ -1,0 +1,172 @@
+"""Scanner and scene-collision figures (prints a table; not a test).
+
+1. Scan time of LaserScanner.scan against raw rayTestBatch on the same rays, for a 360-beam
+   planar scan and a 16 x 360 3-D scan in the building-s7 preset (median of repeats).
+2. Physics step time of a robot-like body (a 0.9 x 0.6 m chassis on 6 wheels) driving over
+   a rubble field whose concrete chunks are convex pieces vs concave triangle meshes.
+
+Run: .venv/bin/python benchmarks/bench_scanner.py [--repeats N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+import pybullet as p
+
+from amoeba_bullet.scanner import LaserScanner, ScannerParams
+from amoeba_bullet.scene import (
+    Box,
+    MeshItem,
+    Scene,
+    load_into_bullet,
+    load_scene_file,
+    resolve_scene,
+)
+from amoeba_bullet.scene.generator import concrete_chunk
+
+
+def bench_scans(repeats: int) -> None:
+    cid = p.connect(p.DIRECT)
+    scene = load_scene_file(resolve_scene("building-s7"))
+    load_into_bullet(cid, scene)
+    pose = (*scene.start.xy, 0.0)
+    print(f"scan time, building-s7 ({len(scene.solids())} bodies), median of {repeats}")
+    print(f"{'scan':>14} {'threads':>7} {'raw ms':>8} {'scan() ms':>9} {'overhead':>8}")
+    for label, params in (
+        ("360 planar", ScannerParams(beams=360)),
+        ("16 x 360 3-D", ScannerParams(beams=360, layers=16)),
+    ):
+        for threads in (0, 1):
+            params.threads = threads
+            scanner = LaserScanner(cid, params)
+            origin, rot = scanner.sensor_pose(pose)
+            dirs = params.directions() @ rot.T
+            start = origin + dirs * params.range_min_m
+            end = origin + dirs * params.range_max_m
+
+            def raw(start=start, end=end, threads=threads):
+                for k in range(0, len(start), 16383):
+                    p.rayTestBatch(
+                        start[k : k + 16383],
+                        end[k : k + 16383],
+                        numThreads=threads,
+                        physicsClientId=cid,
+                    )
+
+            raw()
+            scanner.scan(pose=pose)
+            raw_t, scan_t = [], []
+            for _ in range(repeats):  # interleaved, so load changes hit both alike
+                t0 = time.perf_counter()
+                raw()
+                t1 = time.perf_counter()
+                scanner.scan(pose=pose)
+                t2 = time.perf_counter()
+                raw_t.append(t1 - t0)
+                scan_t.append(t2 - t1)
+            raw_ms, scan_ms = 1e3 * statistics.median(raw_t), 1e3 * statistics.median(scan_t)
+            print(
+                f"{label:>14} {threads:>7} {raw_ms:8.3f} {scan_ms:9.3f} "
+                f"{100 * (scan_ms / raw_ms - 1):7.1f}%"
+            )
+    p.disconnect(cid)
+
+
+def rubble_scene(seed: int = 1) -> Scene:
+    rng = np.random.default_rng(seed)
+    chunks, boxes = [], []
+    for _ in range(120):
+        xy = rng.uniform([1.5, -1.2], [9.0, 1.2])
+        chunks.append(concrete_chunk(rng, xy, rng.uniform(0.08, 0.2)))
+    import trimesh
+
+    offs = np.cumsum([0] + [len(v) for v, _ in chunks[:-1]])
+    mesh = trimesh.Trimesh(
+        np.concatenate([v for v, _ in chunks]),
+        np.concatenate([f + o for (_, f), o in zip(chunks, offs, strict=True)]),
+        process=False,
+    )
+    for _ in range(20):
+        xy = rng.uniform([1.5, -1.2], [9.0, 1.2])
+        boxes.append(
+            Box(
+                (float(xy[0]), float(xy[1]), 0.05),
+                (0.41, 0.2, 0.1),
+                yaw_deg=float(rng.uniform(-180, 180)),
+            )
+        )
+    scene = Scene("rubble", (12.0, 4.0), boxes=boxes)
+    scene.meshes.append(MeshItem(None, mesh=mesh))
+    return scene
+
+
+def wheeled_body(cid: int) -> tuple[int, list[int]]:
+    chassis = p.createCollisionShape(p.GEOM_BOX, halfExtents=[0.45, 0.3, 0.08], physicsClientId=cid)
+    wheel = p.createCollisionShape(p.GEOM_SPHERE, radius=0.14, physicsClientId=cid)
+    xs = (-0.35, 0.0, 0.35)
+    pos = [[x, y, -0.08] for x in xs for y in (-0.36, 0.36)]
+    n = len(pos)
+    body = p.createMultiBody(
+        20.0,
+        chassis,
+        basePosition=[0.8, -2.0 + 2.0, 0.3],
+        linkMasses=[1.0] * n,
+        linkCollisionShapeIndices=[wheel] * n,
+        linkVisualShapeIndices=[-1] * n,
+        linkPositions=pos,
+        linkOrientations=[[0, 0, 0, 1]] * n,
+        linkInertialFramePositions=[[0, 0, 0]] * n,
+        linkInertialFrameOrientations=[[0, 0, 0, 1]] * n,
+        linkParentIndices=[0] * n,
+        linkJointTypes=[p.JOINT_REVOLUTE] * n,
+        linkJointAxis=[[0, 1, 0]] * n,
+        physicsClientId=cid,
+    )
+    return body, list(range(n))
+
+
+def bench_collision(steps: int) -> None:
+    print(f"\nrobot-like body driving over rubble, {steps} steps at 240 Hz")
+    print(f"{'collision':>9} {'bodies':>6} {'load ms':>8} {'ms/step':>8} {'x forward m':>11}")
+    scene = rubble_scene()
+    for mode in ("convex", "concave"):
+        cid = p.connect(p.DIRECT)
+        p.setGravity(0, 0, -9.81, physicsClientId=cid)
+        t0 = time.perf_counter()
+        handle = load_into_bullet(cid, scene, collision=mode)
+        load_ms = 1e3 * (time.perf_counter() - t0)
+        body, wheels = wheeled_body(cid)
+        p.setJointMotorControlArray(
+            body,
+            wheels,
+            p.VELOCITY_CONTROL,
+            targetVelocities=[6.0] * len(wheels),
+            forces=[40.0] * len(wheels),
+            physicsClientId=cid,
+        )
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            p.stepSimulation(physicsClientId=cid)
+        step_ms = 1e3 * (time.perf_counter() - t0) / steps
+        x = p.getBasePositionAndOrientation(body, physicsClientId=cid)[0][0]
+        print(f"{mode:>9} {len(handle.body_ids):>6} {load_ms:8.1f} {step_ms:8.3f} {x:11.2f}")
+        p.disconnect(cid)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--repeats", type=int, default=50)
+    parser.add_argument("--steps", type=int, default=1200)
+    args = parser.parse_args()
+    bench_scans(args.repeats)
+    bench_collision(args.steps)
+
+
+if __name__ == "__main__":
+    main()
