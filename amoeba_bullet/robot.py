@@ -335,6 +335,58 @@ class Robot:
             self.set_twist(v, w)
             self._advance()
 
+    def drive_segment(self, target_xy: tuple[float, float], timeout_s: float = 60.0,
+                      turn_first_deg: float = 12.0, lookahead_m: float = 0.25) -> DriveResult:
+        """Execute one planner step as the planar model does: turn on the spot to the
+        segment's heading, then drive along the straight segment from the current position
+        to ``target_xy`` (pure pursuit on a point ``lookahead_m`` ahead on the line), ending
+        when the along-track progress reaches the segment's end."""
+        dp = self.drive_params
+        x0, y0, yaw = self.pose()
+        dx, dy = target_xy[0] - x0, target_xy[1] - y0
+        length = math.hypot(dx, dy)
+        t0 = self.world.sim_time_s
+        if length < 1e-3:
+            return DriveResult(True, 0.0, length)
+        heading = math.atan2(dy, dx)
+        if abs(wrap_angle(heading - yaw)) > math.radians(turn_first_deg):
+            turn = self.turn_to(heading, timeout_s=min(timeout_s, 20.0), tolerance_deg=4.0)
+            if not turn.reached:
+                return DriveResult(False, turn.duration_s, length, turn.final_yaw_error_deg,
+                                   reason="blocked" if turn.reason == "timeout" else turn.reason)
+        ux, uy = dx / length, dy / length
+        best, best_t = -math.inf, self.world.sim_time_s
+        while True:
+            x, y, yaw = self.pose()
+            t = self.world.sim_time_s
+            along = (x - x0) * ux + (y - y0) * uy
+            cross = -(x - x0) * uy + (y - y0) * ux
+            remaining = length - along
+            if remaining < dp.position_tolerance_m * 0.5:
+                self.stop()
+                return DriveResult(True, t - t0, math.hypot(target_xy[0] - x, target_xy[1] - y))
+            if self.tipped_over():
+                self.stop()
+                return DriveResult(False, t - t0, remaining, reason="tipped_over")
+            if along > best + 0.02:
+                best, best_t = along, t
+            if t - best_t > dp.stall_window_s:
+                self.stop()
+                return DriveResult(False, t - t0, remaining, reason="blocked")
+            if t - t0 > timeout_s:
+                self.stop()
+                return DriveResult(False, t - t0, remaining, reason="timeout")
+            look = min(along + lookahead_m, length)
+            px, py = x0 + look * ux, y0 + look * uy
+            err = wrap_angle(math.atan2(py - y, px - x) - yaw)
+            if abs(cross) < 0.02 and look >= length:
+                err = wrap_angle(heading - yaw)
+            w = float(np.clip(dp.heading_gain * err, -dp.max_yaw_rate_rad_s,
+                              dp.max_yaw_rate_rad_s))
+            v = min(dp.max_speed_m_s, dp.speed_gain * remaining + 0.05) * max(math.cos(err), 0)
+            self.set_twist(v, w)
+            self._advance()
+
     def turn_to(self, yaw_target: float, timeout_s: float = 30.0,
                 tolerance_deg: float | None = None) -> DriveResult:
         """Turn on the spot to heading ``yaw_target`` (rad), closed loop on the measured yaw."""

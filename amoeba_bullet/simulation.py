@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -93,9 +93,50 @@ class StepRecord:
     candidates: np.ndarray | None = None
 
 
-@dataclass
-class _Track:
-    rows: list[dict] = field(default_factory=list)
+class BulletContext:
+    """A PyBullet world with a scene and the robot loaded once.
+
+    :meth:`reset` puts everything back to the state saved right after loading (PyBullet's
+    saveState/restoreState) and re-issues the motor commands, so that many runs reuse one
+    client without reloading (which is slow and leaks memory over many episodes). Every
+    run, the first included, starts from :meth:`reset`, so a reused context and a new one
+    give identical runs.
+    """
+
+    def __init__(self, scene, configuration: str = "T",
+                 catalogue: ConfigurationCatalogue | None = None, gui: bool = False) -> None:
+        import pybullet as p
+
+        from amoeba_bullet.robot import Robot
+        from amoeba_bullet.scene import load_into_bullet
+        from amoeba_bullet.world import World
+
+        self.scene = scene
+        self.configuration = configuration
+        start = (*scene.start.xy, math.radians(scene.start.yaw_deg))
+        self.world = World(gui=gui, floor=False)
+        self.handle = load_into_bullet(self.world.client, scene)
+        self.world.floor_id = self.handle.floor_id
+        self.robot = Robot(self.world, start[:2], start[2], configuration,
+                           catalogue=catalogue or default_catalogue())
+        self.world.step(48)  # let the robot settle on its tracks
+        self.state_id = p.saveState(physicsClientId=self.world.client)
+
+    def reset(self) -> None:
+        import pybullet as p
+
+        p.restoreState(stateId=self.state_id, physicsClientId=self.world.client)
+        robot = self.robot
+        robot.on_control.clear()
+        robot.configuration = self.configuration
+        robot._hold_arms(robot.catalogue[self.configuration].joint_vector())
+        robot._track_map = robot._compute_track_map(
+            robot.catalogue[self.configuration].joint_vector())
+        robot.stop()
+        self.world.sim_time_s = 0.0
+
+    def close(self) -> None:
+        self.world.close()
 
 
 class Simulation:
@@ -113,6 +154,8 @@ class Simulation:
         noise_std_m: scanner range noise (m).
         gui: open the PyBullet window (falls back to headless without a display).
         record_points: keep every scan's world points (for point-cloud export).
+        context: a :class:`BulletContext` to reuse (batch workers load a scene once and
+            reset it with a saved state for every run); made anew when not given.
     """
 
     def __init__(
@@ -129,6 +172,7 @@ class Simulation:
         noise_std_m: float = 0.0,
         gui: bool = False,
         record_points: bool = False,
+        context: BulletContext | None = None,
     ) -> None:
         import planner as planner_pkg
         from planner.params import PlannerParams
@@ -165,7 +209,7 @@ class Simulation:
         if planner == "fixed":
             kw["configuration"] = cfg
         if planner == "oracle":
-            grid, origin, res = self.scene.occupancy_grid(0.05)
+            grid, origin, res = self.scene.occupancy_grid(0.1)
             kw.update(grid=grid, origin_xy=origin, resolution_m=res)
         try:
             self.planner = planner_pkg.make_planner(planner, self.fp_catalogue, self.params,
@@ -187,31 +231,39 @@ class Simulation:
         self._last_ok: bool | None = None
         self._still = 0
         self._wall0 = time.perf_counter()
+        self._own_context = False
         if engine == "bullet":
-            self._init_bullet(gui)
+            self._init_bullet(gui, context)
         else:
             self._init_planar()
         self._record_row()
 
     # -- engines ---------------------------------------------------------------------------
-    def _init_bullet(self, gui: bool) -> None:
-        from amoeba_bullet.robot import Robot
-        from amoeba_bullet.scanner import LaserScanner, ScannerParams
-        from amoeba_bullet.scene import load_into_bullet
-        from amoeba_bullet.world import World
+    def _init_bullet(self, gui: bool, context: BulletContext | None) -> None:
+        from amoeba_bullet.scanner import LaserScanner
 
-        self.world = World(gui=gui, floor=False)
-        self.handle = load_into_bullet(self.world.client, self.scene)
-        self.world.floor_id = self.handle.floor_id
-        self.robot = Robot(self.world, self.start[:2], self.start[2], self.configuration,
-                           catalogue=self.catalogue)
-        self.scanner = LaserScanner(
-            self.world.client, ScannerParams(noise_std_m=self.noise_std_m),
-            mount=(self.robot.body, self.robot.laser_link))
-        self.world.step(48)  # let the robot settle on its tracks
+        if context is None:
+            context = BulletContext(self.scene, self.configuration, self.catalogue, gui=gui)
+            self._own_context = True
+        elif context.configuration != self.configuration or context.scene is not self.scene:
+            raise ValueError("the BulletContext was made for another scene or configuration")
+        context.reset()
+        self.context = context
+        self.world, self.handle, self.robot = context.world, context.handle, context.robot
+        self.scanner = LaserScanner(self.world.client, self.scanner_params(),
+                                    mount=(self.robot.body, self.robot.laser_link))
         self._scene_ids = set(self.handle.body_ids)
         self._ctrl_count = 0
         self.robot.on_control.append(self._on_control)
+
+    def scanner_params(self):
+        """The scanner of the bullet engine: 360 beams in 8 layers from 20 degrees down to
+        level, so that rubble lower than the sensor (0.42 m) is seen too; hits in the body
+        band become the planner's p_j."""
+        from amoeba_bullet.scanner import ScannerParams
+
+        return ScannerParams(beams=360, layers=8, vertical_fov_deg=(-20.0, 0.0),
+                             noise_std_m=self.noise_std_m)
 
     def _init_planar(self) -> None:
         from planner.planar_world import PlanarWorld, ScannerLayout
@@ -323,8 +375,8 @@ class Simulation:
                 return
             self.configuration = dec.configuration
         dist = math.dist(dec.target_xy, self.current_pose()[:2])
-        timeout = 8.0 + 4.0 * dist / robot.drive_params.max_speed_m_s
-        robot.drive_to(dec.target_xy, timeout_s=timeout, tolerance_m=0.06)
+        timeout = 10.0 + 4.0 * dist / robot.drive_params.max_speed_m_s
+        robot.drive_segment(dec.target_xy, timeout_s=timeout)
 
     def _act_planar(self, dec, rec: StepRecord) -> None:
         res = self.planar.step(self.pose, self.configuration, dec, self.fp_catalogue,
@@ -427,22 +479,20 @@ class Simulation:
         key = (self.scene.name, self.start, self.goal)
         if key in Simulation._oracle_cache:
             return Simulation._oracle_cache[key]
-        value = None
-        try:
-            from planner.oracle import shortest_path_length
+        from planner.oracle import Oracle
 
-            grid, origin, res = self.scene.occupancy_grid(0.05)
-            length = shortest_path_length(grid, origin, res, self.fp_catalogue,
-                                          self.start[:2], self.goal)
-            value = None if length is None or not math.isfinite(length) else round(length, 4)
-        except (ImportError, AttributeError):
-            value = None
+        grid, origin, res = self.scene.occupancy_grid(0.1)
+        oracle = Oracle(grid, origin, res, self.fp_catalogue, self.params.safe_distance_m)
+        path = oracle.plan(self.start[:2], self.goal, self.fp_catalogue.travelling)
+        value = None if path is None else round(float(path.length_m), 4)
         Simulation._oracle_cache[key] = value
         return value
 
     def close(self) -> None:
         if self.engine == "bullet":
-            self.world.close()
+            self.robot.on_control.clear()
+            if self._own_context:
+                self.context.close()
 
     def __enter__(self) -> Simulation:
         return self

@@ -1,0 +1,69 @@
+"""``amoeba-bullet compare``: several planners over several seeds in one scene."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+EPILOG = """examples:
+  amoeba-bullet compare --scene narrow-passage --planners shape-shifting,fixed,bug2 \\
+      --seeds 5 --engine planar --out out/cmp
+  amoeba-bullet compare --scene narrow-passage --planners shape-shifting,fixed --seeds 3 \\
+      --out out/cmp-bullet
+
+writes into OUT: paths.png (every path overlaid), summary.md and summary.csv (success
+rate, path length, ratio to the oracle, reconfigurations, boundary-following decisions,
+mean and spread) and runs/PLANNER-seedN/result.json for every run.
+"""
+
+
+def register(sub) -> None:
+    from amoeba_bullet.commands.run_cmd import add_run_arguments
+
+    ap = sub.add_parser(
+        "compare", help="compare planners over seeds in one scene (figure and table)",
+        description="Run each planner for each seed in one scene and write one figure with "
+        "all paths overlaid and a table of success rate, path length, ratio to the oracle, "
+        "reconfigurations and boundary-following decisions.",
+        epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_run_arguments(ap)
+    ap.add_argument("--planners", required=True, help="comma-separated planner names")
+    ap.add_argument("--seeds", type=int, default=5, help="number of seeds, 0..N-1 (default 5)")
+    ap.add_argument("--out", required=True, help="output folder")
+    ap.set_defaults(func=run)
+
+
+def run(args) -> int:
+    import planner as planner_pkg
+    from amoeba_bullet.commands.run_cmd import simulation_from_args
+    from amoeba_bullet.errors import UserInputError
+    from amoeba_bullet.figures import overlay_figure
+    from amoeba_bullet.progress import progress_bar
+    from amoeba_bullet.run_output import prepare_out_dir, write_run
+    from amoeba_bullet.simulation import load_scene
+    from amoeba_bullet.summary import markdown_table, summarise, write_summary
+
+    names = [n.strip() for n in args.planners.split(",") if n.strip()]
+    for n in names:
+        if n not in planner_pkg.PLANNER_NAMES:
+            raise UserInputError(f"--planners: unknown planner {n!r}; valid planners are "
+                                 f"{', '.join(planner_pkg.PLANNER_NAMES)}")
+    if args.seeds < 1:
+        raise UserInputError(f"--seeds {args.seeds}: expected at least 1")
+    out = prepare_out_dir(args.out)
+    scene = load_scene(args.scene)
+    results, paths = [], []
+    jobs = [(n, s) for n in names for s in range(args.seeds)]
+    for name, seed in progress_bar(jobs, desc="compare"):
+        with simulation_from_args(args, planner=name, seed=seed) as sim:
+            sim.run()
+            res = write_run(sim, out / "runs" / f"{name}-seed{seed}", figures=False)
+            results.append(res)
+            paths.append((name, sim.trajectory))
+    rows = summarise(results)
+    write_summary(rows, out)
+    overlay_figure(scene, paths, out / "paths.png",
+                   title=f"{scene.name}: {len(names)} planners x {args.seeds} seeds")
+    print(markdown_table(rows))
+    print(json.dumps({"out": str(out), "runs": len(results)}))
+    return 0

@@ -1,0 +1,100 @@
+"""The sense-plan-act loop on both engines, its result fields and determinism."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from amoeba_bullet.errors import UserInputError
+from amoeba_bullet.simulation import Simulation, parse_params
+
+RESULT_KEYS = {
+    "status", "planner", "engine", "seed", "scene", "params", "path_length_m",
+    "straight_line_m", "oracle_length_m", "decisions", "sim_time_s", "wall_time_s",
+    "reconfigurations", "deadlocks", "boundary_following_decisions", "memory_returns",
+    "min_clearance_m", "contacts_with_scene", "final_distance_m", "state_counts",
+}
+
+
+def _strip(result):
+    return {k: v for k, v in result.items() if k != "wall_time_s"}
+
+
+def test_planar_run_has_every_result_field():
+    with Simulation("narrow-passage", planner="shape-shifting", engine="planar") as sim:
+        rec = sim.step()
+        assert rec.index == 0 and rec.n_points > 0
+        result = sim.run()
+    assert RESULT_KEYS <= set(result)
+    assert result["status"] in ("reached", "timeout", "stuck", "tipped_over")
+    assert result["straight_line_m"] == pytest.approx(10.0)
+    assert result["oracle_length_m"] is None or result["oracle_length_m"] >= 10.0
+    assert result["decisions"] == sum(result["state_counts"].values())
+    json.dumps(result)  # serialisable
+
+
+def test_same_seed_same_planar_result():
+    a = Simulation("narrow-passage", planner="shape-shifting", engine="planar", seed=3).run()
+    b = Simulation("narrow-passage", planner="shape-shifting", engine="planar", seed=3).run()
+    assert _strip(a) == _strip(b)
+
+
+def test_params_reach_the_planner_by_symbol_and_name():
+    sim = Simulation("narrow-passage", engine="planar", params={"c3": 12, "d_s": 0.12})
+    assert sim.result()["params"]["safe_distance_m"] == pytest.approx(0.12)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"planner": "dijkstra"}, "unknown planner 'dijkstra'"),
+    ({"configuration": "Z"}, "unknown configuration 'Z'"),
+    ({"engine": "mujoco"}, "unknown engine 'mujoco'"),
+    ({"params": {"c3": 0}}, "c3"),
+    ({"params": {"warp": 1}}, "warp"),
+])
+def test_bad_input_is_a_clear_error(kwargs, match):
+    with pytest.raises(UserInputError, match=match):
+        Simulation("narrow-passage", **{"engine": "planar", **kwargs})
+
+
+def test_unreadable_scene_is_a_clear_error(tmp_path):
+    with pytest.raises(UserInputError, match="nope"):
+        Simulation(str(tmp_path / "nope.yaml"), engine="planar")
+
+
+def test_parse_params():
+    assert parse_params(["c3=16", "d_s=0.1", "x=true"]) == {"c3": 16, "d_s": 0.1, "x": True}
+    for bad in ("c3", "=1", "c3=abc"):
+        with pytest.raises(UserInputError, match="--param"):
+            parse_params([bad])
+
+
+@pytest.mark.slow
+def test_bullet_run_actuates_and_is_deterministic():
+    kw = dict(planner="shape-shifting", engine="bullet", seed=0, max_decisions=25)
+    with Simulation("narrow-passage", **kw) as sim:
+        a = sim.run()
+        q = np.array([[r[f"q_{i}"] for i in range(4)] for r in sim.trajectory])
+    with Simulation("narrow-passage", **kw) as sim:
+        b = sim.run()
+    assert _strip(a) == _strip(b)
+    assert a["path_length_m"] > 1.0
+    # Joint angles in the trajectory come from physics (they are never exactly constant).
+    assert np.ptp(q) > 0 or not a["reconfigurations"]
+
+
+@pytest.mark.slow
+def test_reused_context_gives_the_same_run():
+    from amoeba_bullet.simulation import BulletContext, load_scene
+
+    scene = load_scene("narrow-passage")
+    kw = dict(planner="fixed", engine="bullet", seed=1, max_decisions=8)
+    fresh = Simulation(scene, **kw).run()
+    ctx = BulletContext(scene, "T")
+    try:
+        Simulation(scene, context=ctx, **kw).run()
+        again = Simulation(scene, context=ctx, **kw).run()
+    finally:
+        ctx.close()
+    assert _strip(fresh) == _strip(again)
+    assert math.isfinite(fresh["path_length_m"])
