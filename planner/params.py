@@ -90,6 +90,9 @@ class PlannerParams:
     """l: a deadlock within l of a stored reconfiguration position P_mi returns there, m."""
     memory_arrival_m: float = 0.5
     """delta: the memory target counts as reached within delta, m."""
+    memory_patience: int = 5
+    """Deadlocks tolerated on the way back to P_mi before the return is abandoned (eta stays
+    0) and Boundary Following takes over."""
     memory_ban_radius_m: float = 2.0
     """After a return (eta = 1) no reconfiguration is made within this of P_mi, m."""
 
@@ -178,6 +181,7 @@ class PlannerParams:
             "delta (memory_arrival_m)": self.memory_arrival_m,
             "deadlock_window": self.deadlock_window,
             "deadlock_reversals": self.deadlock_reversals,
+            "memory_patience": self.memory_patience,
         }
         for name, value in positive.items():
             if not math.isfinite(float(value)) or value <= 0:

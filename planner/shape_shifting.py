@@ -88,6 +88,7 @@ class ShapeShiftingPlanner(Planner):
         self.state_counts = {s: 0 for s in PlannerState}
         self._last_motion: float | None = None
         self._goal_announced = False
+        self._return_deadlocks = 0
 
     @property
     def memory(self) -> MemoryTable:
@@ -269,6 +270,10 @@ class ShapeShiftingPlanner(Planner):
     def _on_deadlock(self, q, cand, ok, config) -> str:
         """DL: rule 1 (return to a memory position) or Boundary Following."""
         p = self.params
+        if self.mode == RM and self._return_deadlocks + 1 < p.memory_patience:
+            self._return_deadlocks += 1
+            self.detector.clear()
+            return "DL_on_return"
         if self.mode == RM:
             if self.memory_target is not None:
                 self.memory_target.abandoned = True
@@ -279,6 +284,7 @@ class ShapeShiftingPlanner(Planner):
             else None
         if entry is not None:
             self.memory_target = entry
+            self._return_deadlocks = 0
             self._switch(RM, Reason.MEMORY_RETURN, q, config)
             return Reason.MEMORY_RETURN.value
         self._start_following(q, cand, ok, config, Reason.DEADLOCK)

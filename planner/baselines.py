@@ -1,0 +1,171 @@
+"""Classic local planners to compare with, on the same Observation/Decision interface.
+
+Both keep one shape (the travelling one unless told otherwise), use the footprint's clearance
+to the scan points, and never decide a position closer than d_s.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from planner.base import Planner
+from planner.geometry import body_heading, rectangle_signed_distance, wrap_angle
+from planner.observation import Decision, Observation, PlannerState, Reason
+from planner.reaching_goal import motion_admissible
+
+BF = PlannerState.BOUNDARY_FOLLOWING
+RG = PlannerState.REACHING_GOAL
+
+
+class _SingleShape(Planner):
+    def __init__(self, catalogue, params=None, seed: int = 0, configuration: str | None = None,
+                 step_m: float = 0.3, heading_resolution_deg: float = 10.0) -> None:
+        super().__init__(catalogue, params, seed)
+        self.home = configuration or self.catalogue.travelling
+        if self.home not in self.catalogue:
+            raise ValueError(f"unknown configuration {self.home!r}; catalogue has "
+                             f"{', '.join(self.catalogue)}")
+        if not step_m > 0:
+            raise ValueError(f"step_m must be > 0, got {step_m!r}")
+        self.step_m = float(step_m)
+        self.offsets = np.radians(np.arange(0.0, 360.0, heading_resolution_deg))
+
+    def _evaluate(self, obs: Observation, headings: np.ndarray, step: float):
+        q = obs.position
+        h = obs.pose[2]
+        pos = q[None, :] + step * np.stack([np.cos(headings), np.sin(headings)], axis=1)
+        body, turns, _ = body_heading(headings, h)
+        d, ok = motion_admissible(obs.obstacle_points, q, h, pos, body, turns,
+                                  self.catalogue[self.home], self.params)
+        return pos, body, d, ok
+
+    def _decision(self, obs, pos, body, d, reason=None) -> Decision:
+        dec = Decision(target_xy=(float(pos[0]), float(pos[1])), configuration=self.home,
+                       state=self.state, heading_rad=float(body), reason=reason,
+                       clearance_m=float(d), target_goal=tuple(self.goal),
+                       index=self.decision_count)
+        self.decision_count += 1
+        return dec
+
+    def _stay(self, obs, reason) -> Decision:
+        dec = Decision(target_xy=(obs.pose[0], obs.pose[1]), configuration=obs.configuration,
+                       state=self.state, heading_rad=obs.pose[2], reason=reason,
+                       target_goal=tuple(self.goal), index=self.decision_count)
+        self.decision_count += 1
+        return dec
+
+
+class Bug2Planner(_SingleShape):
+    """Bug2: drive along the line start-goal (the m-line); on meeting an obstacle follow its
+    boundary (kept on the right) until the m-line is met again closer to the goal than the hit
+    point. Fixed step ``step_m`` (clipped to the goal distance); headings sampled every
+    ``heading_resolution_deg``."""
+
+    name = "bug2"
+    follow_m = 0.3
+    """Extra probe length that keeps the followed boundary within reach, m."""
+
+    def reset(self, start_pose, goal_xy, configuration=None) -> None:
+        super().reset(start_pose, goal_xy, configuration)
+        self.start = np.asarray(start_pose[:2], dtype=float)
+        self.hit_distance: float | None = None
+        self.left_line = False
+        self._prev_side: float | None = None
+
+    def _side(self, q) -> float:
+        a, b = self.start, self.goal
+        return float((b[0] - a[0]) * (q[1] - a[1]) - (b[1] - a[1]) * (q[0] - a[0]))
+
+    def _on_m_line(self, q) -> bool:
+        """On the m-line, or crossed it since the previous decision."""
+        n = float(np.hypot(*(self.goal - self.start)))
+        side = self._side(q)
+        crossed = self._prev_side is not None and side * self._prev_side < 0
+        return crossed or abs(side) / max(n, 1e-9) < 0.05
+
+    def decide(self, obs: Observation) -> Decision:
+        q = obs.position
+        dist = math.dist(q, self.goal)
+        if dist <= self.params.goal_tolerance_m:
+            return self._stay(obs, Reason.GOAL_REACHED.value)
+        step = min(self.step_m, dist)
+        bearing = math.atan2(self.goal[1] - q[1], self.goal[0] - q[0])
+        if self.state == BF:
+            on_line = self._on_m_line(q)
+            self._prev_side = self._side(q)
+            self.left_line = self.left_line or not on_line
+            if (self.left_line and on_line and dist < self.hit_distance - 1e-6):
+                pos, body, d, ok = self._evaluate(obs, np.array([bearing]), step)
+                if ok[0]:
+                    self._record(RG, Reason.ESCAPED.value, q)
+                    return self._decision(obs, pos[0], body[0], d[0], Reason.ESCAPED.value)
+            # keep the boundary on the right: sweep from "right of the last motion" leftwards
+            # and take the first heading whose longer probe step is free (hugs the boundary)
+            motion = obs.pose[2] if self._last is None else self._last
+            heads = motion - math.pi / 2 + self.offsets
+            pos, body, d, ok = self._evaluate(obs, heads, step)
+            _, _, _, probe_ok = self._evaluate(obs, heads, step + self.follow_m)
+            ok = ok & probe_ok
+            if not ok.any():
+                return self._stay(obs, "no_admissible_candidate")
+            i = int(np.argmax(ok))
+            self._last = float(heads[i])
+            return self._decision(obs, pos[i], body[i], d[i])
+        pos, body, d, ok = self._evaluate(obs, np.array([bearing]), step)
+        if ok[0]:
+            self._last = bearing
+            return self._decision(obs, pos[0], body[0], d[0])
+        self.hit_distance = dist
+        self.left_line = False
+        self._prev_side = self._side(q)
+        self._record(BF, Reason.DEADLOCK.value, q)
+        self._last = bearing + math.pi / 2  # the sweep then starts at the blocked bearing
+        return self.decide(obs)
+
+    _last: float | None = None
+
+
+class APFPlanner(_SingleShape):
+    """Artificial potential field: an attractive pull to the goal plus a repulsion from every
+    scan point within ``influence_m`` of the footprint, measured with the footprint's
+    clearance d: F = unit(G - q) + k_rep * sum (1/d - 1/d0) / d^2 * unit(q - p). The robot
+    steps ``step_m`` along F (or the nearest admissible heading to it); it can stop in a
+    local minimum, as the method does."""
+
+    name = "apf"
+
+    def __init__(self, catalogue, params=None, seed: int = 0, configuration: str | None = None,
+                 step_m: float = 0.3, heading_resolution_deg: float = 10.0,
+                 influence_m: float = 1.0, repulsion: float = 0.05) -> None:
+        super().__init__(catalogue, params, seed, configuration, step_m, heading_resolution_deg)
+        self.influence_m = float(influence_m)
+        self.repulsion = float(repulsion)
+
+    def decide(self, obs: Observation) -> Decision:
+        q = obs.position
+        dist = math.dist(q, self.goal)
+        if dist <= self.params.goal_tolerance_m:
+            return self._stay(obs, Reason.GOAL_REACHED.value)
+        force = (self.goal - q) / max(dist, 1e-9)
+        pts = obs.obstacle_points
+        if len(pts):
+            fp = self.catalogue[self.home]
+            d = rectangle_signed_distance(pts, q[None, :], np.array([obs.pose[2]]), fp)[0]
+            near = d < self.influence_m
+            if near.any():
+                dn = np.maximum(d[near], 1e-3)
+                away = q[None, :] - pts[near]
+                away /= np.maximum(np.hypot(*away.T), 1e-9)[:, None]
+                mag = self.repulsion * (1.0 / dn - 1.0 / self.influence_m) / dn ** 2
+                force = force + (mag[:, None] * away).sum(axis=0)
+        direction = math.atan2(force[1], force[0])
+        heads = direction + wrap_angle(self.offsets)
+        order = np.argsort(np.abs(wrap_angle(self.offsets)), kind="stable")
+        heads = heads[order]
+        pos, body, d, ok = self._evaluate(obs, heads, min(self.step_m, dist))
+        if not ok.any():
+            return self._stay(obs, "no_admissible_candidate")
+        i = int(np.argmax(ok))
+        return self._decision(obs, pos[i], body[i], d[i])
