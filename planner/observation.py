@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
-class PlannerState(str, enum.Enum):
+class PlannerState(str, enum.Enum):  # noqa: UP042 (StrEnum needs Python 3.11)
     """The four states of the paper's Fig. 3 (string values are stable names)."""
 
     REACHING_GOAL = "reaching_goal"
@@ -26,7 +26,7 @@ class PlannerState(str, enum.Enum):
     """Reconfiguration Memory (III.D): heading back to a stored reconfiguration position."""
 
 
-class Reason(str, enum.Enum):
+class Reason(str, enum.Enum):  # noqa: UP042
     """Why a state changed (the labels of Fig. 3 plus the memory events)."""
 
     DEADLOCK = "DL"

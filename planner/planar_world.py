@@ -234,9 +234,10 @@ class PlanarWorld:
     def clearance(self, xy, footprint: Footprint, heading: float,
                   extend_back_m: float = 0.0) -> float:
         """True clearance of the footprint at (xy, heading) to every obstacle, m (negative
-        when overlapping; accurate to the boundary sampling, ``BOUNDARY_SPACING_M``)."""
+        when overlapping; accurate to the boundary sampling, ``BOUNDARY_SPACING_M``; values
+        above 1 m are lower bounds: farther edges are not looked at)."""
         pos = np.asarray(xy, dtype=float)[:2]
-        reach = footprint.bounding_radius_m + abs(extend_back_m) + 10.0
+        reach = footprint.bounding_radius_m + abs(extend_back_m) + 1.0
         pts = self.boundary_points
         near = pts[np.hypot(pts[:, 0] - pos[0], pts[:, 1] - pos[1]) <= reach]
         d = math.inf

@@ -73,7 +73,7 @@ def test_from_grid_and_to_grid():
 def test_clearance_helper():
     w = PlanarWorld([box(2.0, -1.0, 3.0, 1.0)], (-5, -5, 5, 5))
     sq = Footprint("sq", "0", 1.0, 1.0)
-    assert w.clearance((0.0, 0.0), sq, 0.0) == pytest.approx(1.5, abs=0.01)
+    assert w.clearance((1.0, 0.0), sq, 0.0) == pytest.approx(0.5, abs=0.01)
     assert w.clearance((2.5, 0.0), sq, 0.0) < 0
 
 

@@ -1,0 +1,96 @@
+"""Planner benchmark: decision latency, planar-world throughput, and the claims table.
+
+Usage: python benchmarks/bench_planner.py [--seeds 20] [--no-claims]
+Prints figures; it is not a test.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+from planner import make_planner
+from planner.claims import HEADER, run_many
+from planner.footprint import Footprint, FootprintCatalogue
+from planner.planar_world import PlanarWorld, run_episode
+from planner.scenarios import fig9_narrow_gap
+
+# Approximate catalogue (the robot package computes the real one from the robot description).
+CATALOGUE = FootprintCatalogue([
+    Footprint("T", "00", 0.67, 1.08),
+    Footprint("d", "01", 2.56, 0.32),
+    Footprint("pL", "10", 1.59, 0.70, (0.0, 0.19)),
+    Footprint("pR", "11", 1.59, 0.70, (0.0, -0.19)),
+    Footprint("row", "100", 0.55, 1.30),
+    Footprint("tri", "101", 1.10, 0.95),
+    Footprint("L", "110", 1.60, 0.90, (0.3, 0.1)),
+    Footprint("J", "111", 1.60, 0.90, (0.3, -0.1)),
+    Footprint("s", "1000", 1.90, 0.62),
+])
+
+
+def decision_latency(repeats: int = 300) -> tuple[float, float, int]:
+    """Median and 90th percentile latency (ms) of one decide() with 360 points, c3 = 16."""
+    # the Fig. 9 wall in a smaller walled field, so that all 360 beams hit within 8 m
+    world = PlanarWorld(list(fig9_narrow_gap().polygons), (-3.0, -4.5, 8.0, 4.5))
+    out = []
+    n_points = 0
+    for pose in [(3.0, 0.1, 0.0), (1.0, 0.0, 0.0), (3.2, -1.5, 1.6)]:
+        obs = world.observe(pose, "T", (9.0, 0.0))
+        pts = obs.obstacle_points
+        n_points = len(pts)
+        pl = make_planner("shape-shifting", CATALOGUE, {"c3": 16}, seed=0)
+        pl.reset(pose, (9.0, 0.0), "T")
+        for _ in range(repeats // 3):
+            t = time.perf_counter()
+            pl.decide(obs)
+            out.append(time.perf_counter() - t)
+    return 1e3 * statistics.median(out), 1e3 * float(np.percentile(out, 90)), n_points
+
+
+def world_throughput(seeds: int = 10) -> tuple[float, int]:
+    """Planar-world decisions per second (scan + decide + step) over full episodes."""
+    sc = fig9_narrow_gap()
+    world = sc.world()
+    n = 0
+    t = time.perf_counter()
+    for seed in range(seeds):
+        for name in ("shape-shifting", "fixed"):
+            rec = run_episode(world, make_planner(name, CATALOGUE, seed=seed), sc.start_pose,
+                              sc.goal, max_decisions=800)
+            n += rec.decisions
+    return n / (time.perf_counter() - t), n
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--seeds", type=int, default=20)
+    ap.add_argument("--no-claims", action="store_true")
+    args = ap.parse_args()
+    med, p90, n_pts = decision_latency()
+    print(f"decision latency, {n_pts} obstacle points, c3 = 16: median {med:.2f} ms, "
+          f"p90 {p90:.2f} ms")
+    rate, n = world_throughput()
+    print(f"planar world: {rate:.0f} decisions/s ({n} decisions, one core)")
+    if args.no_claims:
+        return
+    seeds = range(args.seeds)
+    print()
+    print(HEADER)
+    plan = {
+        "fig9": ["shape-shifting", "shape-shifting-no-memory", "fixed", "bug2", "apf"],
+        "fig10": ["shape-shifting", "shape-shifting-no-memory", "fixed", "bug2"],
+        "fig11": ["shape-shifting", "shape-shifting-no-memory", "fixed", "bug2"],
+    }
+    for scenario, planners in plan.items():
+        for name in planners:
+            t = time.perf_counter()
+            s = run_many(scenario, name, CATALOGUE, seeds)
+            print(s.row(), f"<!-- {time.perf_counter() - t:.1f} s -->", flush=True)
+
+
+if __name__ == "__main__":
+    main()
