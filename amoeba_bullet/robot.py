@@ -350,9 +350,13 @@ class Robot:
             return DriveResult(True, 0.0, length)
         heading = math.atan2(dy, dx)
         if abs(wrap_angle(heading - yaw)) > math.radians(turn_first_deg):
-            turn = self.turn_to(heading, timeout_s=min(timeout_s, 20.0), tolerance_deg=4.0)
+            turn = self.turn_to(heading, timeout_s=min(timeout_s, 15.0), tolerance_deg=4.0)
             if not turn.reached:
-                return DriveResult(False, turn.duration_s, length, turn.final_yaw_error_deg,
+                # Undo the part of the turn that was made: the planner planned from the
+                # old heading, and a shape wedged against a wall can do nothing else.
+                self.turn_to(yaw, timeout_s=10.0, tolerance_deg=4.0)
+                return DriveResult(False, self.world.sim_time_s - t0, length,
+                                   turn.final_yaw_error_deg,
                                    reason="blocked" if turn.reason == "timeout" else turn.reason)
         ux, uy = dx / length, dy / length
         best, best_t = -math.inf, self.world.sim_time_s
@@ -376,11 +380,9 @@ class Robot:
             if t - t0 > timeout_s:
                 self.stop()
                 return DriveResult(False, t - t0, remaining, reason="timeout")
-            look = min(along + lookahead_m, length)
-            px, py = x0 + look * ux, y0 + look * uy
-            err = wrap_angle(math.atan2(py - y, px - x) - yaw)
-            if abs(cross) < 0.02 and look >= length:
-                err = wrap_angle(heading - yaw)
+            # Stanley-type steering: the segment's heading plus a correction towards the line
+            # that grows with the cross-track error (m); smooth up to the segment's end.
+            err = wrap_angle(heading - yaw) - math.atan(cross / lookahead_m)
             w = float(np.clip(dp.heading_gain * err, -dp.max_yaw_rate_rad_s,
                               dp.max_yaw_rate_rad_s))
             v = min(dp.max_speed_m_s, dp.speed_gain * remaining + 0.05) * max(math.cos(err), 0)

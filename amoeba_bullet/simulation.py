@@ -91,6 +91,7 @@ class StepRecord:
     clearance_m: float = math.inf
     distance_to_goal_m: float = math.nan
     candidates: np.ndarray | None = None
+    decided_configuration: str | None = None
 
 
 class BulletContext:
@@ -338,7 +339,8 @@ class Simulation:
         state = getattr(dec.state, "value", str(dec.state))
         rec = StepRecord(len(self.decisions), self.current_time(), pose, self.configuration,
                          state, tuple(map(float, dec.target_xy)), dec.reason, len(pts),
-                         clearance_m=float(dec.clearance_m), candidates=dec.candidates)
+                         clearance_m=float(dec.clearance_m), candidates=dec.candidates,
+                         decided_configuration=dec.configuration)
         self.decisions.append(rec)
         if math.dist(dec.target_xy, pose[:2]) > 1e-6 and math.isfinite(dec.clearance_m):
             self.min_clearance_m = min(self.min_clearance_m, float(dec.clearance_m))
