@@ -226,7 +226,8 @@ def _repair_tail(results_path: Path) -> None:
 
 
 def run_batch(spec: dict, out_dir: str | os.PathLike, workers: int = 2,
-              scheduler: str | None = None, progress: bool = True) -> dict:
+              scheduler: str | None = None, progress: bool = True,
+              connect_timeout_s: float = 20.0) -> dict:
     """Run every sweep entry not yet in ``out_dir/results.jsonl``; writes the summary table
     at the end. Returns counts and the summary rows."""
     from amoeba_bullet.progress import progress_bar
@@ -256,7 +257,7 @@ def run_batch(spec: dict, out_dir: str | os.PathLike, workers: int = 2,
         from distributed import Client, as_completed
 
         try:
-            client = Client(scheduler, timeout="20s")
+            client = Client(scheduler, timeout=f"{connect_timeout_s}s")
         except (OSError, TimeoutError) as exc:
             raise UserInputError(f"--scheduler {scheduler!r}: cannot connect ({exc})") from None
         try:

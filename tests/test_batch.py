@@ -121,4 +121,5 @@ def test_dask_cluster_gives_the_local_results(tmp_path):
 def test_unreachable_scheduler_is_a_clear_error(tmp_path):
     spec = check_spec({**SPEC, "seeds": 1, "planners": ["fixed"], "params": {}})
     with pytest.raises(UserInputError, match="--scheduler"):
-        run_batch(spec, tmp_path / "x", scheduler="tcp://127.0.0.1:1", progress=False)
+        run_batch(spec, tmp_path / "x", scheduler="tcp://127.0.0.1:1", progress=False,
+                  connect_timeout_s=2)
