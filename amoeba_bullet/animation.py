@@ -49,12 +49,8 @@ class GifRecorder:
 
     def write(self, path: Path, fps: float = 8.0) -> Path:
         import imageio.v2 as imageio
-        import matplotlib
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        from amoeba_bullet.figures import STATE_COLOURS, draw_scene
+        from amoeba_bullet.figures import STATE_COLOURS, _figure, draw_scene
 
         frames = self.frames or [(None, i) for i in
                                  range(1, len(self.sim.trajectory) + 1,
@@ -62,7 +58,9 @@ class GifRecorder:
         traj = self.sim.trajectory
         w, h = self.size
         images = []
-        fig, ax = plt.subplots(figsize=(w / 80, h / 80), dpi=80)
+        fig = _figure((w / 80, h / 80))
+        fig.set_dpi(80)
+        ax = fig.add_subplot()
         for img, upto in frames:
             ax.clear()
             draw_scene(ax, self.sim.scene)
@@ -80,7 +78,6 @@ class GifRecorder:
             top = _fit(top, h)
             panel = top if img is None else np.concatenate([img, top], axis=1)
             images.append(panel)
-        plt.close(fig)
         widest = max(i.shape[1] for i in images)
         images = [np.pad(i, ((0, 0), (0, widest - i.shape[1]), (0, 0)), constant_values=255)
                   for i in images]

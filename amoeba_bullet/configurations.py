@@ -44,6 +44,11 @@ _TABLE: tuple[tuple[str, str, tuple[float, float, float, float]], ...] = (
 
 TRAVELLING = "T"
 NARROW = "d"
+#: Shapes that turn on the spot in both directions in physics (measured by
+#: tests/test_robot_physics.py::test_turn_in_place_both_ways). In pL, pR, bL and bR one
+#: module is folded beside the centre and the other in line; their tracks turn them one
+#: way only, so the simulation offers the planner these five.
+TURNS_IN_PLACE = ("T", "d", "Tm", "C", "S")
 
 
 @dataclass(frozen=True)
@@ -169,6 +174,28 @@ class ConfigurationCatalogue:
         return all(
             not self.self_collision(q0 + t * (q1 - q0)) for t in np.linspace(0, 1, samples)
         )
+
+    def transition_envelope(self, start_name: str, goal_name: str,
+                            samples_per_segment: int = 24) -> FootprintRect:
+        """Body-frame rectangle that holds every part of the robot during the change from
+        ``start_name`` to ``goal_name`` (the area a reconfiguration sweeps, m)."""
+        q0 = self[start_name].joint_vector()
+        path = [q0, *self.transition(q0, goal_name)]
+        pts = []
+        for a, b in zip(path, path[1:], strict=False):
+            for t in np.linspace(0.0, 1.0, samples_per_segment):
+                q = a + t * (b - a)
+                fp = self.footprint(dict(zip(ARM_JOINTS, q, strict=True)))
+                hx, hy = 0.5 * fp.length_m, 0.5 * fp.width_m
+                cx, cy = fp.offset_m
+                pts += [(cx - hx, cy - hy), (cx + hx, cy + hy)]
+        if not pts:
+            return self[start_name].footprint
+        arr = np.array(pts)
+        lo, hi = arr.min(axis=0), arr.max(axis=0)
+        c = 0.5 * (lo + hi)
+        return FootprintRect(float(hi[0] - lo[0]), float(hi[1] - lo[1]),
+                             (float(c[0]), float(c[1])))
 
     def transition(self, start: np.ndarray, goal_name: str) -> list[np.ndarray]:
         """Joint waypoints (each (4,), rad) from arm angles ``start`` to configuration

@@ -22,13 +22,15 @@ STATE_LABELS = {
 _META = {"Software": None}  # no version or date stamps: the same run gives the same PNG
 
 
-def _pyplot():
-    import matplotlib
+def _figure(figsize):
+    """A matplotlib Figure with its own Agg canvas: no pyplot state, no backend switch (so
+    figures made here do not disturb an inline notebook backend)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    fig = Figure(figsize=figsize)
+    FigureCanvasAgg(fig)
+    return fig
 
 
 def draw_scene(ax, scene) -> None:
@@ -54,8 +56,8 @@ def path_figure(scene, result: dict, trajectory: list[dict], out: Path,
                 memory_targets: list | None = None, title: str | None = None) -> Path:
     """Top-down figure: obstacles, the path coloured by state, reconfiguration, deadlock and
     memory-target points, start and goal, legend."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(9, 9 * scene.size[1] / max(scene.size[0], 1e-6) + 0.8))
+    fig = _figure((9, 9 * scene.size[1] / max(scene.size[0], 1e-6) + 0.8))
+    ax = fig.add_subplot()
     draw_scene(ax, scene)
     xy = np.array([[r["x"], r["y"]] for r in trajectory])
     states = [r["state"] for r in trajectory]
@@ -88,14 +90,13 @@ def path_figure(scene, result: dict, trajectory: list[dict], out: Path,
     ax.legend(loc="upper left", fontsize=8, framealpha=0.9)
     fig.tight_layout()
     fig.savefig(out, dpi=110, metadata=_META)
-    plt.close(fig)
     return Path(out)
 
 
 def distance_figure(distances: list[float], out: Path, title: str = "") -> Path:
     """Distance to the goal against decisions (Fig. 10(b))."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(7, 3.5))
+    fig = _figure((7, 3.5))
+    ax = fig.add_subplot()
     ax.plot(np.arange(len(distances)), distances, color="#1f77b4", lw=1.8)
     ax.set_xlabel("decision i")
     ax.set_ylabel("distance to goal (m)")
@@ -103,17 +104,18 @@ def distance_figure(distances: list[float], out: Path, title: str = "") -> Path:
     ax.set_title(title or "distance to the goal")
     fig.tight_layout()
     fig.savefig(out, dpi=110, metadata=_META)
-    plt.close(fig)
     return Path(out)
 
 
 def overlay_figure(scene, runs: list[tuple[str, list[dict]]], out: Path, title: str = "") -> Path:
     """All paths of several runs over one scene, a colour per planner."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(9, 9 * scene.size[1] / max(scene.size[0], 1e-6) + 0.8))
+    from matplotlib import colormaps
+
+    fig = _figure((9, 9 * scene.size[1] / max(scene.size[0], 1e-6) + 0.8))
+    ax = fig.add_subplot()
     draw_scene(ax, scene)
     names = sorted({n for n, _ in runs})
-    cmap = plt.get_cmap("tab10")
+    cmap = colormaps["tab10"]
     colours = {n: cmap(i % 10) for i, n in enumerate(names)}
     labelled = set()
     for name, traj in runs:
@@ -125,5 +127,4 @@ def overlay_figure(scene, runs: list[tuple[str, list[dict]]], out: Path, title: 
     ax.set_title(title or "paths")
     fig.tight_layout()
     fig.savefig(out, dpi=110, metadata=_META)
-    plt.close(fig)
     return Path(out)

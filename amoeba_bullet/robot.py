@@ -171,6 +171,7 @@ class Robot:
             p.changeDynamics(self.body, i, lateralFriction=g.wheel_friction,
                              anisotropicFriction=[1.0, lateral, 1.0],
                              rollingFriction=0.0, spinningFriction=0.0,
+                             contactStiffness=3e4, contactDamping=1.5e3,
                              physicsClientId=cid)
         for link in ("centre_module", "front_module", "rear_module", "front_arm", "rear_arm"):
             p.changeDynamics(self.body, self.link_index[link], lateralFriction=0.4,

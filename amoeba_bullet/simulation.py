@@ -22,21 +22,40 @@ from pathlib import Path
 
 import numpy as np
 
-from amoeba_bullet.configurations import ConfigurationCatalogue, default_catalogue
+from amoeba_bullet.configurations import (
+    TURNS_IN_PLACE,
+    ConfigurationCatalogue,
+    default_catalogue,
+)
 from amoeba_bullet.errors import UserInputError
 
 ENGINES = ("bullet", "planar")
 STATUSES = ("reached", "timeout", "stuck", "tipped_over")
 
 
-def planner_catalogue(cat: ConfigurationCatalogue | None = None):
-    """The planner's footprint catalogue built from the robot's configurations."""
+def planner_catalogue(cat: ConfigurationCatalogue | None = None,
+                      names: tuple[str, ...] | None = None):
+    """The planner's footprint catalogue built from the robot's configurations (``names``,
+    default all), with the area every reconfiguration between them sweeps."""
+    import inspect
+
     from planner.footprint import Footprint, FootprintCatalogue
 
     cat = cat or default_catalogue()
+    names = tuple(names or cat.names)
     fps = [Footprint(c.name, c.code, c.footprint.length_m, c.footprint.width_m,
-                     c.footprint.offset_m) for c in cat]
-    return FootprintCatalogue(fps, travelling="T", narrow="d")
+                     c.footprint.offset_m) for c in cat if c.name in names]
+    kw = {}
+    if "sweeps" in inspect.signature(FootprintCatalogue).parameters:
+        sweeps = {}
+        for a in names:
+            for b in names:
+                if a != b:
+                    e = cat.transition_envelope(a, b)
+                    sweeps[(a, b)] = Footprint(f"{a}->{b}", f"sweep-{a}-{b}", e.length_m,
+                                               e.width_m, e.offset_m)
+        kw["sweeps"] = sweeps
+    return FootprintCatalogue(fps, travelling="T", narrow="d", **kw)
 
 
 def load_scene(scene) -> object:
@@ -118,6 +137,9 @@ class BulletContext:
         self.world = World(gui=gui, floor=False)
         self.handle = load_into_bullet(self.world.client, scene)
         self.world.floor_id = self.handle.floor_id
+        p.changeDynamics(self.handle.floor_id, -1,
+                         lateralFriction=self.world.params.floor_friction,
+                         physicsClientId=self.world.client)
         self.robot = Robot(self.world, start[:2], start[2], configuration,
                            catalogue=catalogue or default_catalogue())
         self.world.step(48)  # let the robot settle on its tracks
@@ -188,11 +210,14 @@ class Simulation:
         if self.scene.start is None or self.scene.goal is None:
             raise UserInputError(f"scene {self.scene.name!r} has no start or no goal")
         self.catalogue = default_catalogue()
-        self.fp_catalogue = planner_catalogue(self.catalogue)
         cfg = configuration or "T"
         if cfg not in self.catalogue.names:
             raise UserInputError(f"unknown configuration {cfg!r}; valid names are "
                                  f"{', '.join(self.catalogue.names)}")
+        # The planner may choose among the shapes that turn on the spot in physics (and the
+        # start shape); both engines offer it the same catalogue.
+        self.shapes = tuple(n for n in self.catalogue.names if n in TURNS_IN_PLACE or n == cfg)
+        self.fp_catalogue = planner_catalogue(self.catalogue, self.shapes)
         try:
             self.params = PlannerParams.from_mapping(params or {})
             self.params.validate()

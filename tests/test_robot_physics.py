@@ -102,3 +102,33 @@ def test_wheel_speeds_for_a_pure_turn_of_the_symmetric_shape(world):
     assert np.allclose(np.abs(s), expect, atol=1e-6)
     s = robot.wheel_speeds(0.3, 0.0)
     assert np.allclose(np.abs(s), 0.3 / robot.geometry.wheel_radius)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("configuration", ["T", "d", "Tm", "C", "S"])
+def test_turn_in_place_both_ways(configuration):
+    """The shapes the planner is offered turn on the spot both ways (TURNS_IN_PLACE)."""
+    from amoeba_bullet.configurations import TURNS_IN_PLACE
+
+    assert configuration in TURNS_IN_PLACE
+    for sign in (1, -1):
+        with World() as world:
+            robot = Robot(world, configuration=configuration)
+            world.step(60)
+            x, y, yaw = robot.pose()
+            res = robot.turn_to(yaw + sign * math.pi / 2, timeout_s=20)
+            assert res.reached, (configuration, sign, res)
+            x2, y2, _ = robot.pose()
+            assert math.hypot(x2 - x, y2 - y) < 0.3
+
+
+def test_transition_envelope_holds_both_shapes():
+    from amoeba_bullet.configurations import default_catalogue
+
+    cat = default_catalogue()
+    env = cat.transition_envelope("T", "d")
+    for name in ("T", "d"):
+        fp = cat[name].footprint
+        assert env.length_m >= fp.length_m - 1e-6 and env.width_m >= fp.width_m - 1e-6
+    # The end modules swing out beyond both end shapes on the way.
+    assert env.width_m > cat["T"].footprint.width_m + 0.3
