@@ -52,7 +52,7 @@ def planner_catalogue(cat: ConfigurationCatalogue | None = None,
             for b in names:
                 if a != b:
                     e = cat.transition_envelope(a, b)
-                    sweeps[(a, b)] = Footprint(f"{a}->{b}", f"sweep-{a}-{b}", e.length_m,
+                    sweeps[(a, b)] = Footprint(f"{a}->{b}", cat[b].code, e.length_m,
                                                e.width_m, e.offset_m)
         kw["sweeps"] = sweeps
     return FootprintCatalogue(fps, travelling="T", narrow="d", **kw)
@@ -374,12 +374,39 @@ class Simulation:
         else:
             self._act_planar(dec, rec)
         new_pose = self.current_pose()
+        if self.engine == "bullet" and self.world.gui:
+            self._draw_gui(pose, new_pose, dec)
         rec.moved_m = math.dist(new_pose[:2], pose[:2])
         rec.distance_to_goal_m = math.dist(new_pose[:2], self.goal)
         self._record_row()
         self._still = self._still + 1 if rec.moved_m < 0.01 else 0
         self._check_end(rec)
         return rec
+
+    def _draw_gui(self, before, after, dec) -> None:
+        """In the PyBullet window: the camera follows the robot, the driven path stays drawn
+        (coloured by state) and the latest candidates are shown (admissible green, abolished
+        red)."""
+        import pybullet as p
+
+        from amoeba_bullet.figures import STATE_COLOURS
+
+        cid = self.world.client
+        p.resetDebugVisualizerCamera(4.5, math.degrees(after[2]) - 90, -40,
+                                     [after[0], after[1], 0.2], physicsClientId=cid)
+        hexcol = STATE_COLOURS.get(getattr(dec.state, "value", str(dec.state)), "#000000")
+        rgb = [int(hexcol[i:i + 2], 16) / 255 for i in (1, 3, 5)]
+        p.addUserDebugLine([before[0], before[1], 0.05], [after[0], after[1], 0.05], rgb, 3,
+                           physicsClientId=cid)
+        for item in getattr(self, "_gui_items", []):
+            p.removeUserDebugItem(item, physicsClientId=cid)
+        self._gui_items = []
+        if dec.candidates is not None:
+            ok = dec.admissible if dec.admissible is not None else [True] * len(dec.candidates)
+            for c, good in zip(dec.candidates, ok, strict=False):
+                self._gui_items.append(p.addUserDebugLine(
+                    [before[0], before[1], 0.1], [float(c[0]), float(c[1]), 0.1],
+                    [0.1, 0.8, 0.1] if good else [0.9, 0.1, 0.1], 1, physicsClientId=cid))
 
     def _act_bullet(self, dec, rec: StepRecord) -> None:
         robot = self.robot
