@@ -72,6 +72,10 @@ class FootprintCatalogue(Mapping[str, Footprint]):
             one footprint is given, that one).
         narrow: optional name of the configuration meant for narrow spaces (default: the one
             with the smallest width).
+        sweeps: optional envelopes of the reconfigurations, ``{(a, b): Footprint}``: the
+            body-frame rectangle holding every part of the robot while it changes from ``a``
+            to ``b`` in place (one entry serves both directions unless ``(b, a)`` is given
+            too). A missing pair defaults to the smallest rectangle holding both footprints.
     """
 
     def __init__(
@@ -79,6 +83,7 @@ class FootprintCatalogue(Mapping[str, Footprint]):
         footprints: Mapping[str, Footprint] | Iterable[Footprint],
         travelling: str = "T",
         narrow: str | None = None,
+        sweeps: Mapping[tuple[str, str], Footprint] | None = None,
     ) -> None:
         items = list(footprints.values()) if isinstance(footprints, Mapping) else list(footprints)
         if not items:
@@ -117,6 +122,18 @@ class FootprintCatalogue(Mapping[str, Footprint]):
         self._table = table
         self.travelling = travelling
         self.narrow = narrow
+        self._sweeps: dict[tuple[str, str], Footprint] = {}
+        for key, fp in (sweeps or {}).items():
+            if not (isinstance(key, tuple) and len(key) == 2):
+                raise ValueError(f"sweep keys must be (from, to) name pairs, got {key!r}")
+            for name in key:
+                if name not in table:
+                    raise ValueError(f"sweep {key!r}: unknown configuration {name!r} "
+                                     f"({', '.join(table)})")
+            if not isinstance(fp, Footprint):
+                raise ValueError(f"sweep {key!r} must be a Footprint, got {fp!r}")
+            self._sweeps[key] = fp
+        self._sweep_cache: dict[tuple[str, str], Footprint] = {}
 
     def __getitem__(self, name: str) -> Footprint:
         try:
@@ -134,6 +151,35 @@ class FootprintCatalogue(Mapping[str, Footprint]):
 
     def __repr__(self) -> str:
         return f"FootprintCatalogue({list(self._table)}, travelling={self.travelling!r})"
+
+    @property
+    def sweeps(self) -> dict[tuple[str, str], Footprint]:
+        """The envelopes given to the constructor, ``{(a, b): Footprint}``."""
+        return dict(self._sweeps)
+
+    def sweep(self, a: str, b: str) -> Footprint:
+        """The body-frame rectangle (length, width, offset) holding every part of the robot
+        during the change ``a`` -> ``b`` made in place: the given envelope of the pair (either
+        order), else the smallest rectangle holding both footprints; ``a == b`` gives the
+        footprint itself."""
+        key = (a, b)
+        hit = self._sweep_cache.get(key)
+        if hit is not None:
+            return hit
+        fa, fb = self[a], self[b]
+        if a == b:
+            env = fa
+        elif key in self._sweeps or (b, a) in self._sweeps:
+            env = self._sweeps.get(key) or self._sweeps[(b, a)]
+        else:
+            x0 = min(fa.offset_m[0] - fa.length_m / 2, fb.offset_m[0] - fb.length_m / 2)
+            x1 = max(fa.offset_m[0] + fa.length_m / 2, fb.offset_m[0] + fb.length_m / 2)
+            y0 = min(fa.offset_m[1] - fa.width_m / 2, fb.offset_m[1] - fb.width_m / 2)
+            y1 = max(fa.offset_m[1] + fa.width_m / 2, fb.offset_m[1] + fb.width_m / 2)
+            env = Footprint(f"{a}->{b}", "0", x1 - x0, y1 - y0,
+                            (0.5 * (x0 + x1), 0.5 * (y0 + y1)))
+        self._sweep_cache[key] = env
+        return env
 
     def by_code(self, code: str) -> Footprint:
         """The footprint with the given binary code."""

@@ -177,12 +177,15 @@ def turn_is_clear(
     turns: np.ndarray,
     footprint: Footprint,
     tolerance_m: float,
+    clearance_m: float = 0.0,
 ) -> np.ndarray:
-    """Whether turning in place from ``heading`` by each of ``turns`` keeps off every point.
+    """Whether turning in place from ``heading`` by each of ``turns`` keeps off every point
+    by more than ``clearance_m``.
 
     The turn is sampled so that no part of the rectangle moves more than ``2 * tolerance_m``
-    between samples, and each sample needs a clearance > ``tolerance_m``: then no point is
-    touched between samples either.
+    between samples, and each sample needs a clearance > ``clearance_m + tolerance_m``: then
+    the clearance stays above ``clearance_m`` between samples too. Only the headings up to
+    the largest requested turn on each side are evaluated.
 
     Args:
         points: (N, 2) m. position: (2,) m. heading: rad.
@@ -196,22 +199,25 @@ def turn_is_clear(
     if len(points) == 0:
         return np.ones(len(turns), dtype=bool)
     radius = footprint.bounding_radius_m
+    need = clearance_m + tolerance_m
     near = points[np.hypot(points[:, 0] - position[0], points[:, 1] - position[1])
-                  <= radius + 2.0 * tolerance_m]
+                  <= radius + need + 1e-9]
     if len(near) == 0:
         return np.ones(len(turns), dtype=bool)
     step = max(2.0 * tolerance_m / radius, 1e-3)
     n_side = int(math.ceil(math.pi / step))
-    offsets = np.arange(-n_side, n_side + 1) * step
+    idx = np.minimum(np.ceil(np.abs(turns) / step).astype(int), n_side)
+    n_pos = int(idx[turns >= 0].max(initial=0))
+    n_neg = int(idx[turns < 0].max(initial=0))
+    offsets = np.arange(-n_neg, n_pos + 1) * step
     clearance = footprint_clearance(
         near, np.repeat(np.asarray(position, dtype=float)[None, :], len(offsets), axis=0),
         heading + offsets, footprint,
     )
-    clear = clearance > tolerance_m
-    pos_ok = np.cumprod(clear[n_side:]).astype(bool)  # offsets 0, +step, ...
-    neg_ok = np.cumprod(clear[n_side::-1]).astype(bool)  # offsets 0, -step, ...
-    idx = np.minimum(np.ceil(np.abs(turns) / step).astype(int), n_side)
-    return np.where(turns >= 0, pos_ok[idx], neg_ok[idx])
+    clear = clearance > need
+    pos_ok = np.cumprod(clear[n_neg:]).astype(bool)  # offsets 0, +step, ...
+    neg_ok = np.cumprod(clear[n_neg::-1]).astype(bool)  # offsets 0, -step, ...
+    return np.where(turns >= 0, pos_ok[np.minimum(idx, n_pos)], neg_ok[np.minimum(idx, n_neg)])
 
 
 def rectangle_corners(position, heading: float, footprint: Footprint,

@@ -8,6 +8,8 @@ that satisfies the constraint keeps the candidate with D_k = (d_YLk(1) + d_YRk(1
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from planner.footprint import Footprint, FootprintCatalogue
@@ -34,7 +36,8 @@ def shape_fits(points: np.ndarray, position: np.ndarray, heading: float,
                cand_positions: np.ndarray, cand_headings: np.ndarray, turns: np.ndarray,
                footprint: Footprint, params: PlannerParams,
                motion_headings: np.ndarray | None = None,
-               reconfigure_from: Footprint | None = None) -> tuple[np.ndarray, np.ndarray]:
+               reconfigure_from: Footprint | None = None,
+               sweep: Footprint | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Line 2 of the constraint for a desired shape Y at each candidate.
 
     Y passes when d_YLk(1) + d_YRk(1) >= d_s and no point is in A_d (the paper), and -- so
@@ -55,7 +58,7 @@ def shape_fits(points: np.ndarray, position: np.ndarray, heading: float,
     l_a, b_a = region_size(footprint, params)
     region_free = ~points_in_region(points, cand_positions, motion_headings, l_a, b_a)
     _, motion_ok = motion_admissible(points, position, heading, cand_positions, cand_headings,
-                                     turns, footprint, params, reconfigure_from)
+                                     turns, footprint, params, reconfigure_from, sweep)
     ok = paper_ok & region_free & motion_ok
     with np.errstate(invalid="ignore"):
         d_k = 0.5 * (left + right)
@@ -65,42 +68,108 @@ def shape_fits(points: np.ndarray, position: np.ndarray, heading: float,
 def narrow_space_options(points: np.ndarray, position: np.ndarray, heading: float,
                          cand: Candidates, current: Footprint, admissible: np.ndarray,
                          catalogue: FootprintCatalogue, allowed: list[str],
-                         params: PlannerParams, actual: str | None = None
-                         ) -> tuple[np.ndarray, np.ndarray]:
+                         params: PlannerParams, actual: str | None = None,
+                         report_blocked: bool = False):
     """For each candidate abolished for the current shape X with both sides blocked, the first
     shape Y (in ``allowed`` order) that passes the constraint. ``actual`` is the shape the
-    robot is in (default ``current``); a Y different from it is a reconfiguration.
+    robot is in (default ``current``); a Y different from it is a reconfiguration, and its
+    sweep envelope (``catalogue.sweep(actual, Y)``) must keep >= d_s where it is made.
 
     Returns:
-        (configuration name per candidate or "" (K,) object array, D_k (K,) m, nan if none).
+        (configuration name per candidate or "" (K,) object array, D_k (K,) m, nan if none);
+        with ``report_blocked`` also a third (K,) object array: for candidates left without a
+        shape, the first Y that passes everything except the sweep envelope at q_{i-1} (the
+        gap fits but there is no room to reconfigure here), else "".
     """
     k = len(cand.positions)
     names = np.full(k, "", dtype=object)
+    blocked = np.full(k, "", dtype=object)
     d_k = np.full(k, np.nan)
     if not allowed:
-        return names, d_k
+        return (names, d_k, blocked) if report_blocked else (names, d_k)
     left, right = side_clearances(points, cand.positions, cand.body_headings, current,
                                   params.clearance_metric)
     todo = np.flatnonzero(~admissible & both_sides_blocked(left, right, params))
+    source = catalogue[actual] if actual is not None else current
     for name in allowed:
         if len(todo) == 0:
             break
         fp = catalogue[name]
-        source = catalogue[actual] if actual is not None else current
+        change = source.name != name
+        sweep = catalogue.sweep(source.name, name) if change and hasattr(catalogue, "sweep") \
+            else None
         ok, dy = shape_fits(points, position, heading, cand.positions[todo],
                             cand.body_headings[todo], cand.turns[todo], fp, params,
-                            cand.headings[todo], None if source.name == name else source)
+                            cand.headings[todo], source if change else None, sweep)
+        if report_blocked and change and (~ok).any():
+            rest = todo[~ok]
+            ok2, _ = shape_fits(points, position, heading, cand.positions[rest],
+                                cand.body_headings[rest], cand.turns[rest], fp, params,
+                                cand.headings[rest], source, None)
+            fresh = rest[ok2 & (blocked[rest] == "")]
+            blocked[fresh] = name
         names[todo[ok]] = name
         d_k[todo[ok]] = dy[ok]
         todo = todo[~ok]
-    return names, d_k
+    blocked[names != ""] = ""
+    return (names, d_k, blocked) if report_blocked else (names, d_k)
 
 
 def can_change_back(points: np.ndarray, position: np.ndarray, heading: float,
-                    travelling: Footprint, params: PlannerParams, margin_m: float) -> bool:
+                    travelling: Footprint, params: PlannerParams, margin_m: float,
+                    sweep: Footprint | None = None) -> bool:
     """The change-back condition: the travelling shape placed at the current pose has a
     clearance >= d_s + ``margin_m`` (our reading of "d_YLk(1) >= d_s and d_YRk(1) >= b_d":
-    there is room on both sides for the wider shape)."""
+    there is room on both sides for the wider shape), and the change's envelope ``sweep``
+    (when given) keeps >= d_s there."""
     d = footprint_clearance(points, position, np.array([heading]), travelling,
                             params.clearance_metric)[0]
-    return bool(d >= params.safe_distance_m + margin_m)
+    if d < params.safe_distance_m + margin_m:
+        return False
+    if sweep is not None:
+        e = footprint_clearance(points, position, np.array([heading]), sweep)[0]
+        return bool(e >= params.safe_distance_m)
+    return True
+
+
+def gap_probes(points: np.ndarray, position: np.ndarray, target: np.ndarray,
+               wide: Footprint, narrow: Footprint, params: PlannerParams,
+               fan_deg: float = 90.0, step_deg: float = 2.0, range_m: float = 4.0,
+               max_gaps: int = 3) -> np.ndarray:
+    """Positions just inside gaps ahead that ``narrow`` fits and ``wide`` does not.
+
+    Directions on a fan around the target bearing; along each, the free length of the
+    corridor the wide shape needs (width b + 2 d_s) and of the one the narrow shape needs.
+    A direction is a gap direction when the wide corridor ends within ``range_m`` and the
+    narrow one reaches on past it by at least l_Y + d_s (eq. 8's region A_d). The middle
+    direction of each run of gap directions gives one probe just past the end of the wide
+    corridor: there the wide shape is blocked on both sides and the narrow-space constraint
+    decides as for any candidate. Returns (M, 2) m, nearest the target bearing first.
+    """
+    if len(points) == 0:
+        return np.zeros((0, 2))
+    bearing = math.atan2(target[1] - position[1], target[0] - position[0])
+    n = int(round(fan_deg / step_deg))
+    theta = bearing + np.radians(step_deg) * np.arange(-n, n + 1)
+    dx = points[:, 0] - position[0]
+    dy = points[:, 1] - position[1]
+    c, s = np.cos(theta)[:, None], np.sin(theta)[:, None]
+    along = c * dx[None, :] + s * dy[None, :]
+    lat = np.abs(-s * dx[None, :] + c * dy[None, :])
+    ahead = along > 0
+    w_wide = 0.5 * wide.width_m + abs(wide.offset_m[1]) + params.safe_distance_m
+    w_narrow = 0.5 * narrow.width_m + abs(narrow.offset_m[1]) + params.safe_distance_m
+    free_wide = np.where(ahead & (lat < w_wide), along, np.inf).min(axis=1)
+    free_narrow = np.where(ahead & (lat < w_narrow), along, np.inf).min(axis=1)
+    need = narrow.length_m + params.safe_distance_m + 0.1
+    gap = (free_wide < range_m) & (free_narrow > free_wide + need)
+    if not gap.any():
+        return np.zeros((0, 2))
+    # runs of gap directions, each represented by its middle direction
+    idx = np.flatnonzero(gap)
+    runs = np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1)
+    mids = np.array([r[len(r) // 2] for r in runs])
+    mids = mids[np.argsort(np.abs(mids - n))][:max_gaps]
+    dist = free_wide[mids] + 0.1
+    return position[None, :] + dist[:, None] * np.stack([np.cos(theta[mids]),
+                                                         np.sin(theta[mids])], axis=1)

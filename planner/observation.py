@@ -37,6 +37,8 @@ class Reason(str, enum.Enum):  # noqa: UP042
     MEMORY_TARGET_REACHED = "memory_target_reached"
     MEMORY_ABANDONED = "memory_abandoned"
     GOAL_REACHED = "goal_reached"
+    RECONFIGURATION_FAILED = "reconfiguration_failed"
+    """The executor reported the requested reconfiguration failed (the robot kept its shape)."""
 
 
 @dataclass(frozen=True)

@@ -56,6 +56,15 @@ class PlannerParams:
     """Largest footprint displacement between two checked poses of an in-place turn, m."""
     goal_tolerance_m: float = 0.20
     """The goal counts as reached within this distance of the reference point, m."""
+    turn_clearance_m: float = 0.06
+    """Clearance every in-place turn keeps from every point (turning in place drifts by a
+    few cm in physics, and the long shapes pivot about their wheel centroid), m."""
+    turn_weight_m_per_rad: float = 0.05
+    """Added to the eq. (5) cost per radian of in-place turn: of candidates with close costs
+    the one needing less turning wins, m/rad (0 = the paper's cost)."""
+    backoff_step_m: float = 0.25
+    """With no admissible candidate, the robot tries a step of this length backwards (then
+    forwards) along its axis instead of standing still, m (0 disables it)."""
 
     # --- Accessibility to Narrow Space, eq. (8) -------------------------------------------
     narrow_side_margin_m: float = 0.10
@@ -65,6 +74,19 @@ class PlannerParams:
     """Change back to the travelling shape once it has clearance >= d_s + this, m."""
     travelling_configuration: str = "T"
     """Name of the travelling configuration (preferred whenever it fits)."""
+    reconfiguration_search_m: float = 2.5
+    """When a shape Y fits a gap ahead but the reconfiguration's sweep envelope has no room
+    at the current pose, a reconfiguration position up to this far back along the line to
+    the gap is looked for (the sweep there clear by d_s); 0 disables it, m."""
+    gap_probes: bool = True
+    """Besides the c3 candidates, probe just inside gaps ahead that only the narrow shape
+    fits (found on a 2-degree fan of corridors around the target bearing), so a gap lying
+    between two sampled headings is not missed."""
+    failed_block_radius_m: float = 0.5
+    """After a reconfiguration reported failed by the executor, the same change is not
+    requested again within this distance of where it failed, m."""
+    failed_block_decisions: int = 15
+    """... for this many decisions."""
 
     # --- Boundary Following, III.C ---------------------------------------------------------
     deadlock_angle_deg: float = 100.0
@@ -182,6 +204,7 @@ class PlannerParams:
             "deadlock_window": self.deadlock_window,
             "deadlock_reversals": self.deadlock_reversals,
             "memory_patience": self.memory_patience,
+            "failed_block_decisions": self.failed_block_decisions,
         }
         for name, value in positive.items():
             if not math.isfinite(float(value)) or value <= 0:
@@ -198,6 +221,11 @@ class PlannerParams:
             "narrow_side_margin_m": self.narrow_side_margin_m,
             "exit_margin_m": self.exit_margin_m,
             "memory_ban_radius_m": self.memory_ban_radius_m,
+            "turn_clearance_m": self.turn_clearance_m,
+            "turn_weight_m_per_rad": self.turn_weight_m_per_rad,
+            "backoff_step_m": self.backoff_step_m,
+            "reconfiguration_search_m": self.reconfiguration_search_m,
+            "failed_block_radius_m": self.failed_block_radius_m,
         }
         for name, value in non_negative.items():
             if not math.isfinite(float(value)) or value < 0:

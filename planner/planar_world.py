@@ -263,7 +263,14 @@ class PlanarWorld:
         """Execute a decision: turn in place to ``decision.heading_rad`` (sampled so the
         footprint moves at most ``tolerance_m`` between checks) and reconfigure in place (the
         turn is made in the more compact of the two shapes), then drive straight (forwards or
-        backwards) to ``decision.target_xy``. Stops before the first colliding pose."""
+        backwards) to ``decision.target_xy``. Stops before the first colliding pose.
+
+        A reconfiguration is checked with the catalogue's sweep envelope of the change
+        (``catalogue.sweep(old, new)``) at the heading where it is made; when the envelope
+        overlaps an obstacle it is rejected (``collided`` and ``reconfiguration_ok`` False,
+        the shape unchanged). A collision is reported only on a real overlap (clearance <= 0);
+        the turn is sampled so that no part moves more than min(``tolerance_m``, 2 cm)
+        between checks."""
         x, y, yaw = (float(v) for v in pose)
         pos = np.array([x, y])
         new_cfg = decision.configuration
@@ -277,10 +284,14 @@ class PlanarWorld:
             if not turn_first:
                 turn_cfg = new_cfg
         fp_turn = catalogue[turn_cfg]
-        n = max(int(math.ceil(abs(turn) * fp_turn.bounding_radius_m / tolerance_m)), 1)
+        res_m = min(float(tolerance_m), BOUNDARY_SPACING_M)
+        n = max(int(math.ceil(abs(turn) * fp_turn.bounding_radius_m / res_m)), 1)
         headings = yaw + turn * np.arange(1, n + 1) / n
+        if new_cfg != configuration:
+            sweep_fp = catalogue.sweep(configuration, new_cfg) if hasattr(catalogue, "sweep") \
+                else catalogue[new_cfg]
         if new_cfg != configuration and not turn_first:
-            reconf_ok = self.clearance(pos, catalogue[new_cfg], place_heading) > 0
+            reconf_ok = self.clearance(pos, sweep_fp, place_heading) > 0
             if not reconf_ok:
                 return StepResult((x, y, yaw), configuration, True, False, 0.0)
             configuration = new_cfg
@@ -291,7 +302,7 @@ class PlanarWorld:
                 last = float(headings[bad - 1]) if bad > 0 else yaw
                 return StepResult((x, y, last), configuration, True, reconf_ok, 0.0)
         if new_cfg != configuration:
-            reconf_ok = self.clearance(pos, catalogue[new_cfg], place_heading) > 0
+            reconf_ok = self.clearance(pos, sweep_fp, place_heading) > 0
             if not reconf_ok:
                 return StepResult((x, y, heading), configuration, True, False, 0.0)
             configuration = new_cfg

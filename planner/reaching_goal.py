@@ -98,7 +98,8 @@ def turns_in_first(current: Footprint, new: Footprint) -> bool:
 def motion_admissible(points: np.ndarray, position: np.ndarray, heading: float,
                       end_positions: np.ndarray, end_headings: np.ndarray, turns: np.ndarray,
                       footprint: Footprint, params: PlannerParams,
-                      reconfigure_from: Footprint | None = None
+                      reconfigure_from: Footprint | None = None,
+                      sweep: Footprint | None = None
                       ) -> tuple[np.ndarray, np.ndarray]:
     """Clearance D_k at each end pose and whether the whole motion there is admissible.
 
@@ -107,8 +108,11 @@ def motion_admissible(points: np.ndarray, position: np.ndarray, heading: float,
     ``footprint``. With ``reconfigure_from`` (the current shape, when it differs) the
     reconfiguration is made in place at q_{i-1}, before or after the turn as
     :func:`turns_in_first` says. Admissible when D_k > d_s at the end (eq. 4;
-    ``clearance_metric`` picks the distance) and the turn, the reconfigured pose and the
-    straight drive keep a clearance > ``sweep_tolerance_m`` from every point.
+    ``clearance_metric`` picks the distance), the straight drive keeps a clearance >
+    ``sweep_tolerance_m``, the in-place turn keeps more than ``turn_clearance_m`` and the
+    reconfiguration's envelope ``sweep`` (``catalogue.sweep(old, new)``), placed where the
+    change is made, keeps >= d_s (without ``sweep``: the new footprint there keeps >
+    ``sweep_tolerance_m``).
 
     Returns:
         (D_k (K,) m, admissible (K,) bool).
@@ -138,27 +142,37 @@ def motion_admissible(points: np.ndarray, position: np.ndarray, heading: float,
             placed_headings = end_headings[idx]
         else:
             placed_headings = np.array([heading])
-        here = footprint_clearance(points, position, placed_headings, footprint)
-        ok[idx] = here > tol
+        if sweep is not None:
+            here = footprint_clearance(points, position, placed_headings, sweep)
+            ok[idx] = here >= params.safe_distance_m
+        else:
+            here = footprint_clearance(points, position, placed_headings, footprint)
+            ok[idx] = here > tol
     idx = np.flatnonzero(ok)
     if len(idx):
-        ok[idx] = turn_is_clear(points, position, heading, turns[idx], turn_fp, tol)
+        ok[idx] = turn_is_clear(points, position, heading, turns[idx], turn_fp, tol,
+                                params.turn_clearance_m)
     return clearance, ok
 
 
 def goal_cost(clearance: np.ndarray, positions: np.ndarray, target: np.ndarray,
-              params: PlannerParams) -> np.ndarray:
+              params: PlannerParams, turns: np.ndarray | None = None) -> np.ndarray:
     """f_k = K / (1 + D_k^2) + d_goal(k) (eqs. 5-6), (K,) m; D_k = inf gives the bare
-    goal distance."""
+    goal distance. With ``turns`` (rad), ``turn_weight_m_per_rad`` |turn| is added, so of
+    candidates with close costs the one needing less turning wins."""
     d_goal = np.hypot(positions[:, 0] - target[0], positions[:, 1] - target[1])  # eq. (6)
     with np.errstate(over="ignore"):
         obstacle = params.distance_factor_m / (1.0 + np.square(clearance))
-    return obstacle + d_goal  # eq. (5)
+    cost = obstacle + d_goal  # eq. (5)
+    if turns is not None and params.turn_weight_m_per_rad:
+        cost = cost + params.turn_weight_m_per_rad * np.abs(turns)
+    return cost
 
 
 def perturb(points: np.ndarray, position: np.ndarray, heading: float, chosen: np.ndarray,
             footprint: Footprint, params: PlannerParams, rng: np.random.Generator,
-            reconfigure_from: Footprint | None = None) -> tuple[np.ndarray, float, float]:
+            reconfigure_from: Footprint | None = None,
+            sweep: Footprint | None = None) -> tuple[np.ndarray, float, float]:
     """Eq. (7): q_i = f(x_i(k)) + (rand - 1/2), here scaled by ``perturbation_m`` per axis.
 
     The offset per axis is at most a quarter of the step (so it cannot reverse a short step)
@@ -182,7 +196,7 @@ def perturb(points: np.ndarray, position: np.ndarray, heading: float, chosen: np
     heads, turns, _ = body_heading(
         np.arctan2(tries[:, 1] - position[1], tries[:, 0] - position[0]), heading)
     clearance, ok = motion_admissible(points, position, heading, tries, heads, turns,
-                                      footprint, params, reconfigure_from)
+                                      footprint, params, reconfigure_from, sweep)
     good = np.flatnonzero(ok)
     pick = int(good[0]) if len(good) else len(tries) - 1
     return tries[pick], float(heads[pick]), float(clearance[pick])

@@ -31,16 +31,41 @@ from planner.boundary_following import (
     side_filter,
     tracking_distance,
 )
-from planner.geometry import footprint_clearance, wrap_angle
+from planner.geometry import (
+    body_heading,
+    footprint_clearance,
+    rectangle_signed_distance,
+    wrap_angle,
+)
 from planner.memory import MemoryEntry, MemoryTable
-from planner.narrow_space import can_change_back, narrow_space_options
+from planner.narrow_space import can_change_back, gap_probes, narrow_space_options
 from planner.observation import Decision, Observation, PlannerState, Reason
-from planner.reaching_goal import generate_candidates, goal_cost, motion_admissible, perturb
+from planner.reaching_goal import (
+    Candidates,
+    generate_candidates,
+    goal_cost,
+    motion_admissible,
+    perturb,
+)
 
 RG = PlannerState.REACHING_GOAL
 NS = PlannerState.NARROW_SPACE
 BF = PlannerState.BOUNDARY_FOLLOWING
 RM = PlannerState.RECONFIGURATION_MEMORY
+
+
+def _append_candidates(cand: Candidates, positions: np.ndarray, heading: float) -> Candidates:
+    """The candidates with extra positions appended (motion straight from q_{i-1})."""
+    start = cand.positions[0] - cand.step_m * np.array([math.cos(cand.headings[0]),
+                                                         math.sin(cand.headings[0])])
+    theta = np.arctan2(positions[:, 1] - start[1], positions[:, 0] - start[0])
+    body, turns, direction = body_heading(theta, heading)
+    return Candidates(np.vstack([cand.positions, positions]),
+                      np.concatenate([cand.headings, theta]),
+                      np.concatenate([cand.body_headings, body]),
+                      np.concatenate([cand.turns, turns]),
+                      np.concatenate([cand.directions, direction]), cand.step_m,
+                      cand.nearest_m)
 
 
 class ShapeShiftingPlanner(Planner):
@@ -89,6 +114,30 @@ class ShapeShiftingPlanner(Planner):
         self._last_motion: float | None = None
         self._goal_announced = False
         self._return_deadlocks = 0
+        self._arrival_wait = 0
+        self._force_home = False
+        self._pending: dict | None = None
+        self._failed: list[dict] = []
+        self._plan: dict | None = None
+        self._plan_cooldown = 0
+        narrow = [n for n in self.allowed if n != self.home]
+        self._narrow = None
+        if narrow:
+            self._narrow = self.catalogue.narrow if self.catalogue.narrow in narrow else \
+                min(narrow, key=lambda n: (self.catalogue[n].width_m, n))
+        # points farther than this cannot change a decision: a candidate is at most
+        # max_step away, its shape's radius and the region A_d (l_Y + d_s) reach on from it;
+        # a planned reconfiguration position is at most reconfiguration_search_m back, its
+        # envelope around it; lambda = c1 min|q - p_j| is capped beyond max_step / c1
+        p = self.params
+        fps = [self.catalogue[n] for n in self.allowed]
+        sweeps = [self.catalogue.sweep(a, b) for a in self.allowed for b in self.allowed
+                  if a != b] or fps
+        self._reach_m = 0.5 + max(
+            p.max_step_m + max(f.bounding_radius_m for f in fps)
+            + max(f.length_m + abs(f.offset_m[0]) for f in fps) + p.safe_distance_m,
+            p.reconfiguration_search_m + max(f.bounding_radius_m for f in sweeps),
+            p.max_step_m / p.step_gain)
 
     @property
     def memory(self) -> MemoryTable:
@@ -134,18 +183,29 @@ class ShapeShiftingPlanner(Planner):
         h = obs.pose[2]
         config = obs.configuration
         points = obs.obstacle_points
+        if len(points) and self._reach_m > 0:  # only points that can matter this decision
+            d2 = np.square(points[:, 0] - q[0]) + np.square(points[:, 1] - q[1])
+            points = points[d2 <= self._reach_m ** 2]
         goal = self.goal
         reasons: list[str] = []
         n_before = len(self.transitions)
 
-        # 1. memory arrival, escape, goal
+        # 0. the executor's feedback on the last requested reconfiguration
+        self._feedback(obs, q, config, reasons)
+
+        # 1. memory arrival (within delta, whatever the shape), escape, goal
         if self.mode == RM and self.memory_target is not None:
             entry = self.memory_target
             near = math.dist(q, entry.position) < p.memory_arrival_m
-            if near and config == entry.from_configuration:
+            if near:
+                self._arrival_wait += 1
+            back_in_shape = config in (entry.from_configuration, self.home)
+            if near and (back_in_shape or self._arrival_wait > 3
+                         or self.home not in self.allowed):
                 entry.eta = 1  # rule 1
                 self.memory_target = None
                 self._switch(RG, Reason.MEMORY_TARGET_REACHED, q, config)
+                self._force_home = config != self.home
         if self.mode == BF and math.dist(q, goal) < self.d_block - p.exit_margin_m:
             self._switch(RG, Reason.ESCAPED, q, config)
         if self.mode != RM and math.dist(q, goal) <= p.goal_tolerance_m:
@@ -155,37 +215,77 @@ class ShapeShiftingPlanner(Planner):
 
         target = np.asarray(self.memory_target.position) if self.mode == RM else goal
 
-        # 2. candidates, eqs. (1)-(3)
+        # 1b. a planned reconfiguration position reached: reconfigure there and go on
+        planned = self._execute_plan(obs, q, h, config, points, target, reasons, n_before)
+        if planned is not None:
+            return planned
+
+        # 2. candidates, eqs. (1)-(3); plus probes just inside gaps ahead that only a narrow
+        # shape fits (so a gap between two sampled headings is not missed)
         cand = generate_candidates(points, q, h, target, p, self.rng)
+        banned = self.use_memory and self.memory_table.banned(q, p.memory_ban_radius_m)
+        if self._narrow is not None and config == self.home and not banned and \
+                not self._blocked(q, config, self._narrow) and p.gap_probes:
+            probes = gap_probes(points, q, target, self.catalogue[config],
+                                self.catalogue[self._narrow], p,
+                                range_m=p.max_step_m + 1.0)
+            if len(probes):
+                cand = _append_candidates(cand, probes, h)
+        if config != self.home:
+            # in a narrow-space shape, also straight on along the axis both ways: in a gap
+            # the c4 disturbance alone rarely lines a candidate up with it
+            axis = np.array([math.cos(h), math.sin(h)])
+            cand = _append_candidates(cand, q[None, :] + np.array([[1.0], [-1.0]])
+                                      * cand.step_m * axis[None, :], h)
 
         # 3. shape for the candidates: change back to the travelling one when it fits
         shape = config
         changing_back = False
-        if config != self.home and self.home in self.allowed:
+        if config != self.home and self.home in self.allowed and \
+                not self._blocked(q, config, self.home):
             margin = p.change_back_margin_m
-            if self.mode == RM and math.dist(q, target) < p.memory_arrival_m:
+            if (self.mode == RM and math.dist(q, target) < p.memory_arrival_m) or \
+                    self._force_home:
                 margin = 0.0
-            if can_change_back(points, q, h, self.catalogue[self.home], p, margin):
+            if can_change_back(points, q, h, self.catalogue[self.home], p, margin,
+                               self.catalogue.sweep(config, self.home)):
                 shape, changing_back = self.home, True
         fp = self.catalogue[shape]
 
         # 4. admissibility (eq. 4) and the narrow-space constraint (eq. 8)
         clearance, ok = motion_admissible(points, q, h, cand.positions, cand.body_headings,
                                           cand.turns, fp, p,
-                                          self.catalogue[config] if changing_back else None)
+                                          self.catalogue[config] if changing_back else None,
+                                          self.catalogue.sweep(config, shape)
+                                          if changing_back else None)
+        if changing_back and not ok.any():  # no room to turn away in the new shape: stay
+            shape, changing_back, fp = config, False, self.catalogue[config]
+            clearance, ok = motion_admissible(points, q, h, cand.positions,
+                                              cand.body_headings, cand.turns, fp, p)
         configs = np.full(len(cand.positions), shape, dtype=object)
-        banned = self.use_memory and self.memory_table.banned(q, p.memory_ban_radius_m)
+        wanted = np.full(len(cand.positions), "", dtype=object)
         if len(self.allowed) > 1 and not banned:
             order = [n for n in self.catalogue.preference_order(exclude=shape)
-                     if n in self.allowed]
-            names, d_y = narrow_space_options(points, q, h, cand, fp, ok, self.catalogue,
-                                              order, p, actual=config)
+                     if n in self.allowed and not self._blocked(q, config, n)]
+            names, d_y, wanted = narrow_space_options(points, q, h, cand, fp, ok,
+                                                      self.catalogue, order, p, actual=config,
+                                                      report_blocked=True)
             narrow = names != ""
             if narrow.any():
                 configs[narrow] = names[narrow]
                 clearance = clearance.copy()
                 clearance[narrow] = d_y[narrow]
                 ok = ok | narrow
+
+        # 4b. a gap ahead fits a shape but there is no room to reconfigure here: look for a
+        # reconfiguration position back along the line to it
+        if (wanted != "").any() and p.reconfiguration_search_m > 0 and \
+                self.decision_count >= self._plan_cooldown:
+            planned = self._plan_reconfiguration(obs, q, h, config, points, cand, ok,
+                                                 clearance, wanted, target, reasons,
+                                                 n_before)
+            if planned is not None:
+                return planned
 
         # 5. the choice, with deadlock detection
         choice = self._choose(cand, clearance, ok, configs, target, points, q, h, config)
@@ -199,6 +299,9 @@ class ShapeShiftingPlanner(Planner):
             else:
                 self.detector.push(d_alpha)
         if choice is None:
+            backed = self._back_off(obs, q, h, config, points, target, cand, ok)
+            if backed is not None:
+                return backed
             decision = self._stay(obs, "no_admissible_candidate", target)
             decision.candidates = cand.positions
             decision.admissible = ok
@@ -209,23 +312,45 @@ class ShapeShiftingPlanner(Planner):
         q_new, heading, d_new = perturb(points, q, h, cand.positions[choice],
                                         self.catalogue[new_config], p, self.rng,
                                         self.catalogue[config] if new_config != config
-                                        else None)
+                                        else None,
+                                        self.catalogue.sweep(config, new_config)
+                                        if new_config != config else None)
+        return self._emit(q, q_new, heading, d_new, config, new_config, target, reasons,
+                          n_before, cand, ok, motion=None)
+
+    # ------------------------------------------------------------------------------------
+    def _emit(self, q, q_new, heading, d_new, config, new_config, target, reasons, n_before,
+              cand=None, ok=None, motion=None, extra=None) -> Decision:
+        """Build the decision moving to ``q_new`` in ``new_config`` (with the bookkeeping of a
+        reconfiguration and of the state change)."""
         if new_config != config:
             self._on_reconfiguration(config, new_config, q)
+            self._pending = {"from": config, "to": new_config, "position": (float(q[0]),
+                             float(q[1])), "decision": self.decision_count,
+                             "mode": self.mode, "state": self.state}
+        else:
+            self._pending = None
         new_state = self._reported(new_config)
         if new_state != self.state:
             why = Reason.ENVIRONMENTAL_VARIATION if new_state == NS else \
                 Reason.RECONFIGURATION_END
             self._record(new_state, why.value, q)
         reasons.extend(t.reason for t in self.transitions[n_before:])
-        self._last_motion = math.atan2(q_new[1] - q[1], q_new[0] - q[0])
+        self._last_motion = math.atan2(q_new[1] - q[1], q_new[0] - q[0]) if motion is None \
+            else motion
+        if new_config == self.home:
+            self._force_home = False
+        info = {"step_m": cand.step_m if cand is not None else float(math.dist(q, q_new)),
+                "mode": self.mode.value}
+        info.update(extra or {})
         decision = Decision(
             target_xy=(float(q_new[0]), float(q_new[1])), configuration=new_config,
             state=self.state, heading_rad=float(heading),
             reason=";".join(dict.fromkeys(reasons)) if reasons else None,
-            candidates=cand.positions, admissible=ok, clearance_m=d_new,
+            candidates=cand.positions if cand is not None else None,
+            admissible=ok, clearance_m=float(d_new),
             target_goal=(float(target[0]), float(target[1])), index=self.decision_count,
-            info={"step_m": cand.step_m, "mode": self.mode.value},
+            info=info,
         )
         if new_config != config:
             decision.info["reconfigured_from"] = config
@@ -233,12 +358,152 @@ class ShapeShiftingPlanner(Planner):
         self.decision_count += 1
         return decision
 
+    # -- executor feedback -----------------------------------------------------------------
+    def _feedback(self, obs: Observation, q, config: str, reasons: list) -> None:
+        """A reconfiguration the executor reports failed: block the same change near where it
+        failed for a while, drop the memory row it stored and restore the state before it."""
+        pend = self._pending
+        self._pending = None
+        if pend is None or obs.last_reconfiguration_ok is not False or config == pend["to"]:
+            return
+        p = self.params
+        self._failed.append({"from": pend["from"], "to": pend["to"],
+                             "position": pend["position"],
+                             "until": self.decision_count + int(p.failed_block_decisions)})
+        self.memory_table.entries = [e for e in self.memory_table.entries
+                                     if e.decision_index != pend["decision"]]
+        self._plan = None
+        self.mode = pend["mode"]
+        if self.mode == BF and self.d_block is None:
+            self.mode = RG
+        new = self._reported(config)
+        if new != self.state:
+            self._record(new, Reason.RECONFIGURATION_FAILED.value, q)
+        reasons.append(Reason.RECONFIGURATION_FAILED.value)
+
+    def _blocked(self, q, old: str, new: str) -> bool:
+        """Whether the change ``old`` -> ``new`` failed recently near ``q``."""
+        if not self._failed:
+            return False
+        r = self.params.failed_block_radius_m
+        self._failed = [f for f in self._failed if f["until"] > self.decision_count]
+        return any(f["to"] == new and math.dist(q, f["position"]) < r for f in self._failed)
+
+    # -- the planned reconfiguration position ------------------------------------------------
+    def _plan_reconfiguration(self, obs, q, h, config, points, cand, ok, clearance, wanted,
+                              target, reasons, n_before):
+        """A shape Y fits the gap at some candidates but its sweep envelope has no room at
+        q_{i-1}. When such a candidate is better for the goal than every admissible one, look
+        back along the line through it for a position where the envelope keeps >= d_s and
+        the whole manoeuvre (drive there in X, turn, reconfigure, drive on in Y) is
+        admissible; then drive there (this decision) and reconfigure (the next)."""
+        p = self.params
+        idx = np.flatnonzero(wanted != "")
+        d_goal = np.hypot(*(cand.positions - target[None, :]).T)
+        here = math.dist(q, target)
+        if ok.any():
+            cost = goal_cost(clearance, cand.positions, target, p, cand.turns)
+            best = float(np.min(np.where(ok, cost, np.inf)))
+            best_goal = float(np.min(np.where(ok, d_goal, np.inf)))
+        else:
+            best, best_goal = math.inf, math.inf
+        idx = idx[(d_goal[idx] < here) & (d_goal[idx] < best_goal)]
+        if len(idx) == 0:
+            return None
+        del best
+        idx = idx[np.argsort(d_goal[idx])]
+        fx = self.catalogue[config]
+        steps = np.arange(1, int(round(p.reconfiguration_search_m / 0.1)) + 1) * 0.1
+        for k in idx[:3]:
+            name = str(wanted[k])
+            fy = self.catalogue[name]
+            sweep = self.catalogue.sweep(config, name)
+            theta = float(cand.headings[k])
+            u = np.array([math.cos(theta), math.sin(theta)])
+            spots = q[None, :] - steps[:, None] * u[None, :]
+            # heading on arrival: drive straight back along the line (the smaller turn)
+            h_at, _, _ = body_heading(theta + math.pi, h)
+            y_head, _, _ = body_heading(theta, h_at)
+            env = footprint_clearance(points, spots, np.full(len(spots), y_head), sweep)
+            for j in np.flatnonzero(env >= p.safe_distance_m + 0.02)[:4]:
+                spot = spots[j]
+                _, ok_x = motion_admissible(points, q, h, spot[None, :], np.array([h_at]),
+                                            np.array([wrap_angle(h_at - h)]), fx, p)
+                if not ok_x[0]:
+                    continue
+                y_turn = wrap_angle(y_head - h_at)
+                _, ok_y = motion_admissible(points, spot, h_at, cand.positions[k][None, :],
+                                            np.array([y_head]), np.array([y_turn]), fy, p,
+                                            fx, sweep)
+                if not ok_y[0]:
+                    continue
+                self._plan = {"at": (float(spot[0]), float(spot[1])), "config": name,
+                              "from": config, "through": tuple(map(float, cand.positions[k])),
+                              "motion": theta, "expires": self.decision_count + 4}
+                d_at = float(footprint_clearance(points, spot, np.array([h_at]), fx,
+                                                 p.clearance_metric)[0])
+                return self._emit(q, spot, h_at, d_at, config, config, target, reasons,
+                                  n_before, cand, ok, motion=theta,
+                                  extra={"plan": "to_reconfiguration_position"})
+        self._plan_cooldown = self.decision_count + 3
+        return None
+
+    def _execute_plan(self, obs, q, h, config, points, target, reasons, n_before):
+        plan = self._plan
+        if plan is None:
+            return None
+        p = self.params
+        if config != plan["from"] or self.decision_count > plan["expires"] or \
+                math.dist(q, plan["at"]) > 0.15 or self._blocked(q, config, plan["config"]):
+            self._plan = None
+            return None
+        through = np.asarray(plan["through"])
+        theta = math.atan2(through[1] - q[1], through[0] - q[0])
+        fy = self.catalogue[plan["config"]]
+        sweep = self.catalogue.sweep(config, plan["config"])
+        y_head, y_turn, _ = body_heading(theta, h)
+        d_y, ok_y = motion_admissible(points, q, h, through[None, :], np.array([y_head]),
+                                      np.array([y_turn]), fy, p, self.catalogue[config], sweep)
+        self._plan = None
+        if not ok_y[0]:
+            self._plan_cooldown = self.decision_count + 3
+            return None
+        return self._emit(q, through, y_head, float(d_y[0]), config, plan["config"], target,
+                          reasons, n_before, motion=theta,
+                          extra={"plan": "reconfigure_at_planned_position"})
+
+    # -- no admissible candidate: a short step back along the axis -------------------------
+    def _back_off(self, obs, q, h, config, points, target, cand, ok):
+        p = self.params
+        if p.backoff_step_m <= 0:
+            return None
+        fp = self.catalogue[config]
+        axis = np.array([math.cos(h), math.sin(h)])
+        steps = np.array([-1.0, -0.5, 1.0, 0.5]) * p.backoff_step_m
+        ends = q[None, :] + steps[:, None] * axis[None, :]
+        d, good = motion_admissible(points, q, h, ends, np.full(4, h), np.zeros(4), fp, p)
+        if not good.any() and len(points):
+            # already closer than d_s (scan sampling, drift): a step that opens the
+            # clearance and touches nothing on the way is the way out
+            here = float(footprint_clearance(points, q, np.array([h]), fp)[0])
+            swept = rectangle_signed_distance(points, ends, np.full(4, h), fp,
+                                              extend_back_m=steps).min(axis=1)
+            good = (here <= p.safe_distance_m) & (d > here + 0.01) & (swept > 0) & \
+                (swept >= here - 1e-9)
+        if not good.any():
+            return None
+        j = int(np.flatnonzero(good)[0])
+        return self._emit(q, ends[j], h, float(d[j]), config, config, target,
+                          ["back_off"], len(self.transitions), cand, ok,
+                          motion=self._last_motion)
+
     # ------------------------------------------------------------------------------------
     def _choose(self, cand, clearance, ok, configs, target, points, q, h, config):
         if not ok.any():
             return None
         if self.mode != BF:
-            cost = goal_cost(clearance, cand.positions, target, self.params)  # eq. (5)
+            cost = goal_cost(clearance, cand.positions, target, self.params,
+                             cand.turns)  # eq. (5) + turn weight
             cost = np.where(ok, cost, np.inf)
             return int(np.argmin(cost))
         p = self.params
@@ -249,7 +514,7 @@ class ShapeShiftingPlanner(Planner):
             d_goal = np.hypot(*(cand.positions - target[None, :]).T)
             closer = reshaped & (d_goal < math.dist(q, target))
             if closer.any():
-                cost = goal_cost(clearance, cand.positions, target, p)
+                cost = goal_cost(clearance, cand.positions, target, p, cand.turns)
                 return int(np.argmin(np.where(closer, cost, np.inf)))
         here = footprint_clearance(points, q, np.array([h]), self.catalogue[config],
                                    p.clearance_metric)[0]
@@ -285,6 +550,7 @@ class ShapeShiftingPlanner(Planner):
         if entry is not None:
             self.memory_target = entry
             self._return_deadlocks = 0
+            self._arrival_wait = 0
             self._switch(RM, Reason.MEMORY_RETURN, q, config)
             return Reason.MEMORY_RETURN.value
         self._start_following(q, cand, ok, config, Reason.DEADLOCK)
