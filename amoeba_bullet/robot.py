@@ -302,7 +302,7 @@ class Robot:
         tol = dp.position_tolerance_m if tolerance_m is None else tolerance_m
         vmax = dp.max_speed_m_s if max_speed is None else max_speed
         t0 = self.world.sim_time_s
-        best, best_t = math.inf, t0
+        watch = _MotionWatch(self, t0, timeout_s)
         while True:
             x, y, yaw = self.pose()
             dx, dy = xy[0] - x, xy[1] - y
@@ -311,17 +311,10 @@ class Robot:
             if dist < tol:
                 self.stop()
                 return DriveResult(True, t - t0, dist)
-            if self.tipped_over():
+            reason = watch.interrupt(t, -dist)
+            if reason:
                 self.stop()
-                return DriveResult(False, t - t0, dist, reason="tipped_over")
-            if dist < best - 0.02:
-                best, best_t = dist, t
-            if t - best_t > dp.stall_window_s:
-                self.stop()
-                return DriveResult(False, t - t0, dist, reason="blocked")
-            if t - t0 > timeout_s:
-                self.stop()
-                return DriveResult(False, t - t0, dist, reason="timeout")
+                return DriveResult(False, t - t0, dist, reason=reason)
             err = wrap_angle(math.atan2(dy, dx) - yaw)
             reverse = abs(err) > math.radians(100) and dist < 0.4
             if reverse:
@@ -360,7 +353,7 @@ class Robot:
                                    turn.final_yaw_error_deg,
                                    reason="blocked" if turn.reason == "timeout" else turn.reason)
         ux, uy = dx / length, dy / length
-        best, best_t = -math.inf, self.world.sim_time_s
+        watch = _MotionWatch(self, t0, timeout_s)
         while True:
             x, y, yaw = self.pose()
             t = self.world.sim_time_s
@@ -370,17 +363,10 @@ class Robot:
             if remaining < dp.position_tolerance_m * 0.5:
                 self.stop()
                 return DriveResult(True, t - t0, math.hypot(target_xy[0] - x, target_xy[1] - y))
-            if self.tipped_over():
+            reason = watch.interrupt(t, along)
+            if reason:
                 self.stop()
-                return DriveResult(False, t - t0, remaining, reason="tipped_over")
-            if along > best + 0.02:
-                best, best_t = along, t
-            if t - best_t > dp.stall_window_s:
-                self.stop()
-                return DriveResult(False, t - t0, remaining, reason="blocked")
-            if t - t0 > timeout_s:
-                self.stop()
-                return DriveResult(False, t - t0, remaining, reason="timeout")
+                return DriveResult(False, t - t0, remaining, reason=reason)
             # Stanley-type steering: the segment's heading plus a correction towards the line
             # that grows with the cross-track error (m); smooth up to the segment's end.
             err = wrap_angle(heading - yaw) - math.atan(cross / lookahead_m)
@@ -554,6 +540,27 @@ class Robot:
         self.configuration = self.catalogue.match(self.arm_angles())
         self._track_map = self._compute_track_map()
         return float(np.max(np.abs(goal - self.arm_angles())))
+
+
+class _MotionWatch:
+    """Ends a closed-loop motion that cannot finish: the robot tipped over, made no progress
+    of 2 cm within the stall window ("blocked"), or ran out of time ("timeout")."""
+
+    def __init__(self, robot: Robot, t0: float, timeout_s: float) -> None:
+        self.robot, self.t0, self.timeout_s = robot, t0, timeout_s
+        self.best, self.best_t = -math.inf, t0
+
+    def interrupt(self, t: float, progress: float) -> str | None:
+        """``progress`` (m) grows as the motion advances; returns why to stop, or None."""
+        if self.robot.tipped_over():
+            return "tipped_over"
+        if progress > self.best + 0.02:
+            self.best, self.best_t = progress, t
+        if t - self.best_t > self.robot.drive_params.stall_window_s:
+            return "blocked"
+        if t - self.t0 > self.timeout_s:
+            return "timeout"
+        return None
 
 
 def _pose_matrix(pos, orn) -> np.ndarray:
