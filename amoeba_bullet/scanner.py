@@ -286,21 +286,13 @@ class LaserScanner:
             mask |= np.isin(bodies * 100003 + (links + 1), self._pair_keys) & (bodies >= 0)
         return mask
 
-    # ------------------------------------------------------------------ scan
-    def scan(self, rng: np.random.Generator | None = None, pose=None, time_s: float = 0.0) -> Scan:
-        """Cast all beams once and return a :class:`Scan`.
-
-        Noise ``params.noise_std_m`` is added to hit ranges only when ``rng`` is given.
-        """
+    def _recast_self_hits(self, origin, dirs_w, end, bodies, links, frac, dist) -> None:
+        """Cast again, from just past the hit, every ray whose first hit is an excluded body
+        (the robot's own links); arrays are updated in place."""
         prm = self.params
-        origin, rot = self.sensor_pose(pose)
-        dirs_w = self._dirs @ rot.T
-        start = origin + dirs_w * prm.range_min_m
-        end = origin + dirs_w * prm.range_max_m
-        want_links = bool(len(self._pair_keys))
-        bodies, links, frac = cast_rays(self.client_id, start, end, prm.threads, want_links)
-        dist = prm.range_min_m + frac * (prm.range_max_m - prm.range_min_m)
         again = self._excluded(bodies, links)
+        if not again.any():
+            return
         # a ray restarted within a link's collision margin reports that link again at
         # fraction 0; the restart step doubles for such rays until they get out
         step = np.full(len(dist), SELF_HIT_STEP_M)
@@ -324,6 +316,23 @@ class LaserScanner:
             step[idx] = np.where(stuck, 2.0 * step[idx], SELF_HIT_STEP_M)
             passes += 1
         bodies[again] = -1  # still a self-hit after max passes: no return
+
+    # ------------------------------------------------------------------ scan
+    def scan(self, rng: np.random.Generator | None = None, pose=None, time_s: float = 0.0) -> Scan:
+        """Cast all beams once and return a :class:`Scan`.
+
+        Noise ``params.noise_std_m`` is added to hit ranges only when ``rng`` is given.
+        """
+        prm = self.params
+        origin, rot = self.sensor_pose(pose)
+        dirs_w = self._dirs @ rot.T
+        start = origin + dirs_w * prm.range_min_m
+        end = origin + dirs_w * prm.range_max_m
+        want_links = bool(len(self._pair_keys))
+        bodies, links, frac = cast_rays(self.client_id, start, end, prm.threads, want_links)
+        dist = prm.range_min_m + frac * (prm.range_max_m - prm.range_min_m)
+        if len(self._exclude_array) or len(self._pair_keys):
+            self._recast_self_hits(origin, dirs_w, end, bodies, links, frac, dist)
         hit = bodies >= 0
         ranges = np.where(hit, dist, np.inf)
         if rng is not None and prm.noise_std_m > 0 and np.any(hit):
