@@ -18,6 +18,10 @@ shape-shifting run's scans) and summary.json.
 """
 
 
+#: The building the demo generates: 12 x 9 m, four rooms, where a gap only "d" fits.
+DEMO_BUILDING = {"seed": 2, "extent": (12.0, 9.0), "rooms": (2, 2)}
+
+
 def register(sub) -> None:
     ap = sub.add_parser(
         "demo", help="generate a building, run shape-shifting and fixed, write everything",
@@ -25,11 +29,11 @@ def register(sub) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
     ap.add_argument("--seed", type=int, default=0, help="planner seed (default 0)")
-    ap.add_argument("--scene", default="narrow-passage",
-                    help="scene file or preset to run in (default: the narrow-passage "
-                    "preset); 'generate' makes a new collapsed building from --building-seed")
-    ap.add_argument("--building-seed", type=int, default=7,
-                    help="generator seed when --scene generate (default 7)")
+    ap.add_argument("--scene", default="generate",
+                    help="'generate' (default) makes a collapsed building from "
+                    "--building-seed; or a scene file or preset name to run in instead")
+    ap.add_argument("--building-seed", type=int, default=DEMO_BUILDING["seed"],
+                    help=f"generator seed (default {DEMO_BUILDING['seed']})")
     ap.add_argument("--engine", choices=("bullet", "planar"), default="bullet")
     ap.add_argument("--max-time", type=float, default=600.0, metavar="S",
                     help="simulated time budget per run (default 600 s)")
@@ -46,7 +50,8 @@ def run(args) -> int:
     if args.scene == "generate":
         from amoeba_bullet.scene import generate_building, write_building
 
-        scene, meta = generate_building(args.building_seed)
+        params = {k: v for k, v in DEMO_BUILDING.items() if k != "seed"}
+        scene, meta = generate_building(args.building_seed, **params)
         files = write_building(scene, meta, out / "scene")
         scene_ref = str(files["scene"])
     else:
