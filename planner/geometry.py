@@ -170,6 +170,11 @@ def points_in_region(
     return inside.any(axis=1)
 
 
+SMALL_TURN_RAD = math.radians(5.0)
+"""Turns up to this are steering corrections: they keep only the sampling tolerance, not the
+turn clearance (the drift of a turn in place grows with the turn)."""
+
+
 def turn_is_clear(
     points: np.ndarray,
     position: np.ndarray,
@@ -184,7 +189,8 @@ def turn_is_clear(
 
     The turn is sampled so that no part of the rectangle moves more than ``2 * tolerance_m``
     between samples, and each sample needs a clearance > ``clearance_m + tolerance_m``: then
-    the clearance stays above ``clearance_m`` between samples too. Only the headings up to
+    the clearance stays above ``clearance_m`` between samples too; turns up to
+    ``SMALL_TURN_RAD`` need only > ``tolerance_m``. Only the headings up to
     the largest requested turn on each side are evaluated.
 
     Args:
@@ -214,10 +220,17 @@ def turn_is_clear(
         near, np.repeat(np.asarray(position, dtype=float)[None, :], len(offsets), axis=0),
         heading + offsets, footprint,
     )
-    clear = clearance > need
-    pos_ok = np.cumprod(clear[n_neg:]).astype(bool)  # offsets 0, +step, ...
-    neg_ok = np.cumprod(clear[n_neg::-1]).astype(bool)  # offsets 0, -step, ...
-    return np.where(turns >= 0, pos_ok[np.minimum(idx, n_pos)], neg_ok[np.minimum(idx, n_neg)])
+    out = np.empty(len(turns), dtype=bool)
+    small = np.abs(turns) <= SMALL_TURN_RAD
+    for mask, limit in ((small, tolerance_m), (~small, need)):
+        if not mask.any():
+            continue
+        clear = clearance > limit
+        pos_ok = np.cumprod(clear[n_neg:]).astype(bool)  # offsets 0, +step, ...
+        neg_ok = np.cumprod(clear[n_neg::-1]).astype(bool)  # offsets 0, -step, ...
+        t, i = turns[mask], idx[mask]
+        out[mask] = np.where(t >= 0, pos_ok[np.minimum(i, n_pos)], neg_ok[np.minimum(i, n_neg)])
+    return out
 
 
 def rectangle_corners(position, heading: float, footprint: Footprint,

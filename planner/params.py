@@ -95,6 +95,9 @@ class PlannerParams:
     """Reversals within ``deadlock_window`` decisions that declare a deadlock (DL)."""
     deadlock_window: int = 6
     """Window, in decisions, over which reversals are counted."""
+    deadlock_goal_radius_m: float = 1.0
+    """Within this of the current target (G or P_mi) a reversal is no deadlock: close to the
+    target the bearing to it swings round legitimately, m (0 = the paper's literal test)."""
     tracking_distance_m: float = 0.40
     """D_fo: normal tracking distance to the followed boundary, m."""
     tracking_tolerance_m: float = 0.10
@@ -226,6 +229,7 @@ class PlannerParams:
             "backoff_step_m": self.backoff_step_m,
             "reconfiguration_search_m": self.reconfiguration_search_m,
             "failed_block_radius_m": self.failed_block_radius_m,
+            "deadlock_goal_radius_m": self.deadlock_goal_radius_m,
         }
         for name, value in non_negative.items():
             if not math.isfinite(float(value)) or value < 0:

@@ -54,6 +54,11 @@ BF = PlannerState.BOUNDARY_FOLLOWING
 RM = PlannerState.RECONFIGURATION_MEMORY
 
 
+PROBE_MARGIN_M = 0.03
+"""Clearance a gap probe keeps on top of d_s (its gap edges are farther and more sparsely
+sampled by the scan than a step's surroundings), m."""
+
+
 def _append_candidates(cand: Candidates, positions: np.ndarray, heading: float) -> Candidates:
     """The candidates with extra positions appended (motion straight from q_{i-1})."""
     start = cand.positions[0] - cand.step_m * np.array([math.cos(cand.headings[0]),
@@ -223,6 +228,7 @@ class ShapeShiftingPlanner(Planner):
         # 2. candidates, eqs. (1)-(3); plus probes just inside gaps ahead that only a narrow
         # shape fits (so a gap between two sampled headings is not missed)
         cand = generate_candidates(points, q, h, target, p, self.rng)
+        n_sampled = len(cand.positions)
         banned = self.use_memory and self.memory_table.banned(q, p.memory_ban_radius_m)
         if self._narrow is not None and config == self.home and not banned and \
                 not self._blocked(q, config, self._narrow) and p.gap_probes:
@@ -263,6 +269,7 @@ class ShapeShiftingPlanner(Planner):
             clearance, ok = motion_admissible(points, q, h, cand.positions,
                                               cand.body_headings, cand.turns, fp, p)
         configs = np.full(len(cand.positions), shape, dtype=object)
+        n_probe = len(cand.positions) - n_sampled
         wanted = np.full(len(cand.positions), "", dtype=object)
         if len(self.allowed) > 1 and not banned:
             order = [n for n in self.catalogue.preference_order(exclude=shape)
@@ -270,6 +277,13 @@ class ShapeShiftingPlanner(Planner):
             names, d_y, wanted = narrow_space_options(points, q, h, cand, fp, ok,
                                                       self.catalogue, order, p, actual=config,
                                                       report_blocked=True)
+            if n_probe:
+                # probes reach farther than a step, where 1-degree beams sample a gap's edges
+                # more sparsely: keep a scan-sampling allowance on top of d_s
+                far = np.zeros(len(names), dtype=bool)
+                far[n_sampled:] = True
+                weak = far & (names != "") & (d_y <= p.safe_distance_m + PROBE_MARGIN_M)
+                names[weak] = ""
             narrow = names != ""
             if narrow.any():
                 configs[narrow] = names[narrow]
@@ -289,7 +303,8 @@ class ShapeShiftingPlanner(Planner):
 
         # 5. the choice, with deadlock detection
         choice = self._choose(cand, clearance, ok, configs, target, points, q, h, config)
-        if choice is not None and self.mode != BF and self._last_motion is not None:
+        if choice is not None and self.mode != BF and self._last_motion is not None and \
+                math.dist(q, target) > p.deadlock_goal_radius_m:
             d_alpha = heading_change(cand.headings[choice], self._last_motion)
             if self.detector.would_deadlock(d_alpha):
                 reasons.append(self._on_deadlock(q, cand, ok, config))
@@ -545,8 +560,10 @@ class ShapeShiftingPlanner(Planner):
             self.memory_target = None
             self._start_following(q, cand, ok, config, Reason.MEMORY_ABANDONED)
             return Reason.MEMORY_ABANDONED.value
+        # rule 1 applies once the gap is behind: back in the travelling shape (a reversal
+        # while still squeezing through in the narrow shape is no dead end)
         entry = self.memory_table.return_target(q, p.memory_radius_m) if self.use_memory \
-            else None
+            and config == self.home else None
         if entry is not None:
             self.memory_target = entry
             self._return_deadlocks = 0

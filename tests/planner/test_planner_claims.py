@@ -26,7 +26,9 @@ def test_fig9_shape_shifting_passes_gap_fixed_goes_round(catalogue):
     ss = run_many("fig9", "shape-shifting", catalogue, seeds)
     fixed = run_many("fig9", "fixed", catalogue, seeds)
     assert ss.success_rate >= 0.9
-    assert np.mean([r.reconfigurations > 0 for r in ss.records]) >= 0.5
+    passed = [r.status == "reached" and r.reconfigurations > 0 and
+              r.boundary_following_decisions == 0 for r in ss.records]
+    assert np.mean(passed) >= 0.9  # through the gap, no boundary following
     assert fixed.success_rate >= 0.9
     assert all(r.reconfigurations == 0 for r in fixed.records)
     assert all(r.boundary_following_decisions > 0 for r in fixed.records)
@@ -77,8 +79,10 @@ def test_fig11_memory_claim_20_seeds(catalogue):
 def test_fig10_only_shape_shifting_reaches_the_room(catalogue):
     seeds = range(20)
     ss = run_many("fig10", "shape-shifting", catalogue, seeds)
+    nomem = run_many("fig10", "shape-shifting-no-memory", catalogue, seeds)
     fixed = run_many("fig10", "fixed", catalogue, seeds, max_decisions=400)
-    assert ss.success_rate >= 0.5
+    assert ss.success_rate >= 0.9
+    assert ss.success_rate >= nomem.success_rate  # the memory does not cost success
     assert fixed.success_rate == 0.0
     reached = [r for r in ss.records if r.status == "reached"]
     assert all(r.reconfigurations > 0 and r.boundary_following_decisions > 0 for r in reached)
