@@ -44,6 +44,7 @@ class DriveParams:
     position_tolerance_m: float = 0.05
     yaw_tolerance_deg: float = 2.0
     stall_window_s: float = 4.0  # no progress of 2 cm in this long means blocked
+    min_turn_rate_rad_s: float = 0.08  # slowest on-the-spot turn expected (sets turn timeouts)
     tip_over_deg: float = 50.0  # roll or pitch beyond this counts as tipped over
 
 
@@ -343,12 +344,15 @@ class Robot:
         if length < 1e-3:
             return DriveResult(True, 0.0, length)
         heading = math.atan2(dy, dx)
-        if abs(wrap_angle(heading - yaw)) > math.radians(turn_first_deg):
-            turn = self.turn_to(heading, timeout_s=min(timeout_s, 15.0), tolerance_deg=4.0)
+        turn_angle = abs(wrap_angle(heading - yaw))
+        if turn_angle > math.radians(turn_first_deg):
+            # Long shapes turn slowly on their tracks (d: about 0.15 rad/s): allow for it.
+            turn_timeout = 10.0 + turn_angle / dp.min_turn_rate_rad_s
+            turn = self.turn_to(heading, timeout_s=turn_timeout, tolerance_deg=4.0)
             if not turn.reached:
                 # Undo the part of the turn that was made: the planner planned from the
                 # old heading, and a shape wedged against a wall can do nothing else.
-                self.turn_to(yaw, timeout_s=10.0, tolerance_deg=4.0)
+                self.turn_to(yaw, timeout_s=turn_timeout, tolerance_deg=4.0)
                 return DriveResult(False, self.world.sim_time_s - t0, length,
                                    turn.final_yaw_error_deg,
                                    reason="blocked" if turn.reason == "timeout" else turn.reason)
