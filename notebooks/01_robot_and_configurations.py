@@ -276,7 +276,7 @@ world.close()
 #
 # - Reconfigure into every other configuration (`robot.reconfigure("pL")`, `"C"`, `"S"`...)
 #   and compare `robot.measured_footprint()` with `catalogue[name].footprint`. The CLI does
-#   this for all nine: `amoeba-bullet configs --json`.
+#   this for all nine: `amoeba-bullet configs --actuate --json`.
 # - Change a size in `RobotGeometry` (say `arm_length`), write a URDF to a temporary file
 #   with `amoeba_bullet.robot_model.write_urdf(path, geometry)` and build a
 #   `ConfigurationCatalogue(path)`: how do the footprints change?
