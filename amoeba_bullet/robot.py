@@ -331,13 +331,18 @@ class Robot:
             self._advance()
 
     def drive_segment(self, target_xy: tuple[float, float], timeout_s: float = 60.0,
-                      turn_first_deg: float = 12.0, lookahead_m: float = 0.25) -> DriveResult:
+                      turn_first_deg: float = 12.0, lookahead_m: float = 0.4,
+                      line_start: tuple[float, float] | None = None) -> DriveResult:
         """Execute one planner step as the planar model does: turn on the spot to the
-        segment's heading, then drive along the straight segment from the current position
-        to ``target_xy`` (pure pursuit on a point ``lookahead_m`` ahead on the line), ending
-        when the along-track progress reaches the segment's end."""
+        segment's heading, then drive along the straight segment to ``target_xy``, ending
+        when the along-track progress reaches the segment's end.
+
+        The segment starts at ``line_start`` (the position the step was planned from; by
+        default the current position), so a drift since planning (e.g. during a
+        reconfiguration) is steered out instead of carried along."""
         dp = self.drive_params
-        x0, y0, yaw = self.pose()
+        x, y, yaw = self.pose()
+        x0, y0 = (x, y) if line_start is None else line_start
         dx, dy = target_xy[0] - x0, target_xy[1] - y0
         length = math.hypot(dx, dy)
         t0 = self.world.sim_time_s
@@ -372,8 +377,10 @@ class Robot:
                 self.stop()
                 return DriveResult(False, t - t0, remaining, reason=reason)
             # Stanley-type steering: the segment's heading plus a correction towards the line
-            # that grows with the cross-track error (m); smooth up to the segment's end.
-            err = wrap_angle(heading - yaw) - math.atan(cross / lookahead_m)
+            # that grows with the cross-track error (m), fading out over the last 0.2 m
+            # so that the robot ends on the planned heading.
+            fade = min(1.0, remaining / 0.2)
+            err = wrap_angle(heading - yaw) - fade * math.atan(cross / lookahead_m)
             w = float(np.clip(dp.heading_gain * err, -dp.max_yaw_rate_rad_s,
                               dp.max_yaw_rate_rad_s))
             v = min(dp.max_speed_m_s, dp.speed_gain * remaining + 0.05) * max(math.cos(err), 0)

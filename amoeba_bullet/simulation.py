@@ -430,7 +430,7 @@ class Simulation:
             self.configuration = dec.configuration
         dist = math.dist(dec.target_xy, self.current_pose()[:2])
         timeout = 10.0 + 4.0 * dist / robot.drive_params.max_speed_m_s
-        robot.drive_segment(dec.target_xy, timeout_s=timeout)
+        robot.drive_segment(dec.target_xy, timeout_s=timeout, line_start=rec.pose[:2])
 
     def _act_planar(self, dec, rec: StepRecord) -> None:
         res = self.planar.step(self.pose, self.configuration, dec, self.fp_catalogue,
