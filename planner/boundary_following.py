@@ -18,7 +18,7 @@ from collections import deque
 import numpy as np
 
 from planner.footprint import Footprint
-from planner.geometry import rectangle_signed_distance, to_local, wrap_angle
+from planner.geometry import _local_distance, wrap_angle
 from planner.params import PlannerParams
 
 
@@ -71,8 +71,7 @@ def nearest_point_side(points: np.ndarray, positions: np.ndarray, headings: np.n
     """Lateral coordinate (local y, m) of the point nearest to each placed rectangle, (K,)."""
     if len(points) == 0:
         return np.zeros(len(positions))
-    table = rectangle_signed_distance(points, positions, headings, footprint)
-    _, yl = to_local(points, positions, headings)
+    table, yl = _local_distance(points, positions, headings, footprint)
     nearest = table.argmin(axis=1)
     return yl[np.arange(len(positions)), nearest] - footprint.offset_m[1]
 
@@ -116,3 +115,54 @@ def side_filter(side: str, lateral_m: np.ndarray, footprint: Footprint) -> np.nd
 def heading_change(new_heading: float, old_heading: float) -> float:
     """delta alpha_i, the signed change between successive motion headings, rad."""
     return float(wrap_angle(new_heading - old_heading))
+
+
+def connected_boundary(points: np.ndarray, seeds: np.ndarray, link_m: float,
+                       max_hops: int = 64) -> np.ndarray:
+    """The points connected to the ``seeds`` (bool (N,)) through chains of points closer
+    than ``link_m`` to each other (a gap narrower than ``link_m``, which the robot cannot
+    pass, does not separate two boundaries). Returns (N,) bool."""
+    reached = np.asarray(seeds, dtype=bool).copy()
+    if len(points) == 0 or not reached.any():
+        return reached
+    frontier = reached.copy()
+    l2 = link_m * link_m
+    for _ in range(max_hops):
+        src = points[frontier]
+        rest = np.flatnonzero(~reached)
+        if len(rest) == 0 or len(src) == 0:
+            break
+        d2 = np.square(points[rest, None, 0] - src[None, :, 0]) + \
+            np.square(points[rest, None, 1] - src[None, :, 1])
+        new = rest[(d2 <= l2).any(axis=1)]
+        if len(new) == 0:
+            break
+        frontier = np.zeros_like(reached)
+        frontier[new] = True
+        reached[new] = True
+    return reached
+
+
+def tracked_boundary(points: np.ndarray, previous: np.ndarray | None, position: np.ndarray,
+                     link_m: float, match_m: float, radius_m: float) -> np.ndarray:
+    """The scan points of the boundary being followed, (M, 2) m.
+
+    Only points within ``radius_m`` of the robot are considered. The boundary is seeded by
+    the points within ``match_m`` of the ``previous`` tracked points (at the deadlock: the
+    point nearest the robot) and grown by :func:`connected_boundary`; when none matches,
+    it restarts from the nearest point."""
+    if len(points) == 0:
+        return points
+    d2 = np.square(points[:, 0] - position[0]) + np.square(points[:, 1] - position[1])
+    local = points[d2 <= radius_m * radius_m]
+    if len(local) == 0:
+        return local
+    seeds = np.zeros(len(local), dtype=bool)
+    if previous is not None and len(previous):
+        near = np.square(local[:, None, 0] - previous[None, :, 0]) + \
+            np.square(local[:, None, 1] - previous[None, :, 1])
+        seeds = near.min(axis=1) <= match_m * match_m
+    if not seeds.any():
+        seeds[int(np.argmin(np.square(local[:, 0] - position[0])
+                            + np.square(local[:, 1] - position[1])))] = True
+    return local[connected_boundary(local, seeds, link_m)]

@@ -48,6 +48,39 @@ def to_local(points: np.ndarray, positions: np.ndarray, headings: np.ndarray) ->
     return c * dx + s * dy, -s * dx + c * dy
 
 
+def _local_distance(points, positions, headings, footprint, extend_back_m=0.0):
+    """(signed distance table (K, N), local y table (K, N)) of
+    :func:`rectangle_signed_distance`, sharing one frame change."""
+    positions = np.atleast_2d(positions)
+    headings = np.atleast_1d(headings)
+    c = np.cos(headings)[:, None]
+    s = np.sin(headings)[:, None]
+    dx = points[None, :, 0] - positions[:, 0:1]
+    dy = points[None, :, 1] - positions[:, 1:2]
+    hx, hy = footprint.half_extent_m
+    ox, oy = footprint.offset_m
+    xl = c * dx
+    xl += s * dy
+    yl = c * dy
+    yl -= s * dx
+    if np.ndim(extend_back_m) == 0 and float(extend_back_m) == 0.0:
+        qx = np.abs(xl - ox)
+        qx -= hx
+    else:
+        back = np.broadcast_to(np.asarray(extend_back_m, dtype=float),
+                               (xl.shape[0],))[:, None]
+        qx = np.abs(xl - (ox - 0.5 * back))
+        qx -= hx + 0.5 * np.abs(back)
+    qy = np.abs(yl - oy)
+    qy -= hy
+    inside = np.minimum(np.maximum(qx, qy), 0.0)
+    np.maximum(qx, 0.0, out=qx)
+    np.maximum(qy, 0.0, out=qy)
+    out = np.hypot(qx, qy, out=qx)
+    out += inside
+    return out, yl
+
+
 def rectangle_signed_distance(
     points: np.ndarray,
     positions: np.ndarray,
@@ -69,16 +102,7 @@ def rectangle_signed_distance(
     Returns:
         (K, N) distances, m: positive outside the rectangle, negative inside.
     """
-    xl, yl = to_local(points, positions, headings)
-    hx, hy = footprint.half_extent_m
-    ox, oy = footprint.offset_m
-    back = np.broadcast_to(np.asarray(extend_back_m, dtype=float), (xl.shape[0],))[:, None]
-    cx = ox - 0.5 * back
-    qx = np.abs(xl - cx) - (hx + 0.5 * np.abs(back))
-    qy = np.abs(yl - oy) - hy
-    outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
-    inside = np.minimum(np.maximum(qx, qy), 0.0)
-    return outside + inside
+    return _local_distance(points, positions, headings, footprint, extend_back_m)[0]
 
 
 def rectangle_ray_distance(
@@ -141,9 +165,9 @@ def side_clearances(
         return np.full(k, np.inf), np.full(k, np.inf)
     if metric == "ray":
         table = rectangle_ray_distance(points, positions, headings, footprint)
+        _, yl = to_local(points, positions, headings)
     else:
-        table = rectangle_signed_distance(points, positions, headings, footprint)
-    _, yl = to_local(points, positions, headings)
+        table, yl = _local_distance(points, positions, headings, footprint)
     left = np.where(yl > footprint.offset_m[1], table, np.inf).min(axis=1)
     right = np.where(yl <= footprint.offset_m[1], table, np.inf).min(axis=1)
     return left, right

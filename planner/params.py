@@ -78,6 +78,14 @@ class PlannerParams:
     """When a shape Y fits a gap ahead but the reconfiguration's sweep envelope has no room
     at the current pose, a reconfiguration position up to this far back along the line to
     the gap is looked for (the sweep there clear by d_s); 0 disables it, m."""
+    scan_link_m: float = 0.3
+    """Scan completion (``planner.scan``): angularly adjacent scan points closer than this are
+    one surface, joined by a segment; a point whose neighbour is not on its surface is an
+    occluding edge, extended up to the next beam. Must stay below the narrowest passage
+    (narrowest width + 2 d_s); 0 disables the completion, m."""
+    scan_fill_m: float = 0.04
+    """Spacing of the points filling those segments and extensions (the distance error it
+    leaves is at most scan_fill_m^2 / (8 d), 2 mm at d = d_s), m."""
     gap_probes: bool = True
     """Besides the c3 candidates, probe just inside gaps ahead that only the narrow shape
     fits (found on a 2-degree fan of corridors around the target bearing), so a gap lying
@@ -109,6 +117,11 @@ class PlannerParams:
     goal at the deadlock), "left" or "right"."""
     exit_margin_m: float = 0.0
     """Boundary following ends when D_rG < D_block - this, m."""
+    follow_one_boundary: bool = True
+    """Boundary Following tracks one boundary: d_ro and the side are measured only against
+    the scan points connected (through gaps narrower than the shape's width + 2 d_s) to the
+    points tracked at the previous decision (at the deadlock: the nearest point), so the
+    robot does not latch onto another obstacle that comes nearer."""
 
     # --- Reconfiguration Memory, III.D -----------------------------------------------------
     memory_radius_m: float = 5.0
@@ -200,6 +213,7 @@ class PlannerParams:
             "max_step_m": self.max_step_m,
             "min_step_m": self.min_step_m,
             "sweep_tolerance_m": self.sweep_tolerance_m,
+            "scan_fill_m": self.scan_fill_m,
             "goal_tolerance_m": self.goal_tolerance_m,
             "D_fo (tracking_distance_m)": self.tracking_distance_m,
             "l (memory_radius_m)": self.memory_radius_m,
@@ -228,6 +242,7 @@ class PlannerParams:
             "turn_weight_m_per_rad": self.turn_weight_m_per_rad,
             "backoff_step_m": self.backoff_step_m,
             "reconfiguration_search_m": self.reconfiguration_search_m,
+            "scan_link_m": self.scan_link_m,
             "failed_block_radius_m": self.failed_block_radius_m,
             "deadlock_goal_radius_m": self.deadlock_goal_radius_m,
         }

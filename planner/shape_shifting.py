@@ -29,6 +29,7 @@ from planner.boundary_following import (
     nearest_point_side,
     select_following,
     side_filter,
+    tracked_boundary,
     tracking_distance,
 )
 from planner.geometry import (
@@ -47,12 +48,18 @@ from planner.reaching_goal import (
     motion_admissible,
     perturb,
 )
+from planner.scan import complete_scan
 
 RG = PlannerState.REACHING_GOAL
 NS = PlannerState.NARROW_SPACE
 BF = PlannerState.BOUNDARY_FOLLOWING
 RM = PlannerState.RECONFIGURATION_MEMORY
 
+
+BOUNDARY_MATCH_M = 0.3
+"""A scan point within this of a point tracked at the previous decision belongs to the
+followed boundary (the robot moves at most max_step between scans, but sees the same
+surfaces), m."""
 
 PROBE_MARGIN_M = 0.03
 """Clearance a gap probe keeps on top of d_s (its gap edges are farther and more sparsely
@@ -125,6 +132,8 @@ class ShapeShiftingPlanner(Planner):
         self._failed: list[dict] = []
         self._plan: dict | None = None
         self._plan_cooldown = 0
+        self._tracked: np.ndarray | None = None
+        self._raw_points = np.zeros((0, 2))
         narrow = [n for n in self.allowed if n != self.home]
         self._narrow = None
         if narrow:
@@ -191,6 +200,9 @@ class ShapeShiftingPlanner(Planner):
         if len(points) and self._reach_m > 0:  # only points that can matter this decision
             d2 = np.square(points[:, 0] - q[0]) + np.square(points[:, 1] - q[1])
             points = points[d2 <= self._reach_m ** 2]
+        self._raw_points = points
+        if len(points) > 1 and p.scan_link_m > 0:  # the surfaces between the beams
+            points = complete_scan(points, q, p.scan_link_m, p.scan_fill_m)
         goal = self.goal
         reasons: list[str] = []
         n_before = len(self.transitions)
@@ -531,7 +543,25 @@ class ShapeShiftingPlanner(Planner):
             if closer.any():
                 cost = goal_cost(clearance, cand.positions, target, p, cand.turns)
                 return int(np.argmin(np.where(closer, cost, np.inf)))
-        here = footprint_clearance(points, q, np.array([h]), self.catalogue[config],
+        track = points
+        d_ro = clearance
+        if p.follow_one_boundary:
+            fp_x = self.catalogue[config]
+            radius = p.max_step_m + fp_x.bounding_radius_m + p.tracking_distance_m + \
+                p.tracking_tolerance_m + 0.5
+            tracked = tracked_boundary(self._raw_points, self._tracked, q,
+                                       fp_x.width_m + 2 * p.safe_distance_m,
+                                       BOUNDARY_MATCH_M, radius)
+            if len(tracked):
+                self._tracked = tracked
+                track = tracked
+                d_ro = np.full(len(ok), np.inf)
+                for name in set(configs[ok]):
+                    sel = ok & (configs == name)
+                    d_ro[sel] = footprint_clearance(track, cand.positions[sel],
+                                                    cand.body_headings[sel],
+                                                    self.catalogue[name], p.clearance_metric)
+        here = footprint_clearance(track, q, np.array([h]), self.catalogue[config],
                                    p.clearance_metric)[0]
         d_fo = tracking_distance(here, p)
         side_ok = None
@@ -540,11 +570,11 @@ class ShapeShiftingPlanner(Planner):
             for name in set(configs[ok]):
                 fp = self.catalogue[name]
                 sel = ok & (configs == name)
-                lateral = nearest_point_side(points, cand.positions[sel],
+                lateral = nearest_point_side(track, cand.positions[sel],
                                              cand.body_headings[sel], fp)
                 lateral = lateral * cand.directions[sel]  # relative to the motion direction
                 side_ok[sel] = side_filter(self.follow_side, lateral, fp)
-        return select_following(clearance, cand.turns, ok, d_fo, p.deadlock_angle_rad,
+        return select_following(d_ro, cand.turns, ok, d_fo, p.deadlock_angle_rad,
                                 p.tracking_tie_m, side_ok)
 
     def _on_deadlock(self, q, cand, ok, config) -> str:
@@ -575,6 +605,7 @@ class ShapeShiftingPlanner(Planner):
 
     def _start_following(self, q, cand, ok, config, reason: Reason) -> None:
         p = self.params
+        self._tracked = None  # seeded again from the point nearest q_{i-1}
         self.d_block = math.dist(q, self.goal)  # D_block at the deadlock position q_{i-1}
         if p.follow_side == "auto":
             bearing = math.atan2(self.goal[1] - q[1], self.goal[0] - q[0])

@@ -1,0 +1,118 @@
+"""Scan completion: the obstacle points p_j made honest about the scan's angular sampling.
+
+A scanner with beam spacing dtheta sees a surface only where its beams hit. Between two
+beams an obstacle can sit closer than both hits: along a wall the rectangle's corner may
+pass between two hit points, and at an occluding edge (a wall end, a gap's edge) the edge
+itself lies somewhere between the last beam that hits the near surface and the next one.
+``complete_scan`` adds points for both, so distances measured against its output are, up to
+``densify_m**2 / (8 d)`` (about 2 mm at d = d_s with the defaults), distances to the surfaces:
+
+- *same surface*: angularly adjacent hits (bearing difference <= 1.5 dtheta around the
+  scanner) closer than ``link_m`` are joined by a straight segment, filled with points every
+  ``densify_m``;
+- *occluding edge*: a hit whose neighbour on one side is not on its surface is extended
+  along its surface (the direction from its linked neighbour; perpendicular to its beam when
+  it has none) until the next beam's ray, at most ``3 r dtheta`` and ``link_m``, and the
+  extension is filled the same way.
+
+``link_m`` must stay below the narrowest passage the robot can use (narrowest shape width +
+2 d_s) so that no real gap is closed; 0.3 m against 0.52 m with the example catalogue.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def beam_spacing(bearings: np.ndarray) -> float:
+    """The scan's angular spacing estimated from sorted bearings (rad): the 10th percentile
+    of the positive differences between neighbours (missed beams only make gaps larger)."""
+    if len(bearings) < 3:
+        return math.radians(1.0)
+    diff = np.diff(bearings)
+    diff = diff[diff > 1e-9]
+    if len(diff) == 0:
+        return math.radians(1.0)
+    k = len(diff) // 10
+    return float(max(np.partition(diff, k)[k], 1e-4))
+
+
+def _fill(starts: np.ndarray, ends: np.ndarray, spacing: float) -> np.ndarray:
+    """Points strictly inside each segment starts[i] -> ends[i], every <= ``spacing``."""
+    if len(starts) == 0:
+        return np.zeros((0, 2))
+    length = np.hypot(*(ends - starts).T)
+    n = np.ceil(length / spacing).astype(int)  # pieces per segment
+    keep = n > 1
+    if not keep.any():
+        return np.zeros((0, 2))
+    starts, ends, n = starts[keep], ends[keep], n[keep]
+    seg = np.repeat(np.arange(len(n)), n - 1)
+    first = np.cumsum(n - 1) - (n - 1)
+    k = np.arange(len(seg)) - np.repeat(first, n - 1) + 1
+    t = (k / n[seg])[:, None]
+    return starts[seg] + t * (ends[seg] - starts[seg])
+
+
+def complete_scan(points: np.ndarray, origin, link_m: float = 0.3,
+                  densify_m: float = 0.04, spacing_rad: float | None = None) -> np.ndarray:
+    """The points plus the ones filling same-surface segments and occluding-edge extensions
+    (see the module docstring). ``origin`` is the scanner position (x, y); ``spacing_rad``
+    the beam spacing (default: estimated). Returns (N + M, 2) m, the original points first.
+    """
+    pts = np.asarray(points, dtype=float)
+    if len(pts) < 2 or link_m <= 0 or densify_m <= 0:
+        return pts
+    ox, oy = float(origin[0]), float(origin[1])
+    rel = pts - np.array([ox, oy])
+    bearing = np.arctan2(rel[:, 1], rel[:, 0])
+    order = np.argsort(bearing, kind="stable")
+    p = pts[order]
+    b = bearing[order]
+    r = np.hypot(*rel[order].T)
+    dth = beam_spacing(b) if spacing_rad is None else float(spacing_rad)
+    n = len(p)
+    nxt = np.arange(1, n + 1) % n
+    gap = np.mod(b[nxt] - b, 2 * math.pi)
+    if n == 1:
+        gap[:] = 2 * math.pi
+    chord = np.hypot(*(p[nxt] - p).T)
+    linked = (gap <= 1.5 * dth) & (chord <= link_m) & (gap > 0)  # i -- i+1 same surface
+    extra = [_fill(p[linked], p[nxt][linked], densify_m)]
+    prev_linked = linked[np.arange(-1, n - 1) % n]  # i-1 -- i
+    prv = np.arange(-1, n - 1) % n
+    for forward in (True, False):
+        # ends of runs: no link towards the next (forward) or the previous beam
+        end = ~linked if forward else ~prev_linked
+        back_ok = prev_linked if forward else linked
+        idx = np.flatnonzero(end)
+        if len(idx) == 0:
+            continue
+        back = prv[idx] if forward else nxt[idx]
+        u_ray = rel[order][idx] / np.maximum(r[idx], 1e-9)[:, None]
+        tang = np.stack([-u_ray[:, 1], u_ray[:, 0]], axis=1)  # towards increasing bearing
+        if not forward:
+            tang = -tang
+        along = p[idx] - p[back]
+        norm = np.hypot(*along.T)
+        use = back_ok[idx] & (norm > 1e-9)
+        direction = np.where(use[:, None], along / np.maximum(norm, 1e-9)[:, None], tang)
+        # it must advance in bearing; otherwise take the tangent
+        adv = direction[:, 0] * tang[:, 0] + direction[:, 1] * tang[:, 1]
+        direction = np.where((adv > 0.05)[:, None], direction, tang)
+        # distance along ``direction`` to the next beam's ray (bearing b +- dtheta), at
+        # most 3 r dtheta and link_m (a surface near grazing incidence)
+        nb = b[idx] + (dth if forward else -dth)
+        v = np.stack([np.cos(nb), np.sin(nb)], axis=1)
+        w = rel[order][idx]
+        denom = direction[:, 0] * v[:, 1] - direction[:, 1] * v[:, 0]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t_hit = -(w[:, 0] * v[:, 1] - w[:, 1] * v[:, 0]) / denom
+        cap = np.minimum(3.0 * r[idx] * dth, link_m)
+        length = np.where(np.isfinite(t_hit) & (t_hit > 0), np.minimum(t_hit, cap), cap)
+        ends = p[idx] + length[:, None] * direction
+        extra.append(_fill(p[idx], ends, densify_m))
+        extra.append(ends)
+    return np.vstack([pts] + extra)
