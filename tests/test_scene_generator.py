@@ -97,3 +97,20 @@ def test_presets_load_and_go_into_bullet():
             handle.remove()
     finally:
         p.disconnect(cid)
+
+
+def test_start_and_goal_across_a_d_gap():
+    for seed in (5, 9):
+        scene, meta = generate_building(seed, extent=(12.0, 8.0), rooms=(2, 2), d_only_rooms=0,
+                                        n_d_gaps=1, start_goal="across_d_gap")
+        gap = next(g for g in meta.gaps if g["kind"] == "d_gap")
+        axis = 0 if gap["wall_axis"] == "y" else 1  # the gap's normal
+        s, g_, c = scene.start.xy, scene.goal.xy, gap["center"]
+        assert s[1 - axis] == pytest.approx(c[1 - axis], abs=1e-3)
+        assert g_[1 - axis] == pytest.approx(c[1 - axis], abs=1e-3)
+        assert s[axis] < c[axis] < g_[axis]
+
+
+def test_start_goal_option_is_checked():
+    with pytest.raises(UserInputError, match="start_goal"):
+        generate_building(1, start_goal="diagonal")

@@ -18,8 +18,10 @@ shape-shifting run's scans) and summary.json.
 """
 
 
-#: The building the demo generates: 12 x 9 m, four rooms, where a gap only "d" fits.
-DEMO_BUILDING = {"seed": 2, "extent": (12.0, 9.0), "rooms": (2, 2)}
+#: The building the demo generates: 12 x 8 m, four rooms, start and goal facing each other
+#: through a gap only "d" fits (with this seed the travelling shape has no way round).
+DEMO_BUILDING = {"seed": 9, "extent": (12.0, 8.0), "rooms": (2, 2), "d_only_rooms": 0,
+                 "n_d_gaps": 1, "n_narrow_gaps": 1, "start_goal": "across_d_gap"}
 
 
 def register(sub) -> None:

@@ -41,6 +41,7 @@ def run_generate(args: argparse.Namespace) -> int:
         "d_only_rooms": args.d_only_rooms,
         "n_slabs": args.slabs,
         "n_collapsed_walls": args.collapsed_walls,
+        "start_goal": args.start_goal,
     }
     if args.name:
         params["name"] = args.name
@@ -104,6 +105,11 @@ def register(subparsers) -> None:
     gen.add_argument("--slabs", type=int, default=3, help="fallen/leaning slabs (default 3)")
     gen.add_argument(
         "--collapsed-walls", type=int, default=2, help="walls with a broken section (default 2)"
+    )
+    gen.add_argument(
+        "--start-goal", choices=("rooms", "across_d_gap"), default="rooms",
+        help="where start and goal go: random spots in the first and last rooms (default), "
+        "or facing each other through a gap only d fits (the paper's Fig. 9)",
     )
     gen.add_argument("--no-png", action="store_true", help="skip the top-down PNG")
     gen.add_argument("--json", action="store_true", help="print the metadata as JSON")

@@ -75,6 +75,11 @@ class BuildingParams:
     gap_margin_m: float = 0.03
     t_block_margin_m: float = 0.18
     grid_resolution_m: float = 0.05
+    #: "rooms": start and goal at random spots of the first and last column of rooms;
+    #: "across_d_gap": facing each other through a gap only "d" fits (the paper's Fig. 9
+    #: situation), ``start_goal_distance_m`` from it on either side.
+    start_goal: str = "rooms"
+    start_goal_distance_m: float = 3.0
     name: str = ""
 
     def __post_init__(self) -> None:
@@ -94,6 +99,17 @@ class BuildingParams:
         if self.extent[0] / cols < 3.0 or self.extent[1] / rows < 3.0:
             raise UserInputError(
                 f"rooms: {self.rooms} makes rooms smaller than 3 m for extent {self.extent}"
+            )
+        if self.start_goal not in ("rooms", "across_d_gap"):
+            raise UserInputError(
+                f"start_goal: expected 'rooms' or 'across_d_gap' (got {self.start_goal!r})"
+            )
+        if self.start_goal == "across_d_gap" and self.n_d_gaps < 1:
+            raise UserInputError("start_goal: 'across_d_gap' needs n_d_gaps >= 1")
+        if self.start_goal_distance_m <= 0:
+            raise UserInputError(
+                f"start_goal_distance_m: expected a distance > 0 m "
+                f"(got {self.start_goal_distance_m})"
             )
         if self.rubble_density < 0:
             raise UserInputError(
@@ -498,6 +514,18 @@ def generate_building(seed: int, **params) -> tuple[Scene, BuildingMetadata]:
 
     start_xy = np.round(room_point(start_room), 3)
     goal_xy = np.round(room_point(goal_room), 3)
+    d_gaps = [g for g in gaps if g["kind"] == "d_gap"]
+    if prm.start_goal == "across_d_gap" and d_gaps:
+        # Fig. 9: the straight line from start to goal runs through a gap only "d" fits.
+        gap = d_gaps[int(rng.integers(len(d_gaps)))]
+        normal = np.array([1.0, 0.0]) if gap["wall_axis"] == "y" else np.array([0.0, 1.0])
+        centre = np.array(gap["center"], dtype=float)
+        ends = []
+        for room, sign in zip(gap["rooms"], (-1.0, 1.0), strict=True):
+            x0, y0, x1, y1 = rooms[room]["bounds"]
+            lo, hi = np.array([x0 + 0.8, y0 + 0.8]), np.array([x1 - 0.8, y1 - 0.8])
+            ends.append(np.clip(centre + sign * prm.start_goal_distance_m * normal, lo, hi))
+        start_xy, goal_xy = (np.round(e, 3) for e in ends)
     for xy in (start_xy, goal_xy):
         keep.add(xy[0] - 1.0, xy[1] - 1.0, xy[0] + 1.0, xy[1] + 1.0)
 
