@@ -98,3 +98,32 @@ def test_reused_context_gives_the_same_run():
         ctx.close()
     assert _strip(fresh) == _strip(again)
     assert math.isfinite(fresh["path_length_m"])
+
+
+def _demo_building():
+    from amoeba_bullet.commands.demo_cmd import DEMO_BUILDING
+    from amoeba_bullet.scene import generate_building
+
+    params = {k: v for k, v in DEMO_BUILDING.items() if k != "seed"}
+    scene, _ = generate_building(DEMO_BUILDING["seed"], **params)
+    return scene
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("engine", ["bullet", "planar"])
+def test_generated_building_reached_with_an_actuated_reconfiguration(engine, tmp_path):
+    from amoeba_bullet.run_output import write_run
+
+    with Simulation(_demo_building(), planner="shape-shifting", engine=engine,
+                    max_time_s=400) as sim:
+        sim.run()
+        result = write_run(sim, tmp_path)
+        q = np.array([[r[f"q_{i}"] for i in range(4)] for r in sim.trajectory])
+    assert result["status"] == "reached", result
+    assert any(r["ok"] and r["to"] == "d" for r in result["reconfigurations"])
+    for name in ("result.json", "trajectory.csv", "path.png", "distance.png"):
+        assert (tmp_path / name).stat().st_size > 0
+    if engine == "bullet":
+        # The joint angles recorded from physics sweep from the T shape to in line and back.
+        assert np.ptp(q[:, 0]) > 1.4 and q[:, 0].min() < 0.05
+        assert result["contacts_with_scene"] >= 0
