@@ -51,18 +51,21 @@ def decision_latency(repeats: int = 300) -> tuple[float, float, int]:
     return 1e3 * statistics.median(out), 1e3 * float(np.percentile(out, 90)), n_points
 
 
-def world_throughput(seeds: int = 10) -> tuple[float, int]:
-    """Planar-world decisions per second (scan + decide + step) over full episodes."""
+def world_throughput(seeds: int = 10) -> tuple[float, int, float]:
+    """Planar-world decisions per second (scan + decide + step) over full episodes: per
+    wall-clock second and per CPU second of this process (steadier when other processes
+    share the cores)."""
     sc = fig9_narrow_gap()
     world = sc.world()
     n = 0
     t = time.perf_counter()
+    c = time.process_time()
     for seed in range(seeds):
         for name in ("shape-shifting", "fixed"):
             rec = run_episode(world, make_planner(name, CATALOGUE, seed=seed), sc.start_pose,
                               sc.goal, max_decisions=800)
             n += rec.decisions
-    return n / (time.perf_counter() - t), n
+    return n / (time.perf_counter() - t), n, n / (time.process_time() - c)
 
 
 def main() -> None:
@@ -73,8 +76,9 @@ def main() -> None:
     med, p90, n_pts = decision_latency()
     print(f"decision latency, {n_pts} obstacle points, c3 = 16: median {med:.2f} ms, "
           f"p90 {p90:.2f} ms")
-    rate, n = world_throughput()
-    print(f"planar world: {rate:.0f} decisions/s ({n} decisions, one core)")
+    rate, n, cpu_rate = world_throughput()
+    print(f"planar world: {rate:.0f} decisions/s ({n} decisions, one core; "
+          f"{cpu_rate:.0f} per CPU second)")
     if args.no_claims:
         return
     seeds = range(args.seeds)

@@ -6,6 +6,7 @@ catalogue with at least one entry and only needs each rectangle's size and place
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
@@ -50,12 +51,12 @@ class Footprint:
             )
         object.__setattr__(self, "offset_m", offset)
 
-    @property
+    @functools.cached_property
     def half_extent_m(self) -> tuple[float, float]:
         """(length / 2, width / 2), m."""
         return (0.5 * self.length_m, 0.5 * self.width_m)
 
-    @property
+    @functools.cached_property
     def bounding_radius_m(self) -> float:
         """Largest distance from the reference point to a corner of the rectangle, m."""
         hx, hy = self.half_extent_m

@@ -16,6 +16,12 @@ from planner.footprint import Footprint
 
 def wrap_angle(angle):
     """Wrap an angle (rad, scalar or array) to (-pi, pi]."""
+    if isinstance(angle, float | int):
+        wrapped = math.fmod(angle + math.pi, 2.0 * math.pi)
+        if wrapped < 0:
+            wrapped += 2.0 * math.pi
+        wrapped -= math.pi
+        return math.pi if wrapped == -math.pi else float(wrapped)
     wrapped = np.mod(np.asarray(angle, dtype=float) + np.pi, 2.0 * np.pi) - np.pi
     wrapped = np.where(wrapped == -np.pi, np.pi, wrapped)
     return float(wrapped) if np.ndim(wrapped) == 0 else wrapped
@@ -50,35 +56,82 @@ def to_local(points: np.ndarray, positions: np.ndarray, headings: np.ndarray) ->
 
 def _local_distance(points, positions, headings, footprint, extend_back_m=0.0):
     """(signed distance table (K, N), local y table (K, N)) of
-    :func:`rectangle_signed_distance`, sharing one frame change."""
-    positions = np.atleast_2d(positions)
-    headings = np.atleast_1d(headings)
-    c = np.cos(headings)[:, None]
-    s = np.sin(headings)[:, None]
-    dx = points[None, :, 0] - positions[:, 0:1]
-    dy = points[None, :, 1] - positions[:, 1:2]
+    :func:`rectangle_signed_distance`, sharing one frame change (one matrix product)."""
+    positions = np.asarray(positions, dtype=float)
+    if positions.ndim == 1:
+        positions = positions[None, :]
+    headings = np.asarray(headings, dtype=float).reshape(-1)
+    k = max(len(headings), len(positions))
+    c = np.cos(headings)
+    s = np.sin(headings)
+    if len(c) != k:
+        c, s = np.full(k, c[0]), np.full(k, s[0])
+    px, py = positions[:, 0], positions[:, 1]
+    rot = np.empty((2 * k, 2))
+    rot[:k, 0], rot[:k, 1] = c, s  # x_local = c dx + s dy
+    rot[k:, 0], rot[k:, 1] = -s, c  # y_local = -s dx + c dy
+    local = rot @ points.T  # (2K, N), before removing the positions
     hx, hy = footprint.half_extent_m
     ox, oy = footprint.offset_m
-    xl = c * dx
-    xl += s * dy
-    yl = c * dy
-    yl -= s * dx
+    cx = c * px + s * py + ox
     if np.ndim(extend_back_m) == 0 and float(extend_back_m) == 0.0:
-        qx = np.abs(xl - ox)
-        qx -= hx
+        ex = hx
     else:
-        back = np.broadcast_to(np.asarray(extend_back_m, dtype=float),
-                               (xl.shape[0],))[:, None]
-        qx = np.abs(xl - (ox - 0.5 * back))
-        qx -= hx + 0.5 * np.abs(back)
+        back = np.asarray(extend_back_m, dtype=float)
+        cx = cx - 0.5 * back
+        ex = (hx + 0.5 * np.abs(back)) * np.ones(k)
+        ex = ex[:, None]
+    qx = np.abs(local[:k] - cx[:, None])
+    qx -= ex
+    yl = local[k:]
+    yl -= (c * py - s * px)[:, None]
     qy = np.abs(yl - oy)
     qy -= hy
     inside = np.minimum(np.maximum(qx, qy), 0.0)
     np.maximum(qx, 0.0, out=qx)
     np.maximum(qy, 0.0, out=qy)
-    out = np.hypot(qx, qy, out=qx)
+    np.multiply(qx, qx, out=qx)
+    np.multiply(qy, qy, out=qy)
+    qx += qy
+    out = np.sqrt(qx, out=qx)  # (sqrt of squares: several times faster than hypot)
     out += inside
     return out, yl
+
+
+def local_frames(points: np.ndarray, positions: np.ndarray, headings: np.ndarray) -> tuple:
+    """(x_local, y_local), each (K, N): the points in the frames of K poses (one product)."""
+    positions = np.atleast_2d(positions)
+    headings = np.atleast_1d(headings)
+    k = max(len(headings), len(positions))
+    positions = np.broadcast_to(positions, (k, 2))
+    c = np.cos(np.broadcast_to(headings, (k,)))
+    s = np.sin(np.broadcast_to(headings, (k,)))
+    xl = np.outer(c, points[:, 0])
+    xl += np.outer(s, points[:, 1])
+    xl -= (c * positions[:, 0] + s * positions[:, 1])[:, None]
+    yl = np.outer(c, points[:, 1])
+    yl -= np.outer(s, points[:, 0])
+    yl -= (c * positions[:, 1] - s * positions[:, 0])[:, None]
+    return xl, yl
+
+
+def distance_from_local(xl: np.ndarray, yl: np.ndarray, footprint: Footprint) -> np.ndarray:
+    """The signed distance table of :func:`rectangle_signed_distance` from local frames."""
+    hx, hy = footprint.half_extent_m
+    ox, oy = footprint.offset_m
+    qx = np.abs(xl - ox)
+    qx -= hx
+    qy = np.abs(yl - oy)
+    qy -= hy
+    inside = np.minimum(np.maximum(qx, qy), 0.0)
+    np.maximum(qx, 0.0, out=qx)
+    np.maximum(qy, 0.0, out=qy)
+    np.multiply(qx, qx, out=qx)
+    np.multiply(qy, qy, out=qy)
+    qx += qy
+    out = np.sqrt(qx, out=qx)  # (sqrt of squares: several times faster than hypot)
+    out += inside
+    return out
 
 
 def rectangle_signed_distance(
@@ -230,8 +283,9 @@ def turn_is_clear(
         return np.ones(len(turns), dtype=bool)
     radius = footprint.bounding_radius_m
     need = clearance_m + tolerance_m
-    near = points[np.hypot(points[:, 0] - position[0], points[:, 1] - position[1])
-                  <= radius + need + 1e-9]
+    dx = points[:, 0] - position[0]
+    dy = points[:, 1] - position[1]
+    near = points[dx * dx + dy * dy <= (radius + need + 1e-9) ** 2]
     if len(near) == 0:
         return np.ones(len(turns), dtype=bool)
     step = max(2.0 * tolerance_m / radius, 1e-3)

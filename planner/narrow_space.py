@@ -13,7 +13,13 @@ import math
 import numpy as np
 
 from planner.footprint import Footprint, FootprintCatalogue
-from planner.geometry import footprint_clearance, points_in_region, side_clearances
+from planner.geometry import (
+    distance_from_local,
+    footprint_clearance,
+    local_frames,
+    points_in_region,
+    side_clearances,
+)
 from planner.params import PlannerParams
 from planner.reaching_goal import Candidates, motion_admissible
 
@@ -50,26 +56,75 @@ def shape_fits(points: np.ndarray, position: np.ndarray, heading: float,
     Returns:
         (ok (K,) bool, D_k = (d_YLk(1) + d_YRk(1)) / 2 (K,) m).
     """
+    ok, d_k, _ = _shape_fits(points, position, heading, cand_positions, cand_headings,
+                             turns, footprint, params, motion_headings, reconfigure_from,
+                             sweep)
+    return ok, d_k
+
+
+def _shape_fits(points, position, heading, cand_positions, cand_headings, turns, footprint,
+                params, motion_headings=None, reconfigure_from=None, sweep=None,
+                also_without_sweep=False, frames=None):
+    """:func:`shape_fits`, plus (with ``also_without_sweep``) the candidates that pass
+    everything except the sweep envelope at q_{i-1} (else None). The motion check, the
+    dearest part, is made only for candidates passing the cheap tests (both sides > d_s, the
+    paper's sum, A_d free), which every admissible motion must pass anyway."""
     if motion_headings is None:
         motion_headings = cand_headings
-    left, right = side_clearances(points, cand_positions, cand_headings, footprint,
-                                  params.clearance_metric)
+    pruned = frames is not None and len(points) > 0
+    if pruned:
+        # from precomputed local frames of the points within R_Y + d_s of the candidates:
+        # exact for the thresholds below (a farther point is farther than d_s from R_Y)
+        xl, yl, _ = frames
+        if xl.shape[1]:
+            table = distance_from_local(xl, yl, footprint)
+            lside = yl > footprint.offset_m[1]
+            left = np.where(lside, table, np.inf).min(axis=1)
+            right = np.where(lside, np.inf, table).min(axis=1)
+        else:
+            left = right = np.full(len(cand_positions), np.inf)
+    else:
+        left, right = side_clearances(points, cand_positions, cand_headings, footprint,
+                                      params.clearance_metric)
     paper_ok = left + right >= params.safe_distance_m
-    l_a, b_a = region_size(footprint, params)
-    region_free = ~points_in_region(points, cand_positions, motion_headings, l_a, b_a)
-    _, motion_ok = motion_admissible(points, position, heading, cand_positions, cand_headings,
-                                     turns, footprint, params, reconfigure_from, sweep)
-    ok = paper_ok & region_free & motion_ok
+    pre = paper_ok & (np.minimum(left, right) > params.safe_distance_m)
+    if pre.any():
+        l_a, b_a = region_size(footprint, params)
+        idx = np.flatnonzero(pre)
+        pre[idx] = ~points_in_region(points, cand_positions[idx], motion_headings[idx],
+                                     l_a, b_a)
+    if pruned and pre.any():  # the exact sides (D_k) of the candidates still in
+        idx = np.flatnonzero(pre)
+        left, right = left.copy(), right.copy()
+        left[idx], right[idx] = side_clearances(points, cand_positions[idx],
+                                                cand_headings[idx], footprint)
+    ok = np.zeros(len(pre), dtype=bool)
+    idx = np.flatnonzero(pre)
+    if len(idx):
+        _, ok[idx] = motion_admissible(points, position, heading, cand_positions[idx],
+                                       cand_headings[idx], turns[idx], footprint, params,
+                                       reconfigure_from, sweep,
+                                       clearance=np.minimum(left, right)[idx])
+    no_sweep = None
+    if also_without_sweep:
+        no_sweep = ok.copy()
+        rest = idx[~ok[idx]]
+        if len(rest) and sweep is not None:
+            _, no_sweep[rest] = motion_admissible(points, position, heading,
+                                                  cand_positions[rest], cand_headings[rest],
+                                                  turns[rest], footprint, params,
+                                                  reconfigure_from, None,
+                                                  clearance=np.minimum(left, right)[rest])
     with np.errstate(invalid="ignore"):
         d_k = 0.5 * (left + right)
-    return ok, d_k
+    return ok, d_k, no_sweep
 
 
 def narrow_space_options(points: np.ndarray, position: np.ndarray, heading: float,
                          cand: Candidates, current: Footprint, admissible: np.ndarray,
                          catalogue: FootprintCatalogue, allowed: list[str],
                          params: PlannerParams, actual: str | None = None,
-                         report_blocked: bool = False):
+                         report_blocked: bool = False, sides=None):
     """For each candidate abolished for the current shape X with both sides blocked, the first
     shape Y (in ``allowed`` order) that passes the constraint. ``actual`` is the shape the
     robot is in (default ``current``); a Y different from it is a reconfiguration, and its
@@ -79,7 +134,8 @@ def narrow_space_options(points: np.ndarray, position: np.ndarray, heading: floa
         (configuration name per candidate or "" (K,) object array, D_k (K,) m, nan if none);
         with ``report_blocked`` also a third (K,) object array: for candidates left without a
         shape, the first Y that passes everything except the sweep envelope at q_{i-1} (the
-        gap fits but there is no room to reconfigure here), else "".
+        gap fits but there is no room to reconfigure here), else "". ``sides``: the current
+        shape's (d_XL, d_XR) at the candidates when the caller has them.
     """
     k = len(cand.positions)
     names = np.full(k, "", dtype=object)
@@ -87,10 +143,35 @@ def narrow_space_options(points: np.ndarray, position: np.ndarray, heading: floa
     d_k = np.full(k, np.nan)
     if not allowed:
         return (names, d_k, blocked) if report_blocked else (names, d_k)
-    left, right = side_clearances(points, cand.positions, cand.body_headings, current,
-                                  params.clearance_metric)
+    limit = params.safe_distance_m + params.narrow_side_margin_m
+    if sides is not None:  # (d_XL, d_XR) of ``current`` at the candidates, from the caller
+        left, right = sides
+    elif params.clearance_metric == "euclidean" and len(points):
+        # only the blocked-both-sides test needs them: points farther than R_X + the limit
+        # from every candidate cannot make a side blocked
+        lam = float(np.hypot(*(cand.positions - position[None, :]).T).max(initial=0.0))
+        dq = np.sqrt(np.square(points[:, 0] - position[0])
+                     + np.square(points[:, 1] - position[1]))
+        near = points[dq <= lam + current.bounding_radius_m + limit + 1e-6]
+        left, right = side_clearances(near, cand.positions, cand.body_headings, current)
+    else:
+        left, right = side_clearances(points, cand.positions, cand.body_headings, current,
+                                      params.clearance_metric)
     todo = np.flatnonzero(~admissible & both_sides_blocked(left, right, params))
     source = catalogue[actual] if actual is not None else current
+    local = None
+    if len(todo) and len(points) and params.clearance_metric == "euclidean":
+        # one frame change for all shapes (rows follow ``todo`` as it shrinks), with only
+        # the points that can decide the thresholds: within R_Y + d_s of a candidate
+        lam = float(np.hypot(*(cand.positions[todo] - position[None, :]).T).max())
+        reach = lam + params.safe_distance_m + 1e-6 + max(
+            catalogue[n].bounding_radius_m for n in allowed)
+        dq = np.sqrt(np.square(points[:, 0] - position[0])
+                     + np.square(points[:, 1] - position[1]))
+        xl, yl = local_frames(points[dq <= reach], cand.positions[todo],
+                              cand.body_headings[todo])
+        sign = cand.directions[todo][:, None]  # motion heading = body (+1) or body + pi (-1)
+        local = (todo.copy(), xl, yl, sign)
     for name in allowed:
         if len(todo) == 0:
             break
@@ -98,15 +179,18 @@ def narrow_space_options(points: np.ndarray, position: np.ndarray, heading: floa
         change = source.name != name
         sweep = catalogue.sweep(source.name, name) if change and hasattr(catalogue, "sweep") \
             else None
-        ok, dy = shape_fits(points, position, heading, cand.positions[todo],
-                            cand.body_headings[todo], cand.turns[todo], fp, params,
-                            cand.headings[todo], source if change else None, sweep)
-        if report_blocked and change and (~ok).any():
-            rest = todo[~ok]
-            ok2, _ = shape_fits(points, position, heading, cand.positions[rest],
-                                cand.body_headings[rest], cand.turns[rest], fp, params,
-                                cand.headings[rest], source, None)
-            fresh = rest[ok2 & (blocked[rest] == "")]
+        want = report_blocked and change
+        frames = None
+        if local is not None:
+            rows = np.searchsorted(local[0], todo)
+            frames = (local[1][rows], local[2][rows], local[3][rows])
+        ok, dy, ok2 = _shape_fits(points, position, heading, cand.positions[todo],
+                                  cand.body_headings[todo], cand.turns[todo], fp, params,
+                                  cand.headings[todo], source if change else None, sweep,
+                                  also_without_sweep=want, frames=frames)
+        if want and (~ok).any():
+            sel = ~ok & ok2
+            fresh = todo[sel][blocked[todo[sel]] == ""]
             blocked[fresh] = name
         names[todo[ok]] = name
         d_k[todo[ok]] = dy[ok]
@@ -153,15 +237,28 @@ def gap_probes(points: np.ndarray, position: np.ndarray, target: np.ndarray,
     theta = bearing + np.radians(step_deg) * np.arange(-n, n + 1)
     dx = points[:, 0] - position[0]
     dy = points[:, 1] - position[1]
-    c, s = np.cos(theta)[:, None], np.sin(theta)[:, None]
-    along = c * dx[None, :] + s * dy[None, :]
-    lat = np.abs(-s * dx[None, :] + c * dy[None, :])
-    ahead = along > 0
     w_wide = 0.5 * wide.width_m + abs(wide.offset_m[1]) + params.safe_distance_m
-    w_narrow = 0.5 * narrow.width_m + abs(narrow.offset_m[1]) + params.safe_distance_m
-    free_wide = np.where(ahead & (lat < w_wide), along, np.inf).min(axis=1)
-    free_narrow = np.where(ahead & (lat < w_narrow), along, np.inf).min(axis=1)
     need = narrow.length_m + params.safe_distance_m + 0.1
+    if fan_deg <= 90.0:
+        # exact pruning: a point counts only inside a corridor (lateral < w_wide) ahead; one
+        # more than w_wide behind the fan's last directions (+-90 deg) is in none, and one
+        # beyond range_m + need along every corridor cannot change the outcome
+        ahead_any = dx * math.cos(bearing) + dy * math.sin(bearing) > -w_wide
+        near = dx * dx + dy * dy <= (range_m + need) ** 2 + w_wide ** 2
+        keep = ahead_any & near
+        dx, dy = dx[keep], dy[keep]
+        if len(dx) == 0:
+            return np.zeros((0, 2))
+    c, s = np.cos(theta), np.sin(theta)
+    along = np.outer(c, dx)
+    along += np.outer(s, dy)
+    lat = np.outer(c, dy)
+    lat -= np.outer(s, dx)
+    np.abs(lat, out=lat)
+    w_narrow = 0.5 * narrow.width_m + abs(narrow.offset_m[1]) + params.safe_distance_m
+    along[along <= 0] = np.inf  # behind: in no corridor
+    free_wide = np.where(lat < w_wide, along, np.inf).min(axis=1)
+    free_narrow = np.where(lat < w_narrow, along, np.inf).min(axis=1)
     gap = (free_wide < range_m) & (free_narrow > free_wide + need)
     if not gap.any():
         return np.zeros((0, 2))

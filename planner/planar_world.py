@@ -93,6 +93,7 @@ class PlanarWorld:
                                  f"got shape {arr.shape}")
             self.polygons.append(arr)
         self._grid = None
+        self._poly_cache = None
         edges = [_polygon_edges(p) for p in self.polygons]
         self.walled = walled
         if walled:
@@ -142,6 +143,15 @@ class PlanarWorld:
             t = np.arange(n + 1) / n
             pts.append(np.stack([x0 + t * (x1 - x0), y0 + t * (y1 - y0)], axis=1))
         self.boundary_points = np.vstack(pts) if pts else np.zeros((0, 2))
+        order = np.argsort(self.boundary_points[:, 0], kind="stable")
+        self._bx_sorted = self.boundary_points[order]
+        self._bx = self._bx_sorted[:, 0].copy()
+
+    def _near_boundary(self, pos, reach: float) -> np.ndarray:
+        """Boundary points within ``reach`` of ``pos`` (a superset: the square around it)."""
+        lo, hi = np.searchsorted(self._bx, (pos[0] - reach, pos[0] + reach))
+        cand = self._bx_sorted[lo:hi]
+        return cand[np.abs(cand[:, 1] - pos[1]) <= reach]
 
     # ------------------------------------------------------------------------------------
     def contains(self, xy) -> bool:
@@ -166,16 +176,22 @@ class PlanarWorld:
             j = np.floor((pts[:, 1] - oy) / r).astype(int)
             valid = (i >= 0) & (j >= 0) & (i < occ.shape[1]) & (j < occ.shape[0])
             inside[valid] = occ[j[valid], i[valid]]
-        for poly in self.polygons:
-            x, y = pts[:, 0:1], pts[:, 1:2]
-            x0, y0 = poly[None, :, 0], poly[None, :, 1]
-            x1, y1 = np.roll(poly[:, 0], -1)[None, :], np.roll(poly[:, 1], -1)[None, :]
+        if self._poly_cache is None or len(self._poly_cache) != len(self.polygons):
+            self._poly_cache = [(p[None, :, 0], p[None, :, 1], np.roll(p[:, 0], -1)[None, :],
+                                 np.roll(p[:, 1], -1)[None, :], p[:, 0].min(), p[:, 0].max(),
+                                 p[:, 1].min(), p[:, 1].max()) for p in self.polygons]
+        x, y = pts[:, 0:1], pts[:, 1:2]
+        for x0, y0, x1, y1, xmin, xmax, ymin, ymax in self._poly_cache:
+            if len(pts) == 1 and not (xmin <= pts[0, 0] <= xmax and ymin <= pts[0, 1] <= ymax):
+                continue  # outside its bounding box
             crosses = (y0 > y) != (y1 > y)
             with np.errstate(divide="ignore", invalid="ignore"):
                 xi = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
             inside ^= (np.sum(crosses & (x < xi), axis=1) % 2).astype(bool)
         if self.walled:
-            inside |= ~np.array([self.contains(p) for p in pts])
+            x0, y0, x1, y1 = self.bounds
+            inside |= ~((pts[:, 0] >= x0) & (pts[:, 0] <= x1) & (pts[:, 1] >= y0)
+                        & (pts[:, 1] <= y1))
         return inside
 
     # ------------------------------------------------------------------------------------
@@ -238,8 +254,7 @@ class PlanarWorld:
         above 1 m are lower bounds: farther edges are not looked at)."""
         pos = np.asarray(xy, dtype=float)[:2]
         reach = footprint.bounding_radius_m + abs(extend_back_m) + 1.0
-        pts = self.boundary_points
-        near = pts[np.hypot(pts[:, 0] - pos[0], pts[:, 1] - pos[1]) <= reach]
+        near = self._near_boundary(pos, reach)
         d = math.inf
         if len(near):
             d = float(rectangle_signed_distance(near, pos[None, :], np.array([heading]),
@@ -249,10 +264,8 @@ class PlanarWorld:
         return d
 
     def _clear_many(self, position, headings, footprint: Footprint) -> np.ndarray:
-        pts = self.boundary_points
         pos = np.asarray(position, dtype=float)
-        near = pts[np.hypot(pts[:, 0] - pos[0], pts[:, 1] - pos[1])
-                   <= footprint.bounding_radius_m + 0.05]
+        near = self._near_boundary(pos, footprint.bounding_radius_m + 0.05)
         if len(near) == 0:
             return np.full(len(headings), np.inf)
         return rectangle_signed_distance(near, np.repeat(pos[None, :], len(headings), 0),

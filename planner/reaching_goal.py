@@ -48,7 +48,9 @@ def nearest_distance(points: np.ndarray, position: np.ndarray) -> float:
     """min_j |q_{i-1} - p_j|, m (inf without points)."""
     if len(points) == 0:
         return math.inf
-    return float(np.hypot(points[:, 0] - position[0], points[:, 1] - position[1]).min())
+    dx = points[:, 0] - position[0]
+    dy = points[:, 1] - position[1]
+    return math.sqrt(float((dx * dx + dy * dy).min()))
 
 
 def step_length(nearest_m: float, goal_distance_m: float, params: PlannerParams,
@@ -99,7 +101,7 @@ def motion_admissible(points: np.ndarray, position: np.ndarray, heading: float,
                       end_positions: np.ndarray, end_headings: np.ndarray, turns: np.ndarray,
                       footprint: Footprint, params: PlannerParams,
                       reconfigure_from: Footprint | None = None,
-                      sweep: Footprint | None = None
+                      sweep: Footprint | None = None, clearance: np.ndarray | None = None
                       ) -> tuple[np.ndarray, np.ndarray]:
     """Clearance D_k at each end pose and whether the whole motion there is admissible.
 
@@ -114,28 +116,51 @@ def motion_admissible(points: np.ndarray, position: np.ndarray, heading: float,
     change is made, keeps >= d_s (without ``sweep``: the new footprint there keeps >
     ``sweep_tolerance_m``).
 
+    ``clearance`` (K,) m: D_k at the end poses when the caller has it already (it is then
+    not computed again).
+
     Returns:
         (D_k (K,) m, admissible (K,) bool).
     """
     end_positions = np.atleast_2d(end_positions)
     end_headings = np.atleast_1d(end_headings)
     turns = np.atleast_1d(np.asarray(turns, dtype=float))
-    clearance = footprint_clearance(points, end_positions, end_headings, footprint,
-                                    params.clearance_metric)
+    all_points = points
+    dq = None
+    if len(points) > 32:
+        # exact pruning: with the reference point inside R_X, D_k <= |p_near - x_k| <=
+        # nearest + lambda_k, so a point farther than nearest + 2 lambda + R from q_{i-1}
+        # cannot be the nearest to any candidate; the drive and the turn stay within
+        # lambda + R of q_{i-1}
+        dx = points[:, 0] - position[0]
+        dy = points[:, 1] - position[1]
+        dq = np.sqrt(dx * dx + dy * dy)
+        lam = float(np.hypot(*(end_positions - position[None, :]).T).max())
+        radius = footprint.bounding_radius_m
+        hx, hy = footprint.half_extent_m
+        ox, oy = footprint.offset_m
+        if clearance is None and params.clearance_metric == "euclidean" and \
+                abs(ox) <= hx and abs(oy) <= hy:
+            points = all_points[dq <= float(dq.min()) + 2.0 * lam + radius + 1e-6]
+    if clearance is None:
+        clearance = footprint_clearance(points, end_positions, end_headings, footprint,
+                                        params.clearance_metric)
+    else:
+        clearance = np.asarray(clearance, dtype=float)
+    if dq is not None:
+        points = all_points[dq <= lam + max(footprint.bounding_radius_m, (
+            reconfigure_from.bounding_radius_m if reconfigure_from is not None else 0.0),
+            sweep.bounding_radius_m if sweep is not None else 0.0)
+            + params.safe_distance_m + params.turn_clearance_m + params.sweep_tolerance_m
+            + 1e-6]
     ok = clearance > params.safe_distance_m  # eq. (4): abolished when d_Xk(1) <= d_s
     if len(points) == 0 or not ok.any():
         return clearance, ok
     tol = params.sweep_tolerance_m
-    idx = np.flatnonzero(ok)
-    delta = end_positions[idx] - position[None, :]
-    travel = np.hypot(*delta.T)
-    forwards = delta[:, 0] * np.cos(end_headings[idx]) + delta[:, 1] * np.sin(end_headings[idx])
-    travel = np.where(forwards >= 0, travel, -travel)
-    swept = rectangle_signed_distance(points, end_positions[idx], end_headings[idx],
-                                      footprint, extend_back_m=travel).min(axis=1)
-    ok[idx] = swept > tol
     turn_fp = footprint
-    if reconfigure_from is not None and ok.any():
+    if reconfigure_from is not None:
+        # the reconfiguration envelope first: placed at the current heading it is one pose
+        # for all candidates, and when it has no room nothing else needs computing
         idx = np.flatnonzero(ok)
         if turns_in_first(reconfigure_from, footprint):
             turn_fp = reconfigure_from
@@ -148,6 +173,16 @@ def motion_admissible(points: np.ndarray, position: np.ndarray, heading: float,
         else:
             here = footprint_clearance(points, position, placed_headings, footprint)
             ok[idx] = here > tol
+    idx = np.flatnonzero(ok)
+    if len(idx):
+        delta = end_positions[idx] - position[None, :]
+        travel = np.hypot(delta[:, 0], delta[:, 1])
+        forwards = delta[:, 0] * np.cos(end_headings[idx]) + \
+            delta[:, 1] * np.sin(end_headings[idx])
+        travel = np.where(forwards >= 0, travel, -travel)
+        swept = rectangle_signed_distance(points, end_positions[idx], end_headings[idx],
+                                          footprint, extend_back_m=travel).min(axis=1)
+        ok[idx] = swept > tol
     idx = np.flatnonzero(ok)
     if len(idx):
         ok[idx] = turn_is_clear(points, position, heading, turns[idx], turn_fp, tol,
@@ -195,8 +230,13 @@ def perturb(points: np.ndarray, position: np.ndarray, heading: float, chosen: np
     tries = np.vstack([chosen[None, :] + scales[:, None] * offset[None, :], chosen[None, :]])
     heads, turns, _ = body_heading(
         np.arctan2(tries[:, 1] - position[1], tries[:, 0] - position[0]), heading)
-    clearance, ok = motion_admissible(points, position, heading, tries, heads, turns,
-                                      footprint, params, reconfigure_from, sweep)
+    # the full offset first (it usually passes), then the halvings and the bare point
+    clearance, ok = motion_admissible(points, position, heading, tries[:1], heads[:1],
+                                      turns[:1], footprint, params, reconfigure_from, sweep)
+    if ok[0]:
+        return tries[0], float(heads[0]), float(clearance[0])
+    clearance, ok = motion_admissible(points, position, heading, tries[1:], heads[1:],
+                                      turns[1:], footprint, params, reconfigure_from, sweep)
     good = np.flatnonzero(ok)
-    pick = int(good[0]) if len(good) else len(tries) - 1
-    return tries[pick], float(heads[pick]), float(clearance[pick])
+    pick = int(good[0]) if len(good) else len(ok) - 1
+    return tries[1 + pick], float(heads[1 + pick]), float(clearance[pick])

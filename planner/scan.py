@@ -71,48 +71,43 @@ def complete_scan(points: np.ndarray, origin, link_m: float = 0.3,
     order = np.argsort(bearing, kind="stable")
     p = pts[order]
     b = bearing[order]
-    r = np.hypot(*rel[order].T)
+    r = np.sqrt(np.square(rel[order]).sum(axis=1))
     dth = beam_spacing(b) if spacing_rad is None else float(spacing_rad)
     n = len(p)
     nxt = np.arange(1, n + 1) % n
     gap = np.mod(b[nxt] - b, 2 * math.pi)
-    if n == 1:
-        gap[:] = 2 * math.pi
-    chord = np.hypot(*(p[nxt] - p).T)
+    chord = np.sqrt(np.square(p[nxt] - p).sum(axis=1))
     linked = (gap <= 1.5 * dth) & (chord <= link_m) & (gap > 0)  # i -- i+1 same surface
-    extra = [_fill(p[linked], p[nxt][linked], densify_m)]
-    prev_linked = linked[np.arange(-1, n - 1) % n]  # i-1 -- i
     prv = np.arange(-1, n - 1) % n
-    for forward in (True, False):
-        # ends of runs: no link towards the next (forward) or the previous beam
-        end = ~linked if forward else ~prev_linked
-        back_ok = prev_linked if forward else linked
-        idx = np.flatnonzero(end)
-        if len(idx) == 0:
-            continue
-        back = prv[idx] if forward else nxt[idx]
-        u_ray = rel[order][idx] / np.maximum(r[idx], 1e-9)[:, None]
-        tang = np.stack([-u_ray[:, 1], u_ray[:, 0]], axis=1)  # towards increasing bearing
-        if not forward:
-            tang = -tang
-        along = p[idx] - p[back]
-        norm = np.hypot(*along.T)
-        use = back_ok[idx] & (norm > 1e-9)
-        direction = np.where(use[:, None], along / np.maximum(norm, 1e-9)[:, None], tang)
-        # it must advance in bearing; otherwise take the tangent
-        adv = direction[:, 0] * tang[:, 0] + direction[:, 1] * tang[:, 1]
-        direction = np.where((adv > 0.05)[:, None], direction, tang)
-        # distance along ``direction`` to the next beam's ray (bearing b +- dtheta), at
-        # most 3 r dtheta and link_m (a surface near grazing incidence)
-        nb = b[idx] + (dth if forward else -dth)
-        v = np.stack([np.cos(nb), np.sin(nb)], axis=1)
-        w = rel[order][idx]
-        denom = direction[:, 0] * v[:, 1] - direction[:, 1] * v[:, 0]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t_hit = -(w[:, 0] * v[:, 1] - w[:, 1] * v[:, 0]) / denom
-        cap = np.minimum(3.0 * r[idx] * dth, link_m)
-        length = np.where(np.isfinite(t_hit) & (t_hit > 0), np.minimum(t_hit, cap), cap)
-        ends = p[idx] + length[:, None] * direction
-        extra.append(_fill(p[idx], ends, densify_m))
-        extra.append(ends)
+    prev_linked = linked[prv]  # i-1 -- i
+    # ends of runs, both ways at once: no link towards the next beam (sign +1) or the
+    # previous one (sign -1); "back" is the run's neighbour on the other side
+    f_idx = np.flatnonzero(~linked)
+    b_idx = np.flatnonzero(~prev_linked)
+    idx = np.concatenate([f_idx, b_idx])
+    sign = np.concatenate([np.ones(len(f_idx)), -np.ones(len(b_idx))])
+    back = np.concatenate([prv[f_idx], nxt[b_idx]])
+    back_ok = np.concatenate([prev_linked[f_idx], linked[b_idx]])
+    w = rel[order][idx]
+    u_ray = w / np.maximum(r[idx], 1e-9)[:, None]
+    tang = np.stack([-u_ray[:, 1], u_ray[:, 0]], axis=1) * sign[:, None]
+    along = p[idx] - p[back]
+    norm = np.maximum(np.hypot(along[:, 0], along[:, 1]), 1e-9)
+    direction = np.where((back_ok & (norm > 1e-9))[:, None], along / norm[:, None], tang)
+    # it must advance in bearing; otherwise take the tangent
+    adv = direction[:, 0] * tang[:, 0] + direction[:, 1] * tang[:, 1]
+    direction = np.where((adv > 0.05)[:, None], direction, tang)
+    # distance along ``direction`` to the next beam's ray (bearing b +- dtheta), at most
+    # 3 r dtheta and link_m (a surface near grazing incidence)
+    nb = b[idx] + sign * dth
+    vx, vy = np.cos(nb), np.sin(nb)
+    denom = direction[:, 0] * vy - direction[:, 1] * vx
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_hit = -(w[:, 0] * vy - w[:, 1] * vx) / denom
+    cap = np.minimum(3.0 * r[idx] * dth, link_m)
+    length = np.where(np.isfinite(t_hit) & (t_hit > 0), np.minimum(t_hit, cap), cap)
+    ends = p[idx] + length[:, None] * direction
+    starts = np.vstack([p[linked], p[idx]])
+    stops = np.vstack([p[nxt][linked], ends])
+    extra = [_fill(starts, stops, densify_m), ends]
     return np.vstack([pts] + extra)

@@ -244,7 +244,7 @@ class ShapeShiftingPlanner(Planner):
         banned = self.use_memory and self.memory_table.banned(q, p.memory_ban_radius_m)
         if self._narrow is not None and config == self.home and not banned and \
                 not self._blocked(q, config, self._narrow) and p.gap_probes:
-            probes = gap_probes(points, q, target, self.catalogue[config],
+            probes = gap_probes(self._raw_points, q, target, self.catalogue[config],
                                 self.catalogue[self._narrow], p,
                                 range_m=p.max_step_m + 1.0)
             if len(probes):
