@@ -43,6 +43,7 @@ def test_scan_command_writes_cloud_and_json(tmp_path, capsys):
         (["scan", "--scene", "nope", "--pose", "1,1,0"], "narrow-passage"),
         (["scan", "--scene", "narrow-passage", "--pose", "1,1"], "--pose"),
         (["scan", "--scene", "narrow-passage", "--pose", "50,1,0"], "outside the floor"),
+        (["scan", "--scene", "narrow-passage", "--pose", "7,2,0"], "inside an obstacle"),
         (["scan", "--scene", "narrow-passage", "--pose", "1,1,0", "--out", "x.txt"], "--out"),
         (["scan", "--scene", "narrow-passage", "--pose", "1,1,0", "--beams", "0"], "beams"),
         (["scene", "generate", "--seed", "1", "--rooms", "1,1", "--out", "x"], "rooms"),

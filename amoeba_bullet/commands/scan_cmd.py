@@ -50,6 +50,8 @@ def run_scan(args: argparse.Namespace) -> int:
         raise UserInputError(
             f"--pose: ({x}, {y}) lies outside the floor [0, {scene.size[0]}] x [0, {scene.size[1]}]"
         )
+    if scene.point_blocked((x, y)):
+        raise UserInputError(f"--pose: ({x}, {y}) lies inside an obstacle of the scene")
     params = ScannerParams(
         beams=args.beams,
         layers=args.layers,
