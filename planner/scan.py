@@ -107,7 +107,39 @@ def complete_scan(points: np.ndarray, origin, link_m: float = 0.3,
     cap = np.minimum(3.0 * r[idx] * dth, link_m)
     length = np.where(np.isfinite(t_hit) & (t_hit > 0), np.minimum(t_hit, cap), cap)
     ends = p[idx] + length[:, None] * direction
-    starts = np.vstack([p[linked], p[idx]])
-    stops = np.vstack([p[nxt][linked], ends])
-    extra = [_fill(starts, stops, densify_m), ends]
+    starts = [p[linked], p[idx]]
+    stops = [p[nxt][linked], ends]
+    # convex corners between two beams: where a linked pair i -- i+1 sits between two
+    # linked neighbours whose directions differ, the surfaces' lines through (i-1, i) and
+    # (i+1, i+2) meet at the corner; it is kept when it lies between the two beams and
+    # no farther from the chord than the chord is long (a convex corner of any angle
+    # >= 53 deg; noise cannot put it farther out than that)
+    nxt2 = nxt[nxt]
+    mid = np.flatnonzero(linked & prev_linked & linked[nxt])
+    if len(mid):
+        d1 = p[mid] - p[prv[mid]]
+        d2 = p[nxt2[mid]] - p[nxt[mid]]
+        delta = p[nxt[mid]] - p[mid]
+        cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+        n1 = np.sqrt(np.square(d1).sum(axis=1))
+        n2 = np.sqrt(np.square(d2).sum(axis=1))
+        bent = np.abs(cross) > math.sin(math.radians(10.0)) * n1 * n2
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (delta[:, 0] * d2[:, 1] - delta[:, 1] * d2[:, 0]) / cross
+            u = (d1[:, 0] * delta[:, 1] - d1[:, 1] * delta[:, 0]) / cross
+        t = np.where(bent, t, 0.0)
+        corner = p[mid] + t[:, None] * d1
+        ch = chord[mid]
+        # distance of the corner from the chord, and its bearing between the two beams
+        off = np.abs((corner[:, 0] - p[mid][:, 0]) * delta[:, 1]
+                     - (corner[:, 1] - p[mid][:, 1]) * delta[:, 0]) / np.maximum(ch, 1e-12)
+        c_rel = corner - np.array([ox, oy])
+        cb = np.mod(np.arctan2(c_rel[:, 1], c_rel[:, 0]) - b[mid], 2 * math.pi)
+        good = bent & (t > 0) & (u > 0) & (off <= ch) & (cb <= gap[mid])
+        if good.any():
+            c = corner[good]
+            starts += [p[mid][good], c]
+            stops += [c, p[nxt[mid]][good]]
+            ends = np.vstack([ends, c])
+    extra = [_fill(np.vstack(starts), np.vstack(stops), densify_m), ends]
     return np.vstack([pts] + extra)

@@ -53,3 +53,14 @@ def test_replace_validates():
     assert p.candidate_count == 32
     with pytest.raises(ValueError):
         p.replace(d_s=-1)
+
+
+def test_readme_parameter_table_lists_every_field():
+    import dataclasses
+    from pathlib import Path
+
+    from planner.params import PlannerParams
+
+    text = (Path(__file__).resolve().parents[2] / "planner" / "README.md").read_text()
+    missing = [f.name for f in dataclasses.fields(PlannerParams) if f"`{f.name}`" not in text]
+    assert not missing, f"planner/README.md parameter table lacks {missing}"

@@ -49,3 +49,19 @@ def test_connected_boundary_and_tracking():
     assert comp[:50].all() and not comp[50:].any()
     tracked = tracked_boundary(pts, wall[20:30], np.zeros(2), 0.5, 0.3, 5.0)
     assert len(tracked) == 50  # the wall, not the nearer rock
+
+
+def test_convex_corner_between_beams_recovered():
+    # a block with a right-angled corner at (2, 0) pointing at the scanner at the origin;
+    # beams 1 deg apart, none through the corner
+    pts = []
+    for deg in np.arange(-10.0, 10.0, 1.0) + 0.5:  # no beam hits the corner itself
+        a = math.radians(deg)
+        d = np.array([math.cos(a), math.sin(a)])
+        # faces: y = 2 - x (below, for a < 0) and y = x - 2 (above, for a > 0)
+        t = 2.0 / (d[0] + d[1]) if deg < 0 else 2.0 / (d[0] - d[1])
+        pts.append(t * d)
+    pts = np.array(pts)
+    out = complete_scan(pts, (0.0, 0.0), spacing_rad=math.radians(1.0))
+    assert np.min(np.hypot(out[:, 0] - 2.0, out[:, 1])) < 1e-6  # the corner itself
+    assert np.min(out[:, 0]) >= 2.0 - 1e-9  # nothing in front of the corner
