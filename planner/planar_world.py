@@ -30,14 +30,23 @@ class ScannerLayout:
             spaced; less: centred on the heading, end beams included).
         max_range_m: beams without a hit within this report nothing, m.
         noise_sigma_m: standard deviation of Gaussian range noise, m (needs a Generator).
+        noise_std_m: the same under the name the simulation's scanner uses (given, it sets
+            ``noise_sigma_m``; afterwards both hold the value).
     """
 
     beams: int = 360
     fov_deg: float = 360.0
     max_range_m: float = 8.0
     noise_sigma_m: float = 0.0
+    noise_std_m: float | None = None
 
     def __post_init__(self) -> None:
+        if self.noise_std_m is not None:
+            if self.noise_sigma_m not in (0.0, self.noise_std_m):
+                raise ValueError(f"scanner noise given twice: noise_sigma_m="
+                                 f"{self.noise_sigma_m!r}, noise_std_m={self.noise_std_m!r}")
+            object.__setattr__(self, "noise_sigma_m", float(self.noise_std_m))
+        object.__setattr__(self, "noise_std_m", float(self.noise_sigma_m))
         if int(self.beams) != self.beams or self.beams < 1:
             raise ValueError(f"scanner beams must be an integer >= 1, got {self.beams!r}")
         if not 0 < self.fov_deg <= 360:

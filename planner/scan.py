@@ -112,8 +112,8 @@ def complete_scan(points: np.ndarray, origin, link_m: float = 0.3,
     # convex corners between two beams: where a linked pair i -- i+1 sits between two
     # linked neighbours whose directions differ, the surfaces' lines through (i-1, i) and
     # (i+1, i+2) meet at the corner; it is kept when it lies between the two beams and
-    # no farther from the chord than the chord is long (a convex corner of any angle
-    # >= 53 deg; noise cannot put it farther out than that)
+    # at most 0.55 chord from the chord (a right-angled corner is at most half the chord
+    # out, an obtuse one less; range noise cannot put a phantom corner farther out)
     nxt2 = nxt[nxt]
     mid = np.flatnonzero(linked & prev_linked & linked[nxt])
     if len(mid):
@@ -135,7 +135,7 @@ def complete_scan(points: np.ndarray, origin, link_m: float = 0.3,
                      - (corner[:, 1] - p[mid][:, 1]) * delta[:, 0]) / np.maximum(ch, 1e-12)
         c_rel = corner - np.array([ox, oy])
         cb = np.mod(np.arctan2(c_rel[:, 1], c_rel[:, 0]) - b[mid], 2 * math.pi)
-        good = bent & (t > 0) & (u > 0) & (off <= ch) & (cb <= gap[mid])
+        good = bent & (t > 0) & (u > 0) & (off <= 0.55 * ch) & (cb <= gap[mid])
         if good.any():
             c = corner[good]
             starts += [p[mid][good], c]
