@@ -296,7 +296,7 @@ class Simulation:
 
         sx, sy = self.scene.size
         self.planar = PlanarWorld(self.scene.obstacle_polygons(), (0.0, 0.0, sx, sy))
-        self.layout = ScannerLayout(noise_std_m=self.noise_std_m) if self.noise_std_m else None
+        self.layout = ScannerLayout(noise_sigma_m=self.noise_std_m) if self.noise_std_m else None
         self.pose = tuple(float(v) for v in self.start)
 
     def _on_control(self, robot) -> None:
