@@ -165,12 +165,12 @@ display(Image(filename=str(overlay_png), width=720))
 # %% [markdown]
 # Four seeds are far too few for a claim; they show the spread a local, randomised method
 # has, and why a reproduction reports many seeds with their spread. Failures (timeouts)
-# count in the success rate but not in the path lengths. In this scene the runs that pass
-# the gap in "d" reach the goal in about 10.5 m, close to the oracle's 10 m. The runs that
-# do not, and every fixed "T" run, go round and round the obstacles of the left room and
-# never find the doorway at the top within 300 decisions. Print the `deadlocks` of a fixed
-# run to see where boundary following starts and ends: a purely local method has no notion
-# of a detour it has not seen.
+# count in the success rate but not in the path lengths. In this scene the shape-shifting
+# runs pass the gap in "d" and reach the goal in about 10.4 m, close to the oracle's 10 m.
+# The fixed "T" robot deadlocks at the wall and follows its boundary to the doorway at the
+# top; which way it turns at the deadlock decides whether that costs 15 m or 50 m. Print
+# the `deadlocks` of a fixed run to see where boundary following starts and ends: a purely
+# local method has no notion of a detour it has not seen.
 #
 # ## The same from the command line
 #
