@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
+from operator import itemgetter
 
 import numpy as np
 import pybullet as p
@@ -181,6 +182,9 @@ def rotation_from_quaternion(q) -> np.ndarray:
     )
 
 
+_BODY, _LINK, _FRACTION = itemgetter(0), itemgetter(1), itemgetter(2)
+
+
 def cast_rays(
     client_id: int,
     ray_from: np.ndarray,
@@ -205,12 +209,13 @@ def cast_rays(
         )
         if len(res) != stop - start:
             raise RuntimeError(f"rayTestBatch returned {len(res)} results for {stop - start} rays")
-        # np.fromiter over only the fields needed is the cheapest way to read the tuples
+        # np.fromiter over C item getters of only the fields needed is the cheapest way to
+        # read the result tuples
         m = stop - start
-        bodies[start:stop] = np.fromiter((r[0] for r in res), np.int64, m)
-        fractions[start:stop] = np.fromiter((r[2] for r in res), np.float64, m)
+        bodies[start:stop] = np.fromiter(map(_BODY, res), np.int64, m)
+        fractions[start:stop] = np.fromiter(map(_FRACTION, res), np.float64, m)
         if want_links:
-            links[start:stop] = np.fromiter((r[1] for r in res), np.int64, m)
+            links[start:stop] = np.fromiter(map(_LINK, res), np.int64, m)
     return bodies, links, fractions
 
 
@@ -338,8 +343,9 @@ class LaserScanner:
         if rng is not None and prm.noise_std_m > 0 and np.any(hit):
             noisy = ranges[hit] + rng.normal(0.0, prm.noise_std_m, size=int(hit.sum()))
             ranges[hit] = np.clip(noisy, prm.range_min_m, prm.range_max_m)
-        pts_s = self._dirs[hit] * ranges[hit][:, None]
-        pts_w = pts_s @ rot.T + origin
+        r_hit = ranges[hit][:, None]
+        pts_s = self._dirs[hit] * r_hit
+        pts_w = dirs_w[hit] * r_hit + origin
         z0, z1 = prm.z_band_m
         in_band = (pts_w[:, 2] >= z0) & (pts_w[:, 2] <= z1)
         shape = (prm.layers, prm.beams)
@@ -351,7 +357,7 @@ class LaserScanner:
             elevation_deg=self._el,
             ranges=ranges.reshape(shape),
             hit=hit.reshape(shape),
-            hit_body=np.where(hit, bodies, -1).reshape(shape),
+            hit_body=bodies.reshape(shape),  # -1 exactly where nothing was hit
             points_sensor=pts_s,
             points_world=pts_w,
             planar_points=pts_w[in_band, :2].copy(),
