@@ -14,22 +14,10 @@ import numpy as np
 
 from planner import make_planner
 from planner.claims import HEADER, run_many
-from planner.footprint import Footprint, FootprintCatalogue
 from planner.planar_world import PlanarWorld, run_episode
-from planner.scenarios import fig9_narrow_gap
+from planner.scenarios import example_catalogue, fig9_narrow_gap
 
-# Approximate catalogue (the robot package computes the real one from the robot description).
-CATALOGUE = FootprintCatalogue([
-    Footprint("T", "00", 0.67, 1.08),
-    Footprint("d", "01", 2.56, 0.32),
-    Footprint("pL", "10", 1.59, 0.70, (0.0, 0.19)),
-    Footprint("pR", "11", 1.59, 0.70, (0.0, -0.19)),
-    Footprint("row", "100", 0.55, 1.30),
-    Footprint("tri", "101", 1.10, 0.95),
-    Footprint("L", "110", 1.60, 0.90, (0.3, 0.1)),
-    Footprint("J", "111", 1.60, 0.90, (0.3, -0.1)),
-    Footprint("s", "1000", 1.90, 0.62),
-])
+CATALOGUE = example_catalogue()
 
 
 def decision_latency(repeats: int = 300) -> tuple[float, float, int]:

@@ -54,6 +54,21 @@ def to_local(points: np.ndarray, positions: np.ndarray, headings: np.ndarray) ->
     return c * dx + s * dy, -s * dx + c * dy
 
 
+def _signed_box_distance(qx: np.ndarray, qy: np.ndarray) -> np.ndarray:
+    """Signed distance to a box from the per-axis excesses ``qx = |x| - hx``,
+    ``qy = |y| - hy`` (any equal shapes; both are overwritten): Euclidean outside, the
+    largest (negative) excess inside."""
+    inside = np.minimum(np.maximum(qx, qy), 0.0)
+    np.maximum(qx, 0.0, out=qx)
+    np.maximum(qy, 0.0, out=qy)
+    np.multiply(qx, qx, out=qx)
+    np.multiply(qy, qy, out=qy)
+    qx += qy
+    out = np.sqrt(qx, out=qx)  # (sqrt of squares: several times faster than hypot)
+    out += inside
+    return out
+
+
 def _local_distance(points, positions, headings, footprint, extend_back_m=0.0):
     """(signed distance table (K, N), local y table (K, N)) of
     :func:`rectangle_signed_distance`, sharing one frame change (one matrix product)."""
@@ -87,15 +102,7 @@ def _local_distance(points, positions, headings, footprint, extend_back_m=0.0):
     yl -= (c * py - s * px)[:, None]
     qy = np.abs(yl - oy)
     qy -= hy
-    inside = np.minimum(np.maximum(qx, qy), 0.0)
-    np.maximum(qx, 0.0, out=qx)
-    np.maximum(qy, 0.0, out=qy)
-    np.multiply(qx, qx, out=qx)
-    np.multiply(qy, qy, out=qy)
-    qx += qy
-    out = np.sqrt(qx, out=qx)  # (sqrt of squares: several times faster than hypot)
-    out += inside
-    return out, yl
+    return _signed_box_distance(qx, qy), yl
 
 
 def local_frames(points: np.ndarray, positions: np.ndarray, headings: np.ndarray) -> tuple:
@@ -123,15 +130,7 @@ def distance_from_local(xl: np.ndarray, yl: np.ndarray, footprint: Footprint) ->
     qx -= hx
     qy = np.abs(yl - oy)
     qy -= hy
-    inside = np.minimum(np.maximum(qx, qy), 0.0)
-    np.maximum(qx, 0.0, out=qx)
-    np.maximum(qy, 0.0, out=qy)
-    np.multiply(qx, qx, out=qx)
-    np.multiply(qy, qy, out=qy)
-    qx += qy
-    out = np.sqrt(qx, out=qx)  # (sqrt of squares: several times faster than hypot)
-    out += inside
-    return out
+    return _signed_box_distance(qx, qy)
 
 
 def rectangle_signed_distance(

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planner.footprint import Footprint, FootprintCatalogue
 from planner.planar_world import PlanarWorld
 
 
@@ -82,3 +83,23 @@ def open_field() -> Scenario:
 
 SCENARIOS = {"fig9": fig9_narrow_gap, "fig10": fig10_trap_and_room, "fig11": fig11_dead_end,
              "open": open_field}
+
+
+#: An approximate nine-shape catalogue for examples, tests and benchmarks of the planner on
+#: its own (the simulation computes the real one from the robot description).
+EXAMPLE_FOOTPRINTS = (
+    Footprint("T", "00", 0.67, 1.08),
+    Footprint("d", "01", 2.56, 0.32),
+    Footprint("pL", "10", 1.59, 0.70, (0.0, 0.19)),
+    Footprint("pR", "11", 1.59, 0.70, (0.0, -0.19)),
+    Footprint("row", "100", 0.55, 1.30),
+    Footprint("tri", "101", 1.10, 0.95),
+    Footprint("L", "110", 1.60, 0.90, (0.3, 0.1)),
+    Footprint("J", "111", 1.60, 0.90, (0.3, -0.1)),
+    Footprint("s", "1000", 1.90, 0.62),
+)
+
+
+def example_catalogue() -> FootprintCatalogue:
+    """:data:`EXAMPLE_FOOTPRINTS` as a catalogue with "T" travelling."""
+    return FootprintCatalogue(EXAMPLE_FOOTPRINTS, travelling="T")

@@ -4,14 +4,13 @@ import math
 
 import numpy as np
 import pytest
-from conftest import EXAMPLE_FOOTPRINTS
 
 from planner import make_planner
 from planner.footprint import Footprint, FootprintCatalogue
 from planner.observation import Decision, Observation, PlannerState
 from planner.params import PlannerParams
 from planner.planar_world import PlanarWorld, run_episode
-from planner.scenarios import box, fig9_narrow_gap
+from planner.scenarios import EXAMPLE_FOOTPRINTS, box, fig9_narrow_gap
 
 SWEEPS = {("T", "d"): Footprint("T<->d", "0", 2.60, 1.84)}
 D_S = PlannerParams().safe_distance_m
