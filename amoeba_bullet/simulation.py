@@ -352,7 +352,6 @@ class Simulation:
     def step(self) -> StepRecord:
         """One sense-plan-act cycle; sets :attr:`status` when the run ends."""
         from planner.observation import Observation
-        from planner.planar_world import StepResult  # noqa: F401 - documents the planar path
 
         if self.status is not None:
             raise RuntimeError(f"the run has ended ({self.status})")
@@ -530,12 +529,16 @@ class Simulation:
 
     def oracle_length(self) -> float | None:
         """Length of the oracle's shortest path with reconfigurations (None if unknown)."""
-        key = (self.scene.name, self.start, self.goal)
-        if key in Simulation._oracle_cache:
-            return Simulation._oracle_cache[key]
+        import hashlib
+
         from planner.oracle import Oracle
 
         grid, origin, res = self.scene.occupancy_grid(0.1)
+        # Keyed by the map itself: scenes of the same name may differ (generated buildings).
+        key = (hashlib.sha1(np.packbits(grid).tobytes()).hexdigest(), grid.shape,
+               self.start[:2], self.goal, self.params.safe_distance_m, self.shapes)
+        if key in Simulation._oracle_cache:
+            return Simulation._oracle_cache[key]
         oracle = Oracle(grid, origin, res, self.fp_catalogue, self.params.safe_distance_m)
         path = oracle.plan(self.start[:2], self.goal, self.fp_catalogue.travelling)
         value = None if path is None else round(float(path.length_m), 4)

@@ -127,3 +127,15 @@ def test_generated_building_reached_with_an_actuated_reconfiguration(engine, tmp
         # The joint angles recorded from physics sweep from the T shape to in line and back.
         assert np.ptp(q[:, 0]) > 1.4 and q[:, 0].min() < 0.05
         assert result["contacts_with_scene"] >= 0
+
+
+def test_oracle_length_follows_the_map_not_the_scene_name():
+    from amoeba_bullet.scene import generate_building
+
+    a, _ = generate_building(9, extent=(12.0, 8.0), rooms=(2, 2), d_only_rooms=0,
+                             n_d_gaps=1, start_goal="across_d_gap")
+    b, _ = generate_building(9)  # same name, another building
+    assert a.name == b.name
+    la = Simulation(a, engine="planar").oracle_length()
+    lb = Simulation(b, engine="planar").oracle_length()
+    assert la != lb
