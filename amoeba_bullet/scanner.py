@@ -185,6 +185,18 @@ def rotation_from_quaternion(q) -> np.ndarray:
 _BODY, _LINK, _FRACTION = itemgetter(0), itemgetter(1), itemgetter(2)
 
 
+def _read_results(res, m: int, want_links: bool):
+    if len(res) != m:
+        raise RuntimeError(f"rayTestBatch returned {len(res)} results for {m} rays")
+    # np.fromiter over C item getters of only the fields needed is the cheapest way to read
+    # the result tuples (half the time of zip(*res) with np.array)
+    return (
+        np.fromiter(map(_BODY, res), np.int64, m),
+        np.fromiter(map(_LINK, res), np.int64, m) if want_links else None,
+        np.fromiter(map(_FRACTION, res), np.float64, m),
+    )
+
+
 def cast_rays(
     client_id: int,
     ray_from: np.ndarray,
@@ -194,28 +206,24 @@ def cast_rays(
 ):
     """Cast rays (N, 3) -> (N, 3) in chunks under the batch limit.
 
-    Returns ``(body_ids (N,) int, link_ids (N,) int, fractions (N,) float)``; body -1 and
-    fraction 1 where nothing was hit; link ids are -1 unless ``want_links``. Raises
+    Returns ``(body_ids (N,) int, link_ids (N,) int or None, fractions (N,) float)``; body
+    -1 and fraction 1 where nothing was hit; link ids only if ``want_links``. Raises
     RuntimeError if PyBullet returns a wrong count.
     """
     n = len(ray_from)
-    bodies = np.empty(n, dtype=np.int64)
-    links = np.full(n, -1, dtype=np.int64)
-    fractions = np.empty(n, dtype=np.float64)
+    if n <= MAX_RAYS_PER_BATCH:
+        res = p.rayTestBatch(ray_from, ray_to, numThreads=threads, physicsClientId=client_id)
+        return _read_results(res, n, want_links)
+    parts = []
     for start in range(0, n, MAX_RAYS_PER_BATCH):
         stop = min(start + MAX_RAYS_PER_BATCH, n)
         res = p.rayTestBatch(
             ray_from[start:stop], ray_to[start:stop], numThreads=threads, physicsClientId=client_id
         )
-        if len(res) != stop - start:
-            raise RuntimeError(f"rayTestBatch returned {len(res)} results for {stop - start} rays")
-        # np.fromiter over C item getters of only the fields needed is the cheapest way to
-        # read the result tuples
-        m = stop - start
-        bodies[start:stop] = np.fromiter(map(_BODY, res), np.int64, m)
-        fractions[start:stop] = np.fromiter(map(_FRACTION, res), np.float64, m)
-        if want_links:
-            links[start:stop] = np.fromiter(map(_LINK, res), np.int64, m)
+        parts.append(_read_results(res, stop - start, want_links))
+    bodies, links, fractions = (
+        np.concatenate(col) if col[0] is not None else None for col in zip(*parts, strict=True)
+    )
     return bodies, links, fractions
 
 
@@ -253,6 +261,15 @@ class LaserScanner:
         self.exclude_links = frozenset(pairs)
         self._exclude_array = np.array(sorted(bodies), dtype=np.int64)
         self._pair_keys = np.array(sorted(b * 100003 + (l + 1) for b, l in pairs), dtype=np.int64)
+        # ray starts then ray ends in homogeneous sensor coordinates (2 * rays, 4): one
+        # product with the stacked (rotation^T; origin) moves them all into the world
+        prm = self.params
+        self._ends_sensor = np.ones((2 * len(self._dirs), 4))
+        self._ends_sensor[:, :3] = np.concatenate(
+            [self._dirs * prm.range_min_m, self._dirs * prm.range_max_m]
+        )
+        self._to_world = np.empty((4, 3))
+        self._shape = (prm.layers, prm.beams)
 
     # ------------------------------------------------------------------ pose
     def sensor_pose(self, pose=None) -> tuple[np.ndarray, np.ndarray]:
@@ -282,22 +299,21 @@ class LaserScanner:
         return np.asarray(pos, dtype=float), rotation_from_quaternion(quat)
 
     def _excluded(self, bodies: np.ndarray, links: np.ndarray) -> np.ndarray:
-        mask = (
-            np.isin(bodies, self._exclude_array)
-            if len(self._exclude_array)
-            else (np.zeros(len(bodies), dtype=bool))
-        )
+        excl = self._exclude_array
+        if len(excl) == 1:  # the usual case, the mount body: one comparison, not np.isin
+            mask = bodies == excl[0]
+        elif len(excl):
+            mask = np.isin(bodies, excl)
+        else:
+            mask = np.zeros(len(bodies), dtype=bool)
         if len(self._pair_keys):
             mask |= np.isin(bodies * 100003 + (links + 1), self._pair_keys) & (bodies >= 0)
         return mask
 
-    def _recast_self_hits(self, origin, dirs_w, end, bodies, links, frac, dist) -> None:
+    def _recast_self_hits(self, origin, dirs_w, end, bodies, links, frac, dist, again) -> None:
         """Cast again, from just past the hit, every ray whose first hit is an excluded body
-        (the robot's own links); arrays are updated in place."""
+        (the robot's own links, mask ``again``); arrays are updated in place."""
         prm = self.params
-        again = self._excluded(bodies, links)
-        if not again.any():
-            return
         # a ray restarted within a link's collision margin reports that link again at
         # fraction 0; the restart step doubles for such rays until they get out
         step = np.full(len(dist), SELF_HIT_STEP_M)
@@ -330,25 +346,49 @@ class LaserScanner:
         """
         prm = self.params
         origin, rot = self.sensor_pose(pose)
-        dirs_w = self._dirs @ rot.T
-        start = origin + dirs_w * prm.range_min_m
-        end = origin + dirs_w * prm.range_max_m
+        n = len(self._dirs)
+        to_world = self._to_world
+        to_world[:3] = rot.T
+        to_world[3] = origin
+        ends = self._ends_sensor @ to_world
+        start, end = ends[:n], ends[n:]
         want_links = bool(len(self._pair_keys))
         bodies, links, frac = cast_rays(self.client_id, start, end, prm.threads, want_links)
-        dist = prm.range_min_m + frac * (prm.range_max_m - prm.range_min_m)
-        if len(self._exclude_array) or len(self._pair_keys):
-            self._recast_self_hits(origin, dirs_w, end, bodies, links, frac, dist)
+        dist = frac * (prm.range_max_m - prm.range_min_m)
+        dist += prm.range_min_m
+        again = self._excluded(bodies, links) if len(self._exclude_array) or want_links else None
+        if again is not None and again.any():
+            if links is None:
+                links = np.full(n, -1, dtype=np.int64)
+            dirs_w = self._dirs @ rot.T
+            self._recast_self_hits(origin, dirs_w, end, bodies, links, frac, dist, again)
         hit = bodies >= 0
-        ranges = np.where(hit, dist, np.inf)
-        if rng is not None and prm.noise_std_m > 0 and np.any(hit):
-            noisy = ranges[hit] + rng.normal(0.0, prm.noise_std_m, size=int(hit.sum()))
-            ranges[hit] = np.clip(noisy, prm.range_min_m, prm.range_max_m)
-        r_hit = ranges[hit][:, None]
-        pts_s = self._dirs[hit] * r_hit
-        pts_w = dirs_w[hit] * r_hit + origin
+        noisy = rng is not None and prm.noise_std_m > 0
+        if hit.all():  # walls all round, the usual indoor case: no indexing needed
+            idx, r, ranges = None, dist, dist
+        else:
+            idx = np.flatnonzero(hit)
+            ranges = np.where(hit, dist, np.inf)
+            r = dist.take(idx)
+        if noisy and len(r):
+            r = r + rng.normal(0.0, prm.noise_std_m, size=len(r))
+            np.clip(r, prm.range_min_m, prm.range_max_m, out=r)
+            if idx is None:
+                ranges = r
+            else:
+                ranges[idx] = r
+        if idx is None:
+            pts_s = self._dirs * r[:, None]
+        else:
+            pts_s = self._dirs.take(idx, axis=0)
+            pts_s *= r[:, None]
+        pts_w = pts_s @ rot.T
+        pts_w += origin
         z0, z1 = prm.z_band_m
-        in_band = (pts_w[:, 2] >= z0) & (pts_w[:, 2] <= z1)
-        shape = (prm.layers, prm.beams)
+        z = pts_w[:, 2]
+        in_band = z >= z0
+        in_band &= z <= z1
+        shape = self._shape
         return Scan(
             time_s=float(time_s),
             origin_world=origin,
@@ -360,7 +400,7 @@ class LaserScanner:
             hit_body=bodies.reshape(shape),  # -1 exactly where nothing was hit
             points_sensor=pts_s,
             points_world=pts_w,
-            planar_points=pts_w[in_band, :2].copy(),
+            planar_points=pts_w[in_band, :2],  # boolean indexing copies
             z_band_m=(float(z0), float(z1)),
         )
 

@@ -162,6 +162,28 @@ def test_noise_only_through_generator(client):
     assert 0.01 < err.std() < 0.03
 
 
+@pytest.mark.parametrize("enclosed", [True, False])
+def test_noisy_points_lie_on_their_noisy_ranges(client, enclosed):
+    # four walls all round (every beam returns) or one wall ahead (some beams see nothing)
+    add_box(client, [3.0, 0.0, 0.5], [0.1, 5.0, 1.0])
+    if enclosed:
+        add_box(client, [-3.0, 0.0, 0.5], [0.1, 5.0, 1.0])
+        add_box(client, [0.0, 3.0, 0.5], [5.0, 0.1, 1.0])
+        add_box(client, [0.0, -3.0, 0.5], [5.0, 0.1, 1.0])
+    params = ScannerParams(beams=120, noise_std_m=0.05)
+    scan = LaserScanner(client, params).scan(rng=np.random.default_rng(3), pose=(0.2, 0.1, 15))
+    clean = LaserScanner(client, params).scan(pose=(0.2, 0.1, 15))
+    assert scan.hit.all() == enclosed and np.array_equal(scan.hit, clean.hit)
+    r = scan.ranges[scan.hit]
+    assert np.all((r >= params.range_min_m) & (r <= params.range_max_m))
+    assert 0.02 < np.std(r - clean.ranges[clean.hit]) < 0.08
+    assert np.allclose(np.linalg.norm(scan.points_sensor, axis=1), r)
+    assert np.allclose(
+        scan.points_world, scan.points_sensor @ scan.rotation_world.T + scan.origin_world
+    )
+    assert len(scan.planar_points) == scan.n_points  # walls span the whole height band
+
+
 def test_planar_points_use_the_height_band(client):
     add_floor(client)
     add_box(client, [2.0, 0.0, 0.6], [0.5, 0.5, 0.05])  # slab, underside 0.55 m: not an obstacle
