@@ -168,16 +168,19 @@ class Scan:
         ]
 
 
-def rotation_from_quaternion(q) -> np.ndarray:
-    """(3, 3) rotation matrix of a quaternion ``(x, y, z, w)`` (PyBullet's order)."""
+def frame_matrix(position, q) -> np.ndarray:
+    """(4, 3) matrix ``F = [R^T; t]`` of the frame at ``position`` with quaternion ``q``
+    (x, y, z, w): a sensor-frame point ``p`` (row) is ``[p, 1] @ F`` in the world."""
     x, y, z, w = (float(v) for v in q)
     n = x * x + y * y + z * z + w * w
     s = 2.0 / n if n > 0 else 0.0
+    tx, ty, tz = (float(v) for v in position)
     return np.array(
         [
-            [1 - s * (y * y + z * z), s * (x * y - z * w), s * (x * z + y * w)],
-            [s * (x * y + z * w), 1 - s * (x * x + z * z), s * (y * z - x * w)],
-            [s * (x * z - y * w), s * (y * z + x * w), 1 - s * (x * x + y * y)],
+            [1 - s * (y * y + z * z), s * (x * y + z * w), s * (x * z - y * w)],
+            [s * (x * y - z * w), 1 - s * (x * x + z * z), s * (y * z + x * w)],
+            [s * (x * z + y * w), s * (y * z - x * w), 1 - s * (x * x + y * y)],
+            [tx, ty, tz],
         ]
     )
 
@@ -262,13 +265,12 @@ class LaserScanner:
         self._exclude_array = np.array(sorted(bodies), dtype=np.int64)
         self._pair_keys = np.array(sorted(b * 100003 + (l + 1) for b, l in pairs), dtype=np.int64)
         # ray starts then ray ends in homogeneous sensor coordinates (2 * rays, 4): one
-        # product with the stacked (rotation^T; origin) moves them all into the world
+        # product with the sensor frame's matrix moves them all into the world
         prm = self.params
         self._ends_sensor = np.ones((2 * len(self._dirs), 4))
         self._ends_sensor[:, :3] = np.concatenate(
             [self._dirs * prm.range_min_m, self._dirs * prm.range_max_m]
         )
-        self._to_world = np.empty((4, 3))
         self._shape = (prm.layers, prm.beams)
 
     # ------------------------------------------------------------------ pose
@@ -278,14 +280,20 @@ class LaserScanner:
         ``pose`` may be (x, y, yaw_deg) (sensor at ``params.sensor_height_m``), or
         (position (3,), quaternion (x, y, z, w)); without it, the mount link's frame.
         """
+        frame = self.sensor_frame(pose)
+        return frame[3], frame[:3].T
+
+    def sensor_frame(self, pose=None) -> np.ndarray:
+        """The sensor frame as the (4, 3) matrix of :func:`frame_matrix` (``pose`` as in
+        :meth:`sensor_pose`): one product takes sensor-frame points to the world."""
         if pose is not None:
             if len(pose) == 3 and np.ndim(pose[0]) == 0:
                 x, y, yaw = (float(v) for v in pose)
                 c, s = math.cos(math.radians(yaw)), math.sin(math.radians(yaw))
-                rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-                return np.array([x, y, self.params.sensor_height_m]), rot
+                h = self.params.sensor_height_m
+                return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0], [x, y, h]])
             pos, quat = pose
-            return np.asarray(pos, dtype=float), rotation_from_quaternion(quat)
+            return frame_matrix(pos, quat)
         if self.mount is None:
             raise ValueError("LaserScanner.scan: no mount given, pass pose=(x, y, yaw_deg)")
         body, link = self.mount
@@ -296,7 +304,7 @@ class LaserScanner:
                 body, link, computeForwardKinematics=True, physicsClientId=self.client_id
             )
             pos, quat = state[4], state[5]
-        return np.asarray(pos, dtype=float), rotation_from_quaternion(quat)
+        return frame_matrix(pos, quat)
 
     def _excluded(self, bodies: np.ndarray, links: np.ndarray) -> np.ndarray:
         excl = self._exclude_array
@@ -345,12 +353,10 @@ class LaserScanner:
         Noise ``params.noise_std_m`` is added to hit ranges only when ``rng`` is given.
         """
         prm = self.params
-        origin, rot = self.sensor_pose(pose)
+        frame = self.sensor_frame(pose)
+        origin, rot = frame[3], frame[:3].T
         n = len(self._dirs)
-        to_world = self._to_world
-        to_world[:3] = rot.T
-        to_world[3] = origin
-        ends = self._ends_sensor @ to_world
+        ends = self._ends_sensor @ frame
         start, end = ends[:n], ends[n:]
         want_links = bool(len(self._pair_keys))
         bodies, links, frac = cast_rays(self.client_id, start, end, prm.threads, want_links)
@@ -382,7 +388,7 @@ class LaserScanner:
         else:
             pts_s = self._dirs.take(idx, axis=0)
             pts_s *= r[:, None]
-        pts_w = pts_s @ rot.T
+        pts_w = pts_s @ frame[:3]
         pts_w += origin
         z0, z1 = prm.z_band_m
         z = pts_w[:, 2]

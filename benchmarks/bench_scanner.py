@@ -1,7 +1,10 @@
 """Scanner and scene-collision figures (prints a table; not a test).
 
 1. Scan time of LaserScanner.scan against raw rayTestBatch on the same rays, for a 360-beam
-   planar scan and a 16 x 360 3-D scan in the building-s7 preset (median of repeats).
+   planar scan and a 16 x 360 3-D scan in the building-s7 preset: medians of interleaved
+   repeats, the overhead as their ratio and as the median difference of each pair (what the
+   wrapper adds: the sensor pose, ray ends, reading the result tuples, ranges, points in
+   both frames and the planar points). The raw call's result is dropped unread.
 2. Physics step time of a robot-like body (a 0.9 x 0.6 m chassis on 6 wheels) driving over
    a rubble field whose concrete chunks are convex pieces vs concave triangle meshes.
 
@@ -35,7 +38,10 @@ def bench_scans(repeats: int) -> None:
     load_into_bullet(cid, scene)
     pose = (*scene.start.xy, 0.0)
     print(f"scan time, building-s7 ({len(scene.solids())} bodies), median of {repeats}")
-    print(f"{'scan':>14} {'threads':>7} {'raw ms':>8} {'scan() ms':>9} {'overhead':>8}")
+    print(
+        f"{'scan':>14} {'threads':>7} {'raw ms':>8} {'scan() ms':>9} {'overhead':>8} "
+        f"{'added us':>8}"
+    )
     for label, params in (
         ("360 planar", ScannerParams(beams=360)),
         ("16 x 360 3-D", ScannerParams(beams=360, layers=16)),
@@ -69,9 +75,10 @@ def bench_scans(repeats: int) -> None:
                 raw_t.append(t1 - t0)
                 scan_t.append(t2 - t1)
             raw_ms, scan_ms = 1e3 * statistics.median(raw_t), 1e3 * statistics.median(scan_t)
+            added_us = 1e6 * statistics.median(s - r for r, s in zip(raw_t, scan_t, strict=True))
             print(
                 f"{label:>14} {threads:>7} {raw_ms:8.3f} {scan_ms:9.3f} "
-                f"{100 * (scan_ms / raw_ms - 1):7.1f}%"
+                f"{100 * (scan_ms / raw_ms - 1):7.1f}% {added_us:8.1f}"
             )
     p.disconnect(cid)
 
@@ -161,7 +168,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument("--repeats", type=int, default=50)
+    parser.add_argument("--repeats", type=int, default=300)
     parser.add_argument("--steps", type=int, default=1200)
     args = parser.parse_args()
     bench_scans(args.repeats)

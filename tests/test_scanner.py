@@ -9,7 +9,13 @@ import pybullet as p
 import pytest
 
 from amoeba_bullet.errors import UserInputError
-from amoeba_bullet.scanner import MAX_RAYS_PER_BATCH, LaserScanner, ScannerParams, cast_rays
+from amoeba_bullet.scanner import (
+    MAX_RAYS_PER_BATCH,
+    LaserScanner,
+    ScannerParams,
+    cast_rays,
+    frame_matrix,
+)
 
 
 @pytest.fixture
@@ -206,3 +212,15 @@ def test_params_validation():
         ScannerParams(noise_std_m=-1.0)
     assert ScannerParams(rate_hz=20).period_s == 0.05
     assert len(ScannerParams(beams=10, layers=3).directions()) == 30
+
+
+def test_frame_matrix_matches_bullet():
+    rng = np.random.default_rng(4)
+    for _ in range(5):
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        t = rng.uniform(-3, 3, size=3)
+        rot = np.array(p.getMatrixFromQuaternion(q.tolist())).reshape(3, 3)
+        pts = rng.uniform(-1, 1, size=(7, 3))
+        frame = frame_matrix(t, q)
+        assert np.allclose(np.c_[pts, np.ones(7)] @ frame, pts @ rot.T + t)
