@@ -7,10 +7,13 @@ azimuth ``azimuth_deg[b]`` (about z, 0 = forward, counter-clockwise positive) an
 :data:`MAX_RAYS_PER_BATCH` (a batch of exactly 16384 rays returns nothing, bullet3 issue
 4215) and every chunk's result length is checked.
 
-Self-hits: a ray that starts inside a convex link is not reported by Bullet; a ray whose
-first hit is an excluded body (the mount body by default, plus ``exclude_bodies``) is cast
-again from just beyond that hit, up to ``ScannerParams.max_self_passes`` times, so what the
-robot's own links hide is looked through, never reported.
+Self-hits: the excluded bodies (the mount body by default, plus ``exclude_bodies``) are
+looked through, never reported. Each is given a collision filter group bit of its own
+(:data:`EXCLUSION_BITS`, its collision mask stays "all", so it collides as before) and the
+scanner's rays carry a mask without those bits, so Bullet skips them in one cast. Where that
+is not possible (single links given as (body, link), or no free bit), a ray whose first hit
+is excluded is cast again from just beyond that hit, up to ``ScannerParams.max_self_passes``
+times.
 
 The planar obstacle points ``p_j`` of the planner are the world-frame hit points whose
 height lies in the robot body's band ``z_band_m`` (metres above the floor, z = 0), projected
@@ -33,6 +36,23 @@ from amoeba_bullet.errors import UserInputError
 MAX_RAYS_PER_BATCH = 16383
 #: How far past an excluded (self) hit the ray is cast again, metres.
 SELF_HIT_STEP_M = 1e-3
+#: Collision filter group bits given to the bodies scanners look through, one per body
+#: (bit 0 is Bullet's default group of dynamic bodies, bit 1 that of static ones).
+EXCLUSION_BITS = tuple(1 << k for k in range(8, 31))
+_exclusion_bits: dict[int, dict[int, int]] = {}  # client id -> {body id: bit}
+
+
+def _exclusion_bit(client_id: int, body: int) -> int | None:
+    """The group bit of ``body`` in ``client_id`` (the same for every scanner), or None
+    when all are taken."""
+    owned = _exclusion_bits.setdefault(client_id, {})
+    if body not in owned:
+        taken = set(owned.values())
+        free = [bit for bit in EXCLUSION_BITS if bit not in taken]
+        if not free:
+            return None
+        owned[body] = free[0]
+    return owned[body]
 
 
 @dataclass
@@ -42,11 +62,12 @@ class ScannerParams:
     ``beams`` per layer over ``fov_deg`` (360 = all around, no duplicated end beam);
     ``layers`` evenly spread over ``vertical_fov_deg`` = (lowest, highest) elevation, or a
     single planar layer at elevation 0 when ``layers == 1``; ranges kept in
-    [``range_min_m``, ``range_max_m``]; ``rate_hz`` scans per second (the sim loop's
-    schedule); Gaussian range noise ``noise_std_m`` (applied only with a passed numpy
-    Generator); ``threads`` for rayTestBatch (0 = all cores); ``z_band_m`` the robot body's
-    height band for planar points; ``sensor_height_m`` the sensor height for scans from a
-    planar pose with no robot.
+    [``range_min_m``, ``range_max_m``]; ``rate_hz`` the nominal scan rate (``period_s``, for
+    callers that schedule scans by time; the simulation scans once per decision); Gaussian
+    range noise ``noise_std_m`` (applied only with a passed numpy Generator); ``threads``
+    for rayTestBatch (0 = all cores); ``z_band_m`` the robot body's height band for planar
+    points; ``sensor_height_m`` the sensor height for scans from a planar pose with no
+    robot; ``max_self_passes`` the most re-casts through the robot's own links.
     """
 
     beams: int = 360
@@ -206,22 +227,29 @@ def cast_rays(
     ray_to: np.ndarray,
     threads: int = 0,
     want_links: bool = True,
+    mask: int = -1,
 ):
-    """Cast rays (N, 3) -> (N, 3) in chunks under the batch limit.
+    """Cast rays (N, 3) -> (N, 3) in chunks under the batch limit; ``mask`` is Bullet's
+    ``collisionFilterMask`` (bodies whose group shares no bit with it are not hit).
 
     Returns ``(body_ids (N,) int, link_ids (N,) int or None, fractions (N,) float)``; body
     -1 and fraction 1 where nothing was hit; link ids only if ``want_links``. Raises
     RuntimeError if PyBullet returns a wrong count.
     """
     n = len(ray_from)
+    kw = {} if mask == -1 else {"collisionFilterMask": int(mask)}
     if n <= MAX_RAYS_PER_BATCH:
-        res = p.rayTestBatch(ray_from, ray_to, numThreads=threads, physicsClientId=client_id)
+        res = p.rayTestBatch(ray_from, ray_to, numThreads=threads, physicsClientId=client_id, **kw)
         return _read_results(res, n, want_links)
     parts = []
     for start in range(0, n, MAX_RAYS_PER_BATCH):
         stop = min(start + MAX_RAYS_PER_BATCH, n)
         res = p.rayTestBatch(
-            ray_from[start:stop], ray_to[start:stop], numThreads=threads, physicsClientId=client_id
+            ray_from[start:stop],
+            ray_to[start:stop],
+            numThreads=threads,
+            physicsClientId=client_id,
+            **kw,
         )
         parts.append(_read_results(res, stop - start, want_links))
     bodies, links, fractions = (
@@ -236,6 +264,10 @@ class LaserScanner:
     ``mount`` = (body_id, link_index) (link -1 = base); the sensor frame is that link's URDF
     frame. ``exclude_bodies``: body ids, or (body_id, link_index) pairs, whose hits are
     self-hits; the whole mount body is excluded unless ``exclude_mount_body`` is False.
+    ``filter_excluded``: put whole excluded bodies in a collision filter group of their own
+    that the rays skip (module docstring); this sets their group with
+    ``setCollisionFilterGroupMask`` (mask all), so rays of other callers that pass a
+    ``collisionFilterMask`` without that bit miss them too. False: re-cast only.
     """
 
     def __init__(
@@ -245,6 +277,7 @@ class LaserScanner:
         mount: tuple[int, int] | None = None,
         exclude_bodies: Iterable[int | tuple[int, int]] = (),
         exclude_mount_body: bool = True,
+        filter_excluded: bool = True,
     ) -> None:
         self.client_id = int(client_id)
         self.params = params or ScannerParams()
@@ -263,6 +296,14 @@ class LaserScanner:
         self.exclude_bodies = frozenset(bodies)
         self.exclude_links = frozenset(pairs)
         self._exclude_array = np.array(sorted(bodies), dtype=np.int64)
+        self.ray_mask = -1
+        for body in sorted(bodies) if filter_excluded else ():
+            bit = _exclusion_bit(self.client_id, body)
+            if bit is None:
+                continue  # re-cast instead
+            for link in range(-1, p.getNumJoints(body, physicsClientId=self.client_id)):
+                p.setCollisionFilterGroupMask(body, link, bit, -1, physicsClientId=self.client_id)
+            self.ray_mask &= ~bit
         self._pair_keys = np.array(sorted(b * 100003 + (l + 1) for b, l in pairs), dtype=np.int64)
         # ray starts then ray ends in homogeneous sensor coordinates (2 * rays, 4): one
         # product with the sensor frame's matrix moves them all into the world
@@ -335,7 +376,11 @@ class LaserScanner:
             if len(idx) == 0:
                 break
             b2, l2, f2 = cast_rays(
-                self.client_id, origin + dirs_w[idx] * restart[:, None], end[idx], prm.threads
+                self.client_id,
+                origin + dirs_w[idx] * restart[:, None],
+                end[idx],
+                prm.threads,
+                mask=self.ray_mask,
             )
             bodies[idx], links[idx] = b2, l2
             dist[idx] = restart + f2 * (prm.range_max_m - restart)
@@ -359,7 +404,9 @@ class LaserScanner:
         ends = self._ends_sensor @ frame
         start, end = ends[:n], ends[n:]
         want_links = bool(len(self._pair_keys))
-        bodies, links, frac = cast_rays(self.client_id, start, end, prm.threads, want_links)
+        bodies, links, frac = cast_rays(
+            self.client_id, start, end, prm.threads, want_links, self.ray_mask
+        )
         dist = frac * (prm.range_max_m - prm.range_min_m)
         dist += prm.range_min_m
         again = self._excluded(bodies, links) if len(self._exclude_array) or want_links else None

@@ -113,14 +113,21 @@ def test_exact_batch_size_scan_gets_every_ray(client):
     assert scan.hit.all()
 
 
-def test_self_hits_excluded(client):
+@pytest.mark.parametrize("filter_excluded", [True, False])
+def test_self_hits_excluded(client, monkeypatch, filter_excluded):
     add_floor(client)
     robot = box_robot(client, [0, 0, 0.2])
     wall = add_box(client, [4.0, 0.0, 0.5], [0.1, 5.0, 0.5])
     p.performCollisionDetection(physicsClientId=client)
     params = ScannerParams(beams=180, layers=8, vertical_fov_deg=(-30, 5))
-    mounted = LaserScanner(client, params, mount=(robot, 2))
+    mounted = LaserScanner(client, params, mount=(robot, 2), filter_excluded=filter_excluded)
+    casts = []
+    real = p.rayTestBatch
+    monkeypatch.setattr(p, "rayTestBatch", lambda *a, **k: casts.append(len(a[0])) or real(*a, **k))
     scan = mounted.scan()
+    monkeypatch.setattr(p, "rayTestBatch", real)
+    # the filter skips the robot in one cast; without it, rays that hit it are cast again
+    assert (len(casts) == 1) == filter_excluded and casts[0] == 180 * 8
     assert np.allclose(scan.origin_world, [0, 0, 0.5], atol=1e-6)
     assert not np.isin(scan.hit_body, [robot]).any()
     # the same rays with the robot gone see what the robot hid: same world
@@ -224,3 +231,34 @@ def test_frame_matrix_matches_bullet():
         pts = rng.uniform(-1, 1, size=(7, 3))
         frame = frame_matrix(t, q)
         assert np.allclose(np.c_[pts, np.ones(7)] @ frame, pts @ rot.T + t)
+
+
+def test_readme_table_lists_every_scanner_field_with_its_default():
+    import ast
+    import dataclasses
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    rows = {}
+    for line in text.splitlines():
+        m = re.match(r"\| (`[a-z_]+`(?:, `[a-z_]+`)*) \| ([^|]+) \|", line)
+        if m:
+            names = re.findall(r"`([a-z_]+)`", m.group(1))
+            values = [v.strip() for v in re.split(r",\s*(?![^()]*\))", m.group(2))]
+            rows.update(zip(names, values, strict=True))
+    for f in dataclasses.fields(ScannerParams):
+        assert f.name in rows, f"README scanner table lacks {f.name}"
+        documented = ast.literal_eval(rows[f.name])
+        assert documented == f.default, f"README: {f.name} = {documented}, code {f.default}"
+
+
+def test_filtered_robot_still_collides(client):
+    p.setGravity(0, 0, -9.81, physicsClientId=client)
+    add_floor(client)
+    robot = box_robot(client, [0, 0, 0.2])
+    LaserScanner(client, ScannerParams(beams=36), mount=(robot, 2))  # sets the robot's group
+    for _ in range(240):
+        p.stepSimulation(physicsClientId=client)
+    z = p.getBasePositionAndOrientation(robot, physicsClientId=client)[0][2]
+    assert z == pytest.approx(0.15, abs=0.01)  # resting on the floor, not through it
