@@ -18,7 +18,7 @@ from collections import deque
 import numpy as np
 
 from planner.footprint import Footprint
-from planner.geometry import _local_distance, wrap_angle
+from planner.geometry import local_distance, wrap_angle
 from planner.params import PlannerParams
 
 
@@ -71,7 +71,7 @@ def nearest_point_side(points: np.ndarray, positions: np.ndarray, headings: np.n
     """Lateral coordinate (local y, m) of the point nearest to each placed rectangle, (K,)."""
     if len(points) == 0:
         return np.zeros(len(positions))
-    table, yl = _local_distance(points, positions, headings, footprint)
+    table, yl = local_distance(points, positions, headings, footprint)
     nearest = table.argmin(axis=1)
     return yl[np.arange(len(positions)), nearest] - footprint.offset_m[1]
 

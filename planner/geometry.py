@@ -31,6 +31,12 @@ def body_heading(motion_heading, current_heading):
     """The robot drives forwards or backwards along its axis, whichever needs the smaller turn:
     returns (body heading rad, signed turn rad, +1 forwards / -1 backwards), scalars or arrays.
     """
+    if np.ndim(motion_heading) == 0 and np.ndim(current_heading) == 0:  # plain floats
+        m, h = float(motion_heading), float(current_heading)
+        fwd, rev = wrap_angle(m - h), wrap_angle(m + math.pi - h)
+        forwards = abs(fwd) <= abs(rev)
+        turn = fwd if forwards else rev
+        return wrap_angle(h + turn), turn, 1.0 if forwards else -1.0
     motion = np.asarray(motion_heading, dtype=float)
     fwd = wrap_angle(motion - current_heading)
     rev = wrap_angle(motion + np.pi - current_heading)
@@ -43,15 +49,72 @@ def body_heading(motion_heading, current_heading):
     return body, turn, direction
 
 
+def as_complex(xy) -> np.ndarray:
+    """Points (N, 2) m as complex numbers x + iy, (N,) (a view when the array is contiguous)."""
+    xy = np.ascontiguousarray(xy, dtype=float).reshape(-1, 2)
+    return xy.view(np.complex128)[:, 0]
+
+
+def _xy(points) -> np.ndarray:
+    """The (N, 2) array of points given as an array or a :class:`PointView`."""
+    return points.points if isinstance(points, PointView) else points
+
+
+def _z(points) -> np.ndarray:
+    """The points given as an array or a :class:`PointView`, as x + iy, (N,)."""
+    return points.z if isinstance(points, PointView) else as_complex(points)
+
+
+def rotations(headings) -> np.ndarray:
+    """e^{-i heading}, (K,): multiplying by it turns world directions into a pose's frame."""
+    return np.exp(-1j * np.asarray(headings, dtype=float).reshape(-1))
+
+
+def placed(z: np.ndarray, positions, headings) -> np.ndarray:
+    """Points (complex, (N,)) in the frames of K poses: x_local + i y_local, (K, N) m.
+
+    One multiplication per element, (p - x_k) e^{-i heading_k}, so a pose's row is the same
+    whichever other poses or points are computed with it."""
+    return (z[None, :] - as_complex(positions)[:, None]) * rotations(headings)[:, None]
+
+
 def to_local(points: np.ndarray, positions: np.ndarray, headings: np.ndarray) -> tuple:
     """Points (N, 2) in the frames of K poses: returns (x_local, y_local), each (K, N), m."""
-    positions = np.atleast_2d(positions)
-    headings = np.atleast_1d(headings)
-    dx = points[None, :, 0] - positions[:, 0:1]
-    dy = points[None, :, 1] - positions[:, 1:2]
-    c = np.cos(headings)[:, None]
-    s = np.sin(headings)[:, None]
-    return c * dx + s * dy, -s * dx + c * dy
+    local = placed(_z(points), positions, headings)
+    return local.real, local.imag
+
+
+local_frames = to_local
+
+
+def box_excess(local: np.ndarray, footprint: Footprint, extend_back_m=None) -> tuple:
+    """Per-axis excesses (qx, qy) = (|x - cx| - hx, |y - cy| - hy) of local points over the
+    footprint's rectangle (centre (cx, cy) = its offset), each shaped like ``local``.
+
+    ``extend_back_m`` (scalar, or one value per pose: shaped like ``local`` without its last
+    axis, or with more leading axes for several at once, m) lengthens the rectangle
+    backwards by that much (forwards when negative): the area swept driving straight to the
+    pose from that far behind."""
+    hx, hy = footprint.half_extent_m
+    ox, oy = footprint.offset_m
+    if extend_back_m is not None and (np.ndim(extend_back_m) or extend_back_m != 0.0):
+        back = np.asarray(extend_back_m, dtype=float)
+        if back.ndim:
+            back = back[..., None]  # one value per pose (row), over the points
+        ox, hx = ox - 0.5 * back, hx + 0.5 * np.abs(back)
+    return excess(local, ox, oy, hx, hy)
+
+
+def excess(local: np.ndarray, cx, cy, hx, hy) -> tuple:
+    """(|x - cx| - hx, |y - cy| - hy) for local points x + iy and rectangles of centre
+    (cx, cy) and half extents (hx, hy) (scalars, or arrays broadcasting against ``local``:
+    several rectangles at once)."""
+    xl, yl = local.real, local.imag
+    qx = np.abs(xl - cx) if np.ndim(cx) or cx else np.abs(xl)
+    qx -= hx
+    qy = np.abs(yl - cy) if np.ndim(cy) or cy else np.abs(yl)
+    qy -= hy
+    return qx, qy
 
 
 def _signed_box_distance(qx: np.ndarray, qy: np.ndarray) -> np.ndarray:
@@ -69,57 +132,40 @@ def _signed_box_distance(qx: np.ndarray, qy: np.ndarray) -> np.ndarray:
     return out
 
 
-def _local_distance(points, positions, headings, footprint, extend_back_m=0.0):
+def min_box_distance(qx: np.ndarray, qy: np.ndarray, where: np.ndarray | None = None
+                     ) -> np.ndarray:
+    """The smallest signed distance along the last axis, from the excesses of
+    :func:`box_excess` (not overwritten); ``where`` (bool, same shape) keeps only some
+    points (inf when a row keeps none).
+
+    Exactly the minimum of :func:`_signed_box_distance`'s table, computed without it: outside
+    a box the distance is the square root of the squared excesses, and the square root is
+    monotonic, so only the smallest sum per row is rooted; a row whose smallest sum is 0 has
+    a point inside (or on) the box and takes the largest-excess rule there."""
+    d2 = np.maximum(qx, 0.0)
+    d2 *= d2
+    e2 = np.maximum(qy, 0.0)
+    e2 *= e2
+    d2 += e2
+    if where is not None:
+        d2[~where] = np.inf
+    d2 = np.minimum.reduce(d2, axis=-1, initial=np.inf)
+    out = np.sqrt(d2)
+    touching = d2 == 0.0
+    if touching.any():
+        inside = np.maximum(qx, qy)
+        if where is not None:
+            inside[~where] = np.inf
+        out[touching] = np.minimum(np.minimum.reduce(inside, axis=-1)[touching], 0.0)
+    return out
+
+
+def local_distance(points, positions, headings, footprint, extend_back_m=0.0):
     """(signed distance table (K, N), local y table (K, N)) of
-    :func:`rectangle_signed_distance`, sharing one frame change (one matrix product)."""
-    positions = np.asarray(positions, dtype=float)
-    if positions.ndim == 1:
-        positions = positions[None, :]
-    headings = np.asarray(headings, dtype=float).reshape(-1)
-    k = max(len(headings), len(positions))
-    c = np.cos(headings)
-    s = np.sin(headings)
-    if len(c) != k:
-        c, s = np.full(k, c[0]), np.full(k, s[0])
-    px, py = positions[:, 0], positions[:, 1]
-    rot = np.empty((2 * k, 2))
-    rot[:k, 0], rot[:k, 1] = c, s  # x_local = c dx + s dy
-    rot[k:, 0], rot[k:, 1] = -s, c  # y_local = -s dx + c dy
-    local = rot @ points.T  # (2K, N), before removing the positions
-    hx, hy = footprint.half_extent_m
-    ox, oy = footprint.offset_m
-    cx = c * px + s * py + ox
-    if np.ndim(extend_back_m) == 0 and float(extend_back_m) == 0.0:
-        ex = hx
-    else:
-        back = np.asarray(extend_back_m, dtype=float)
-        cx = cx - 0.5 * back
-        ex = (hx + 0.5 * np.abs(back)) * np.ones(k)
-        ex = ex[:, None]
-    qx = np.abs(local[:k] - cx[:, None])
-    qx -= ex
-    yl = local[k:]
-    yl -= (c * py - s * px)[:, None]
-    qy = np.abs(yl - oy)
-    qy -= hy
-    return _signed_box_distance(qx, qy), yl
-
-
-def local_frames(points: np.ndarray, positions: np.ndarray, headings: np.ndarray) -> tuple:
-    """(x_local, y_local), each (K, N): the points in the frames of K poses (one product)."""
-    positions = np.atleast_2d(positions)
-    headings = np.atleast_1d(headings)
-    k = max(len(headings), len(positions))
-    positions = np.broadcast_to(positions, (k, 2))
-    c = np.cos(np.broadcast_to(headings, (k,)))
-    s = np.sin(np.broadcast_to(headings, (k,)))
-    xl = np.outer(c, points[:, 0])
-    xl += np.outer(s, points[:, 1])
-    xl -= (c * positions[:, 0] + s * positions[:, 1])[:, None]
-    yl = np.outer(c, points[:, 1])
-    yl -= np.outer(s, points[:, 0])
-    yl -= (c * positions[:, 1] - s * positions[:, 0])[:, None]
-    return xl, yl
+    :func:`rectangle_signed_distance`, sharing one frame change."""
+    local = placed(_z(points), positions, headings)
+    qx, qy = box_excess(local, footprint, extend_back_m)
+    return _signed_box_distance(qx, qy), local.imag
 
 
 def distance_from_local(xl: np.ndarray, yl: np.ndarray, footprint: Footprint) -> np.ndarray:
@@ -154,7 +200,7 @@ def rectangle_signed_distance(
     Returns:
         (K, N) distances, m: positive outside the rectangle, negative inside.
     """
-    return _local_distance(points, positions, headings, footprint, extend_back_m)[0]
+    return local_distance(points, positions, headings, footprint, extend_back_m)[0]
 
 
 def rectangle_ray_distance(
@@ -189,14 +235,12 @@ def footprint_clearance(
     Returns (K,), m; ``inf`` when there are no points.
     """
     positions = np.atleast_2d(np.asarray(positions, dtype=float))
-    headings = np.atleast_1d(np.asarray(headings, dtype=float))
     if len(points) == 0:
         return np.full(len(positions), np.inf)
     if metric == "ray":
-        table = rectangle_ray_distance(points, positions, headings, footprint)
-    else:
-        table = rectangle_signed_distance(points, positions, headings, footprint)
-    return table.min(axis=1)
+        return rectangle_ray_distance(points, positions, headings, footprint).min(axis=1)
+    local = placed(_z(points), positions, headings)
+    return min_box_distance(*box_excess(local, footprint))
 
 
 def side_clearances(
@@ -218,11 +262,18 @@ def side_clearances(
     if metric == "ray":
         table = rectangle_ray_distance(points, positions, headings, footprint)
         _, yl = to_local(points, positions, headings)
-    else:
-        table, yl = _local_distance(points, positions, headings, footprint)
-    left = np.where(yl > footprint.offset_m[1], table, np.inf).min(axis=1)
-    right = np.where(yl <= footprint.offset_m[1], table, np.inf).min(axis=1)
-    return left, right
+        left = np.where(yl > footprint.offset_m[1], table, np.inf).min(axis=1)
+        right = np.where(yl <= footprint.offset_m[1], table, np.inf).min(axis=1)
+        return left, right
+    local = placed(_z(points), positions, headings)
+    return sides_from_local(local, footprint)
+
+
+def sides_from_local(local: np.ndarray, footprint: Footprint) -> tuple[np.ndarray, np.ndarray]:
+    """(d_XL(1), d_XR(1)) of :func:`side_clearances` from the points' local frames."""
+    qx, qy = box_excess(local, footprint)
+    left_side = local.imag > footprint.offset_m[1]
+    return (min_box_distance(qx, qy, left_side), min_box_distance(qx, qy, ~left_side))
 
 
 def points_in_region(
@@ -246,13 +297,119 @@ def points_in_region(
     return inside.any(axis=1)
 
 
+class PointView:
+    """The obstacle points p_j of one decision, seen from q_{i-1} (``origin``).
+
+    Sorted by distance to q_{i-1}, so that "the points within r of q_{i-1}" -- every exact
+    pruning of the checks -- is a prefix of the arrays, and also held as complex numbers
+    x + iy (a change of frame is one multiplication, :func:`placed`). The checks of one
+    decision share it, and with it what they compute at q_{i-1} (the in-place turn's
+    clearances, :meth:`turn_clearances`).
+
+    Attributes:
+        points: (N, 2) m, nearest first. dist: |p_j - q_{i-1}|, (N,) m, ascending.
+        z: the points as x + iy, (N,). origin: q_{i-1}, (2,) m.
+    """
+
+    def __init__(self, points, origin) -> None:
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        ox, oy = float(origin[0]), float(origin[1])
+        dx = pts[:, 0] - ox
+        dy = pts[:, 1] - oy
+        dist = np.sqrt(dx * dx + dy * dy)
+        order = np.argsort(dist, kind="stable")
+        self.points = pts[order]
+        self.dist = dist[order]
+        self.z = self.points.view(np.complex128)[:, 0]
+        self.origin = np.array([ox, oy])
+        self._turns: dict = {}
+
+    @classmethod
+    def of(cls, points, origin) -> PointView:
+        """``points`` as a view from ``origin`` (itself when it is one from there)."""
+        if isinstance(points, PointView) and points.origin[0] == origin[0] and \
+                points.origin[1] == origin[1]:
+            return points
+        if isinstance(points, PointView):
+            points = points.points
+        return cls(points, origin)
+
+    def __len__(self) -> int:
+        return len(self.dist)
+
+    def within(self, radius: float) -> int:
+        """How many points lie within ``radius`` of q_{i-1} (they are the first ones)."""
+        return int(np.searchsorted(self.dist, radius, side="right"))
+
+    def turn_reach(self, footprint: Footprint, heading: float, step: float, n_neg: int,
+                   n_pos: int, n_points: int, limit: float) -> tuple[np.ndarray, np.ndarray]:
+        """For ``footprint`` at q_{i-1} turned to heading + k step: whether every sample from
+        k = 0 to k = j keeps a clearance > ``limit`` to the first ``n_points`` points, for
+        j = 0, 1, .. (turning left, at least n_pos entries) and j = 0, -1, .. (right, at least
+        n_neg entries), bool arrays.
+
+        The clearances are kept for the decision: the candidates' turns, the eq. (7) tries
+        and the narrow shapes' turns sample the same headings."""
+        key = (footprint, heading, step)
+        hit = self._turns.get(key)
+        if hit is None or hit[0] < n_points or hit[1] < n_neg or hit[2] < n_pos:
+            if hit is not None:  # compute the union of both ranges
+                n_points, n_neg, n_pos = (max(n_points, hit[0]), max(n_neg, hit[1]),
+                                          max(n_pos, hit[2]))
+            offsets = np.arange(-n_neg, n_pos + 1) * step
+            local = placed(self.z[:n_points], self.origin, heading + offsets)
+            hit = (n_points, n_neg, n_pos, min_box_distance(*box_excess(local, footprint)), {})
+            self._turns[key] = hit
+        reach = hit[4].get(limit)
+        if reach is None:
+            clear = hit[3] > limit
+            reach = (np.logical_and.accumulate(clear[hit[1]:]),  # offsets 0, +step, ...
+                     np.logical_and.accumulate(clear[hit[1]::-1]))  # offsets 0, -step, ...
+            hit[4][limit] = reach
+        return reach
+
+
+class Placement:
+    """K poses and the points of a :class:`PointView` in their frames, computed once.
+
+    :meth:`local` gives the first n points' local coordinates (x + iy, (K, n)); asking for
+    more points than before computes the table again for them (the values of the earlier
+    ones do not change: each element is one subtraction and one multiplication)."""
+
+    def __init__(self, view: PointView, positions, headings) -> None:
+        self.view = view
+        self.positions = np.atleast_2d(np.asarray(positions, dtype=float))
+        self.headings = np.atleast_1d(np.asarray(headings, dtype=float))
+        self._local = None
+        self._parent: tuple[Placement, np.ndarray] | None = None
+
+    def __len__(self) -> int:
+        return len(self.positions)
+
+    def local(self, n_points: int) -> np.ndarray:
+        """(K, n_points) complex: the first ``n_points`` view points in the poses' frames."""
+        if self._local is None or self._local.shape[1] < n_points:
+            if self._parent is not None:
+                parent, rows = self._parent
+                self._local = parent.local(n_points)[rows]
+            else:
+                self._local = placed(self.view.z[:n_points], self.positions, self.headings)
+        return self._local[:, :n_points]
+
+    def subset(self, rows: np.ndarray) -> Placement:
+        """The placement of some of the poses, sharing this one's tables."""
+        sub = Placement(self.view, self.positions[rows], self.headings[rows])
+        sub._parent = (self, rows)
+        return sub
+
+
 SMALL_TURN_RAD = math.radians(5.0)
 """Turns up to this are steering corrections: they keep only the sampling tolerance, not the
 turn clearance (the drift of a turn in place grows with the turn)."""
 
 
 def turn_is_clear(
-    points: np.ndarray,
+    points: np.ndarray | PointView,
     position: np.ndarray,
     heading: float,
     turns: np.ndarray,
@@ -270,7 +427,7 @@ def turn_is_clear(
     the largest requested turn on each side are evaluated.
 
     Args:
-        points: (N, 2) m. position: (2,) m. heading: rad.
+        points: (N, 2) m or a :class:`PointView`. position: (2,) m. heading: rad.
         turns: signed turns (short way), (K,), rad.
         footprint: the rectangle turning. tolerance_m: m.
 
@@ -278,35 +435,36 @@ def turn_is_clear(
         (K,) bool.
     """
     turns = np.atleast_1d(np.asarray(turns, dtype=float))
-    if len(points) == 0:
-        return np.ones(len(turns), dtype=bool)
+    view = PointView.of(points, position)
     radius = footprint.bounding_radius_m
     need = clearance_m + tolerance_m
-    dx = points[:, 0] - position[0]
-    dy = points[:, 1] - position[1]
-    near = points[dx * dx + dy * dy <= (radius + need + 1e-9) ** 2]
-    if len(near) == 0:
+    n_near = view.within(radius + need + 1e-9)  # farther points keep more than ``need``
+    if n_near == 0:
         return np.ones(len(turns), dtype=bool)
     step = max(2.0 * tolerance_m / radius, 1e-3)
     n_side = int(math.ceil(math.pi / step))
-    idx = np.minimum(np.ceil(np.abs(turns) / step).astype(int), n_side)
-    n_pos = int(idx[turns >= 0].max(initial=0))
-    n_neg = int(idx[turns < 0].max(initial=0))
-    offsets = np.arange(-n_neg, n_pos + 1) * step
-    clearance = footprint_clearance(
-        near, np.repeat(np.asarray(position, dtype=float)[None, :], len(offsets), axis=0),
-        heading + offsets, footprint,
-    )
+    heading = float(heading)
+    if len(turns) == 1:  # one turn (the eq. (7) try): in plain floats
+        t = float(turns[0])
+        i = min(math.ceil(abs(t) / step), n_side)
+        limit = tolerance_m if abs(t) <= SMALL_TURN_RAD else need
+        left, right = view.turn_reach(footprint, heading, step, 0 if t >= 0 else i,
+                                      i if t >= 0 else 0, n_near, limit)
+        return np.array([left[i] if t >= 0 else right[i]])
+    size = np.abs(turns)
+    idx = np.minimum(np.ceil(size / step).astype(int), n_side)
+    leftwards = turns >= 0
+    n_pos = int(idx[leftwards].max(initial=0))
+    n_neg = int(idx[~leftwards].max(initial=0))
     out = np.empty(len(turns), dtype=bool)
-    small = np.abs(turns) <= SMALL_TURN_RAD
+    small = size <= SMALL_TURN_RAD
     for mask, limit in ((small, tolerance_m), (~small, need)):
         if not mask.any():
             continue
-        clear = clearance > limit
-        pos_ok = np.cumprod(clear[n_neg:]).astype(bool)  # offsets 0, +step, ...
-        neg_ok = np.cumprod(clear[n_neg::-1]).astype(bool)  # offsets 0, -step, ...
-        t, i = turns[mask], idx[mask]
-        out[mask] = np.where(t >= 0, pos_ok[np.minimum(i, n_pos)], neg_ok[np.minimum(i, n_neg)])
+        left, right = view.turn_reach(footprint, heading, step, n_neg, n_pos, n_near, limit)
+        i = idx[mask]
+        out[mask] = np.where(leftwards[mask], left[np.minimum(i, len(left) - 1)],
+                             right[np.minimum(i, len(right) - 1)])
     return out
 
 

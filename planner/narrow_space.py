@@ -14,11 +14,16 @@ import numpy as np
 
 from planner.footprint import Footprint, FootprintCatalogue
 from planner.geometry import (
+    Placement,
+    PointView,
     distance_from_local,
+    excess,
     footprint_clearance,
-    local_frames,
+    min_box_distance,
+    placed,
     points_in_region,
     side_clearances,
+    sides_from_local,
 )
 from planner.params import PlannerParams
 from planner.reaching_goal import Candidates, motion_admissible
@@ -120,11 +125,12 @@ def _shape_fits(points, position, heading, cand_positions, cand_headings, turns,
     return ok, d_k, no_sweep
 
 
-def narrow_space_options(points: np.ndarray, position: np.ndarray, heading: float,
+def narrow_space_options(points: np.ndarray | PointView, position: np.ndarray, heading: float,
                          cand: Candidates, current: Footprint, admissible: np.ndarray,
                          catalogue: FootprintCatalogue, allowed: list[str],
                          params: PlannerParams, actual: str | None = None,
-                         report_blocked: bool = False, sides=None):
+                         report_blocked: bool = False, sides=None,
+                         frames: Placement | None = None):
     """For each candidate abolished for the current shape X with both sides blocked, the first
     shape Y (in ``allowed`` order) that passes the constraint. ``actual`` is the shape the
     robot is in (default ``current``); a Y different from it is a reconfiguration, and its
@@ -135,7 +141,8 @@ def narrow_space_options(points: np.ndarray, position: np.ndarray, heading: floa
         with ``report_blocked`` also a third (K,) object array: for candidates left without a
         shape, the first Y that passes everything except the sweep envelope at q_{i-1} (the
         gap fits but there is no room to reconfigure here), else "". ``sides``: the current
-        shape's (d_XL, d_XR) at the candidates when the caller has them.
+        shape's (d_XL, d_XR) at the candidates when the caller has them. ``frames``: the
+        view's points in the candidates' frames (body headings), when the caller shares them.
     """
     k = len(cand.positions)
     names = np.full(k, "", dtype=object)
@@ -143,60 +150,130 @@ def narrow_space_options(points: np.ndarray, position: np.ndarray, heading: floa
     d_k = np.full(k, np.nan)
     if not allowed:
         return (names, d_k, blocked) if report_blocked else (names, d_k)
+    view = PointView.of(points, position)
+    euclidean = params.clearance_metric == "euclidean" and len(view) > 0
+    if euclidean and frames is None:
+        frames = Placement(view, cand.positions, cand.body_headings)
     limit = params.safe_distance_m + params.narrow_side_margin_m
+    reach = np.sqrt(np.square(cand.positions[:, 0] - position[0])
+                    + np.square(cand.positions[:, 1] - position[1]))
     if sides is not None:  # (d_XL, d_XR) of ``current`` at the candidates, from the caller
         left, right = sides
-    elif params.clearance_metric == "euclidean" and len(points):
+    elif euclidean:
         # only the blocked-both-sides test needs them: points farther than R_X + the limit
         # from every candidate cannot make a side blocked
-        lam = float(np.hypot(*(cand.positions - position[None, :]).T).max(initial=0.0))
-        dq = np.sqrt(np.square(points[:, 0] - position[0])
-                     + np.square(points[:, 1] - position[1]))
-        near = points[dq <= lam + current.bounding_radius_m + limit + 1e-6]
-        left, right = side_clearances(near, cand.positions, cand.body_headings, current)
+        n_side = view.within(float(reach.max()) + current.bounding_radius_m + limit + 1e-6)
+        left, right = sides_from_local(frames.local(n_side), current)
     else:
-        left, right = side_clearances(points, cand.positions, cand.body_headings, current,
+        left, right = side_clearances(view, cand.positions, cand.body_headings, current,
                                       params.clearance_metric)
-    todo = np.flatnonzero(~admissible & both_sides_blocked(left, right, params))
+    todo = np.flatnonzero(~admissible & both_sides_blocked(left, right, params))  # line 1
+    if len(todo) == 0:
+        return (names, d_k, blocked) if report_blocked else (names, d_k)
     source = catalogue[actual] if actual is not None else current
-    local = None
-    if len(todo) and len(points) and params.clearance_metric == "euclidean":
-        # one frame change for all shapes (rows follow ``todo`` as it shrinks), with only
-        # the points that can decide the thresholds: within R_Y + d_s of a candidate
-        lam = float(np.hypot(*(cand.positions[todo] - position[None, :]).T).max())
-        reach = lam + params.safe_distance_m + 1e-6 + max(
-            catalogue[n].bounding_radius_m for n in allowed)
-        dq = np.sqrt(np.square(points[:, 0] - position[0])
-                     + np.square(points[:, 1] - position[1]))
-        xl, yl = local_frames(points[dq <= reach], cand.positions[todo],
-                              cand.body_headings[todo])
-        sign = cand.directions[todo][:, None]  # motion heading = body (+1) or body + pi (-1)
-        local = (todo.copy(), xl, yl, sign)
-    for name in allowed:
-        if len(todo) == 0:
-            break
-        fp = catalogue[name]
-        change = source.name != name
-        sweep = catalogue.sweep(source.name, name) if change and hasattr(catalogue, "sweep") \
-            else None
-        want = report_blocked and change
-        frames = None
-        if local is not None:
-            rows = np.searchsorted(local[0], todo)
-            frames = (local[1][rows], local[2][rows], local[3][rows])
-        ok, dy, ok2 = _shape_fits(points, position, heading, cand.positions[todo],
-                                  cand.body_headings[todo], cand.turns[todo], fp, params,
-                                  cand.headings[todo], source if change else None, sweep,
-                                  also_without_sweep=want, frames=frames)
-        if want and (~ok).any():
-            sel = ~ok & ok2
-            fresh = todo[sel][blocked[todo[sel]] == ""]
-            blocked[fresh] = name
-        names[todo[ok]] = name
-        d_k[todo[ok]] = dy[ok]
-        todo = todo[~ok]
+    fps = [catalogue[name] for name in allowed]
+    if euclidean:
+        # the cheap tests for every shape at once; the motion check, the dearest part, only
+        # where they pass (every admissible motion passes them anyway), shape by shape in
+        # preference order for the candidates still without one
+        fits, left_y, right_y = _line2_all_shapes(view, frames, cand, todo, fps, params,
+                                                  float(reach[todo].max()))
+        open_ = np.ones(len(todo), dtype=bool)
+        for s in np.flatnonzero(fits.any(axis=1)):
+            cols = np.flatnonzero(open_ & fits[s])
+            if len(cols) == 0:
+                continue
+            name, fp = allowed[s], fps[s]
+            change = source.name != name
+            sweep = catalogue.sweep(source.name, name) \
+                if change and hasattr(catalogue, "sweep") else None
+            rows = todo[cols]
+            d_min = np.minimum(left_y[s, cols], right_y[s, cols])
+            _, ok = motion_admissible(view, position, heading, cand.positions[rows],
+                                      cand.body_headings[rows], cand.turns[rows], fp, params,
+                                      source if change else None, sweep, clearance=d_min,
+                                      frames=frames.subset(rows))
+            if report_blocked and change and sweep is not None and not ok.all():
+                # fits the gap, but the envelope has no room at q_{i-1}
+                rest = np.flatnonzero(~ok)
+                _, ok2 = motion_admissible(view, position, heading, cand.positions[rows[rest]],
+                                           cand.body_headings[rows[rest]],
+                                           cand.turns[rows[rest]], fp, params, source, None,
+                                           clearance=d_min[rest],
+                                           frames=frames.subset(rows[rest]))
+                fresh = rows[rest[ok2]]
+                blocked[fresh[blocked[fresh] == ""]] = name
+            good = cols[ok]
+            names[todo[good]] = name
+            d_k[todo[good]] = 0.5 * (left_y[s, good] + right_y[s, good])  # D_k of line 2
+            open_[good] = False
+            if not open_.any():
+                break
+    else:
+        for name, fp in zip(allowed, fps, strict=True):
+            if len(todo) == 0:
+                break
+            change = source.name != name
+            sweep = catalogue.sweep(source.name, name) \
+                if change and hasattr(catalogue, "sweep") else None
+            want = report_blocked and change
+            ok, dy, ok2 = _shape_fits(view, position, heading, cand.positions[todo],
+                                      cand.body_headings[todo], cand.turns[todo], fp, params,
+                                      cand.headings[todo], source if change else None, sweep,
+                                      also_without_sweep=want)
+            if want and (~ok).any():
+                sel = ~ok & ok2
+                fresh = todo[sel][blocked[todo[sel]] == ""]
+                blocked[fresh] = name
+            names[todo[ok]] = name
+            d_k[todo[ok]] = dy[ok]
+            todo = todo[~ok]
     blocked[names != ""] = ""
     return (names, d_k, blocked) if report_blocked else (names, d_k)
+
+
+def _line2_all_shapes(view: PointView, frames: Placement, cand: Candidates, todo: np.ndarray,
+                      fps: list[Footprint], params: PlannerParams, reach_m: float):
+    """The cheap part of line 2 for every shape Y at once at the ``todo`` candidates (one
+    table, shapes x candidates x points): both sides > d_s, the paper's d_YL + d_YR >= d_s and
+    A_d free. Returns (passes (S, T) bool, d_YL (S, T) m, d_YR (S, T) m; exact where it
+    passes)."""
+    d_s = params.safe_distance_m
+    hx = np.array([f.half_extent_m[0] for f in fps])[:, None, None]
+    hy = np.array([f.half_extent_m[1] for f in fps])[:, None, None]
+    ox = np.array([f.offset_m[0] for f in fps])[:, None, None]
+    oy = np.array([f.offset_m[1] for f in fps])[:, None, None]
+    # the thresholds need only the points within R_Y + d_s of a candidate
+    n_near = view.within(reach_m + d_s + max(f.bounding_radius_m for f in fps) + 1e-6)
+    local = frames.local(n_near)[todo][None]
+    qx, qy = excess(local, ox, oy, hx, hy)
+    left_side = local.imag > oy
+    left = min_box_distance(qx, qy, left_side)  # d_YLk(1), (S, T)
+    right = min_box_distance(qx, qy, ~left_side)  # d_YRk(1)
+    paper_ok = left + right >= d_s
+    fits = paper_ok & (np.minimum(left, right) > d_s)
+    s_idx, t_idx = np.nonzero(fits)
+    if len(s_idx):
+        # no point in A_d (eq. 8), the region ahead in the motion direction
+        size = np.array([region_size(f, params) for f in fps])
+        far = float(np.sqrt(np.square(size[:, 0]) + np.square(0.5 * size[:, 1])).max())
+        rows = todo[t_idx]
+        ahead = placed(view.z[:view.within(reach_m + far + 1e-6)], cand.positions[rows],
+                       cand.headings[rows])
+        l_a, b_a = size[s_idx, 0][:, None], size[s_idx, 1][:, None]
+        xl, yl = ahead.real, ahead.imag
+        inside = (xl >= 0.0) & (xl <= l_a) & (np.abs(yl) <= 0.5 * b_a)
+        fits[s_idx, t_idx] = ~inside.any(axis=1)
+    s_idx, t_idx = np.nonzero(fits)
+    if len(s_idx):  # the exact sides (D_k) where it passes, against every point
+        local = frames.local(len(view))[todo[t_idx]]
+        sub = (s_idx, t_idx)
+        qx, qy = excess(local, ox[s_idx, 0], oy[s_idx, 0], hx[s_idx, 0], hy[s_idx, 0])
+        left_side = local.imag > oy[s_idx, 0]
+        left, right = left.copy(), right.copy()
+        left[sub] = min_box_distance(qx, qy, left_side)
+        right[sub] = min_box_distance(qx, qy, ~left_side)
+    return fits, left, right
 
 
 def can_change_back(points: np.ndarray, position: np.ndarray, heading: float,

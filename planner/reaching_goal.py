@@ -13,9 +13,13 @@ import numpy as np
 
 from planner.footprint import Footprint
 from planner.geometry import (
+    Placement,
+    PointView,
     body_heading,
+    box_excess,
     footprint_clearance,
-    rectangle_signed_distance,
+    min_box_distance,
+    placed,
     turn_is_clear,
     wrap_angle,
 )
@@ -44,10 +48,14 @@ class Candidates:
     nearest_m: float
 
 
-def nearest_distance(points: np.ndarray, position: np.ndarray) -> float:
+def nearest_distance(points: np.ndarray | PointView, position: np.ndarray) -> float:
     """min_j |q_{i-1} - p_j|, m (inf without points)."""
     if len(points) == 0:
         return math.inf
+    if isinstance(points, PointView):
+        if points.origin[0] == position[0] and points.origin[1] == position[1]:
+            return float(points.dist[0])
+        points = points.points
     dx = points[:, 0] - position[0]
     dy = points[:, 1] - position[1]
     return math.sqrt(float((dx * dx + dy * dy).min()))
@@ -97,12 +105,12 @@ def turns_in_first(current: Footprint, new: Footprint) -> bool:
     return current.bounding_radius_m <= new.bounding_radius_m
 
 
-def motion_admissible(points: np.ndarray, position: np.ndarray, heading: float,
+def motion_admissible(points: np.ndarray | PointView, position: np.ndarray, heading: float,
                       end_positions: np.ndarray, end_headings: np.ndarray, turns: np.ndarray,
                       footprint: Footprint, params: PlannerParams,
                       reconfigure_from: Footprint | None = None,
-                      sweep: Footprint | None = None, clearance: np.ndarray | None = None
-                      ) -> tuple[np.ndarray, np.ndarray]:
+                      sweep: Footprint | None = None, clearance: np.ndarray | None = None,
+                      frames: Placement | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Clearance D_k at each end pose and whether the whole motion there is admissible.
 
     A motion is: turn in place by ``turns`` to ``end_headings`` (body headings), then drive
@@ -116,45 +124,65 @@ def motion_admissible(points: np.ndarray, position: np.ndarray, heading: float,
     change is made, keeps >= d_s (without ``sweep``: the new footprint there keeps >
     ``sweep_tolerance_m``).
 
+    ``points``: (N, 2) m or a :class:`~planner.geometry.PointView` from ``position``.
     ``clearance`` (K,) m: D_k at the end poses when the caller has it already (it is then
-    not computed again).
+    not computed again). ``frames``: the view's points in the end poses' frames, when the
+    caller shares them (a :class:`~planner.geometry.Placement` of these poses).
 
     Returns:
         (D_k (K,) m, admissible (K,) bool).
     """
+    position = np.asarray(position, dtype=float)
     end_positions = np.atleast_2d(end_positions)
     end_headings = np.atleast_1d(end_headings)
     turns = np.atleast_1d(np.asarray(turns, dtype=float))
-    all_points = points
-    dq = None
-    if len(points) > 32:
-        # exact pruning: with the reference point inside R_X, D_k <= |p_near - x_k| <=
-        # nearest + lambda_k, so a point farther than nearest + 2 lambda + R from q_{i-1}
-        # cannot be the nearest to any candidate; the drive and the turn stay within
-        # lambda + R of q_{i-1}
-        dx = points[:, 0] - position[0]
-        dy = points[:, 1] - position[1]
-        dq = np.sqrt(dx * dx + dy * dy)
-        lam = float(np.hypot(*(end_positions - position[None, :]).T).max())
-        radius = footprint.bounding_radius_m
-        hx, hy = footprint.half_extent_m
-        ox, oy = footprint.offset_m
-        if clearance is None and params.clearance_metric == "euclidean" and \
-                abs(ox) <= hx and abs(oy) <= hy:
-            points = all_points[dq <= float(dq.min()) + 2.0 * lam + radius + 1e-6]
+    view = PointView.of(points, position)
+    delta = end_positions - position[None, :]
+    travel = np.sqrt(np.square(delta[:, 0]) + np.square(delta[:, 1]))
+    lam = float(travel.max())
+    radius = footprint.bounding_radius_m
+    # exact pruning (points are sorted by distance to q_{i-1}): the drive and the turn stay
+    # within lambda + R of q_{i-1}, so points farther than that plus the clearances they
+    # need cannot fail them
+    n_move = view.within(lam + max(radius, (
+        reconfigure_from.bounding_radius_m if reconfigure_from is not None else 0.0),
+        sweep.bounding_radius_m if sweep is not None else 0.0)
+        + params.safe_distance_m + params.turn_clearance_m + params.sweep_tolerance_m + 1e-6)
+    # the straight drive sweeps the footprint lengthened back to q_{i-1} (forwards when the
+    # robot reverses); its table comes from the same frames as D_k's
+    forwards = delta[:, 0] * np.cos(end_headings) + delta[:, 1] * np.sin(end_headings)
+    back = np.where(forwards >= 0, travel, -travel)
+    swept = None
     if clearance is None:
-        clearance = footprint_clearance(points, end_positions, end_headings, footprint,
-                                        params.clearance_metric)
+        if len(view) == 0:
+            clearance = np.full(len(end_positions), np.inf)
+        elif params.clearance_metric == "euclidean":
+            # with the reference point inside R_X, D_k <= |p_near - x_k| <= nearest +
+            # lambda_k, so a point farther than nearest + 2 lambda + R from q_{i-1} cannot
+            # be the nearest to any candidate
+            hx, hy = footprint.half_extent_m
+            ox, oy = footprint.offset_m
+            n_clear = len(view)
+            if abs(ox) <= hx and abs(oy) <= hy:
+                n_clear = view.within(float(view.dist[0]) + 2.0 * lam + radius + 1e-6)
+            if frames is None:
+                frames = Placement(view, end_positions, end_headings)
+            local = frames.local(max(n_clear, n_move))
+            if n_move * 3 >= 2 * n_clear:
+                # one table for the footprint at the end poses and the swept one: rows
+                # (not lengthened, lengthened by ``back``)
+                both = min_box_distance(*box_excess(local, footprint,
+                                                    np.stack([np.zeros_like(back), back])))
+                clearance, swept = both[0], both[1]  # d_Xk(1) (eq. 4), the drive's
+            else:
+                clearance = min_box_distance(*box_excess(local, footprint))  # eq. (4)
+        else:
+            clearance = footprint_clearance(view.points, end_positions, end_headings,
+                                            footprint, params.clearance_metric)
     else:
         clearance = np.asarray(clearance, dtype=float)
-    if dq is not None:
-        points = all_points[dq <= lam + max(footprint.bounding_radius_m, (
-            reconfigure_from.bounding_radius_m if reconfigure_from is not None else 0.0),
-            sweep.bounding_radius_m if sweep is not None else 0.0)
-            + params.safe_distance_m + params.turn_clearance_m + params.sweep_tolerance_m
-            + 1e-6]
     ok = clearance > params.safe_distance_m  # eq. (4): abolished when d_Xk(1) <= d_s
-    if len(points) == 0 or not ok.any():
+    if n_move == 0 or not ok.any():
         return clearance, ok
     tol = params.sweep_tolerance_m
     turn_fp = footprint
@@ -167,25 +195,24 @@ def motion_admissible(points: np.ndarray, position: np.ndarray, heading: float,
             placed_headings = end_headings[idx]
         else:
             placed_headings = np.array([heading])
-        if sweep is not None:
-            here = footprint_clearance(points, position, placed_headings, sweep)
-            ok[idx] = here >= params.safe_distance_m
-        else:
-            here = footprint_clearance(points, position, placed_headings, footprint)
-            ok[idx] = here > tol
+        envelope = sweep if sweep is not None else footprint
+        here = min_box_distance(*box_excess(placed(view.z[:n_move], position, placed_headings),
+                                            envelope))
+        ok[idx] = here >= params.safe_distance_m if sweep is not None else here > tol
+    if swept is not None:
+        ok &= swept > tol
+    else:
+        idx = np.flatnonzero(ok)
+        if len(idx):
+            if frames is None:
+                frames = Placement(view, end_positions, end_headings)
+            local = frames.local(n_move)
+            if len(idx) < len(ok):
+                local, back = local[idx], back[idx]
+            ok[idx] = min_box_distance(*box_excess(local, footprint, back)) > tol
     idx = np.flatnonzero(ok)
     if len(idx):
-        delta = end_positions[idx] - position[None, :]
-        travel = np.hypot(delta[:, 0], delta[:, 1])
-        forwards = delta[:, 0] * np.cos(end_headings[idx]) + \
-            delta[:, 1] * np.sin(end_headings[idx])
-        travel = np.where(forwards >= 0, travel, -travel)
-        swept = rectangle_signed_distance(points, end_positions[idx], end_headings[idx],
-                                          footprint, extend_back_m=travel).min(axis=1)
-        ok[idx] = swept > tol
-    idx = np.flatnonzero(ok)
-    if len(idx):
-        ok[idx] = turn_is_clear(points, position, heading, turns[idx], turn_fp, tol,
+        ok[idx] = turn_is_clear(view, position, heading, turns[idx], turn_fp, tol,
                                 params.turn_clearance_m)
     return clearance, ok
 
@@ -220,23 +247,25 @@ def perturb(points: np.ndarray, position: np.ndarray, heading: float, chosen: np
     step = float(np.hypot(*(chosen - position)))
     scale = min(params.perturbation_m, 0.5 * step)  # never more than a quarter step per axis
     offset = scale * (rng.random(2) - 0.5)  # eq. (7)
-    base_heading, _, _ = body_heading(
-        math.atan2(chosen[1] - position[1], chosen[0] - position[0]), heading)
     if params.perturbation_m == 0:
+        base_heading, _, _ = body_heading(
+            math.atan2(chosen[1] - position[1], chosen[0] - position[0]), heading)
         d0 = footprint_clearance(points, chosen, np.array([base_heading]), footprint,
                                  params.clearance_metric)[0]
         return chosen, base_heading, float(d0)
     scales = 0.5 ** np.arange(params.perturbation_retries + 1)
     tries = np.vstack([chosen[None, :] + scales[:, None] * offset[None, :], chosen[None, :]])
-    heads, turns, _ = body_heading(
-        np.arctan2(tries[:, 1] - position[1], tries[:, 0] - position[0]), heading)
+    motion = np.arctan2(tries[:, 1] - position[1], tries[:, 0] - position[0])
     # the full offset first (it usually passes), then the halvings and the bare point
-    clearance, ok = motion_admissible(points, position, heading, tries[:1], heads[:1],
-                                      turns[:1], footprint, params, reconfigure_from, sweep)
+    head, turn, _ = body_heading(float(motion[0]), heading)
+    clearance, ok = motion_admissible(points, position, heading, tries[:1], np.array([head]),
+                                      np.array([turn]), footprint, params, reconfigure_from,
+                                      sweep)
     if ok[0]:
-        return tries[0], float(heads[0]), float(clearance[0])
-    clearance, ok = motion_admissible(points, position, heading, tries[1:], heads[1:],
-                                      turns[1:], footprint, params, reconfigure_from, sweep)
+        return tries[0], head, float(clearance[0])
+    heads, turns, _ = body_heading(motion[1:], heading)
+    clearance, ok = motion_admissible(points, position, heading, tries[1:], heads, turns,
+                                      footprint, params, reconfigure_from, sweep)
     good = np.flatnonzero(ok)
     pick = int(good[0]) if len(good) else len(ok) - 1
-    return tries[1 + pick], float(heads[1 + pick]), float(clearance[pick])
+    return tries[1 + pick], float(heads[pick]), float(clearance[pick])

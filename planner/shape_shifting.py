@@ -33,8 +33,11 @@ from planner.boundary_following import (
     tracking_distance,
 )
 from planner.geometry import (
+    Placement,
+    PointView,
     body_heading,
     footprint_clearance,
+    local_distance,
     rectangle_signed_distance,
     wrap_angle,
 )
@@ -203,6 +206,7 @@ class ShapeShiftingPlanner(Planner):
         self._raw_points = points
         if len(points) > 1 and p.scan_link_m > 0:  # the surfaces between the beams
             points = complete_scan(points, q, p.scan_link_m, p.scan_fill_m)
+        points = PointView(points, q)  # nearest first: every check prunes to a prefix
         goal = self.goal
         reasons: list[str] = []
         n_before = len(self.transitions)
@@ -270,16 +274,19 @@ class ShapeShiftingPlanner(Planner):
                 shape, changing_back = self.home, True
         fp = self.catalogue[shape]
 
-        # 4. admissibility (eq. 4) and the narrow-space constraint (eq. 8)
+        # 4. admissibility (eq. 4) and the narrow-space constraint (eq. 8), sharing the
+        # points' frames at the candidates
+        frames = Placement(points, cand.positions, cand.body_headings)
         clearance, ok = motion_admissible(points, q, h, cand.positions, cand.body_headings,
                                           cand.turns, fp, p,
                                           self.catalogue[config] if changing_back else None,
                                           self.catalogue.sweep(config, shape)
-                                          if changing_back else None)
+                                          if changing_back else None, frames=frames)
         if changing_back and not ok.any():  # no room to turn away in the new shape: stay
             shape, changing_back, fp = config, False, self.catalogue[config]
             clearance, ok = motion_admissible(points, q, h, cand.positions,
-                                              cand.body_headings, cand.turns, fp, p)
+                                              cand.body_headings, cand.turns, fp, p,
+                                              frames=frames)
         configs = np.full(len(cand.positions), shape, dtype=object)
         n_probe = len(cand.positions) - n_sampled
         wanted = np.full(len(cand.positions), "", dtype=object)
@@ -288,7 +295,7 @@ class ShapeShiftingPlanner(Planner):
                      if n in self.allowed and not self._blocked(q, config, n)]
             names, d_y, wanted = narrow_space_options(points, q, h, cand, fp, ok,
                                                       self.catalogue, order, p, actual=config,
-                                                      report_blocked=True)
+                                                      report_blocked=True, frames=frames)
             if n_probe:
                 # probes reach farther than a step, where 1-degree beams sample a gap's edges
                 # more sparsely: keep a scan-sampling allowance on top of d_s
@@ -545,6 +552,7 @@ class ShapeShiftingPlanner(Planner):
                 return int(np.argmin(np.where(closer, cost, np.inf)))
         track = points
         d_ro = clearance
+        lateral_of: dict[str, np.ndarray] = {}
         if p.follow_one_boundary:
             fp_x = self.catalogue[config]
             radius = p.max_step_m + fp_x.bounding_radius_m + p.tracking_distance_m + \
@@ -558,9 +566,18 @@ class ShapeShiftingPlanner(Planner):
                 d_ro = np.full(len(ok), np.inf)
                 for name in set(configs[ok]):
                     sel = ok & (configs == name)
-                    d_ro[sel] = footprint_clearance(track, cand.positions[sel],
-                                                    cand.body_headings[sel],
-                                                    self.catalogue[name], p.clearance_metric)
+                    fp = self.catalogue[name]
+                    if self.follow_side is not None and p.clearance_metric == "euclidean":
+                        # d_ro and the side of the nearest point from one table
+                        table, yl = local_distance(track, cand.positions[sel],
+                                                   cand.body_headings[sel], fp)
+                        d_ro[sel] = table.min(axis=1)
+                        nearest = table.argmin(axis=1)
+                        lateral_of[name] = yl[np.arange(len(nearest)), nearest] - fp.offset_m[1]
+                    else:
+                        d_ro[sel] = footprint_clearance(track, cand.positions[sel],
+                                                        cand.body_headings[sel], fp,
+                                                        p.clearance_metric)
         here = footprint_clearance(track, q, np.array([h]), self.catalogue[config],
                                    p.clearance_metric)[0]
         d_fo = tracking_distance(here, p)
@@ -570,8 +587,10 @@ class ShapeShiftingPlanner(Planner):
             for name in set(configs[ok]):
                 fp = self.catalogue[name]
                 sel = ok & (configs == name)
-                lateral = nearest_point_side(track, cand.positions[sel],
-                                             cand.body_headings[sel], fp)
+                lateral = lateral_of.get(name)
+                if lateral is None:
+                    lateral = nearest_point_side(track, cand.positions[sel],
+                                                 cand.body_headings[sel], fp)
                 lateral = lateral * cand.directions[sel]  # relative to the motion direction
                 side_ok[sel] = side_filter(self.follow_side, lateral, fp)
         return select_following(d_ro, cand.turns, ok, d_fo, p.deadlock_angle_rad,
