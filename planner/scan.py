@@ -31,7 +31,7 @@ def beam_spacing(bearings: np.ndarray) -> float:
     of the positive differences between neighbours (missed beams only make gaps larger)."""
     if len(bearings) < 3:
         return math.radians(1.0)
-    diff = np.diff(bearings)
+    diff = bearings[1:] - bearings[:-1]
     diff = diff[diff > 1e-9]
     if len(diff) == 0:
         return math.radians(1.0)
@@ -39,21 +39,33 @@ def beam_spacing(bearings: np.ndarray) -> float:
     return float(max(np.partition(diff, k)[k], 1e-4))
 
 
+def _next(a: np.ndarray) -> np.ndarray:
+    """a[i + 1], cyclic."""
+    return np.concatenate((a[1:], a[:1]))
+
+
+def _divided(z: np.ndarray, by: np.ndarray) -> np.ndarray:
+    """Complex z / real ``by``, per axis (as two real divisions)."""
+    return (np.ascontiguousarray(z).view(float).reshape(-1, 2) / by[:, None]).view(
+        np.complex128)[:, 0]
+
+
 def _fill(starts: np.ndarray, ends: np.ndarray, spacing: float) -> np.ndarray:
-    """Points strictly inside each segment starts[i] -> ends[i], every <= ``spacing``."""
+    """Points strictly inside each segment starts[i] -> ends[i] (complex x + iy), every <=
+    ``spacing``, (M,) complex."""
     if len(starts) == 0:
-        return np.zeros((0, 2))
-    length = np.hypot(*(ends - starts).T)
-    n = np.ceil(length / spacing).astype(int)  # pieces per segment
+        return np.zeros(0, dtype=complex)
+    span = ends - starts
+    n = np.ceil(np.hypot(span.real, span.imag) / spacing).astype(int)  # pieces per segment
     keep = n > 1
-    if not keep.any():
-        return np.zeros((0, 2))
-    starts, ends, n = starts[keep], ends[keep], n[keep]
-    seg = np.repeat(np.arange(len(n)), n - 1)
-    first = np.cumsum(n - 1) - (n - 1)
-    k = np.arange(len(seg)) - np.repeat(first, n - 1) + 1
-    t = (k / n[seg])[:, None]
-    return starts[seg] + t * (ends[seg] - starts[seg])
+    if not keep.all():
+        starts, span, n = starts[keep], span[keep], n[keep]
+    inner = n - 1
+    seg = np.repeat(np.arange(len(n)), inner)
+    # k = 1..n-1 within each segment
+    first = np.cumsum(inner) - inner
+    k = np.arange(1, len(seg) + 1) - first[seg]
+    return starts[seg] + (k / n[seg]) * span[seg]
 
 
 def complete_scan(points: np.ndarray, origin, link_m: float = 0.3,
@@ -61,85 +73,95 @@ def complete_scan(points: np.ndarray, origin, link_m: float = 0.3,
     """The points plus the ones filling same-surface segments and occluding-edge extensions
     (see the module docstring). ``origin`` is the scanner position (x, y); ``spacing_rad``
     the beam spacing (default: estimated). Returns (N + M, 2) m, the original points first.
-    """
-    pts = np.asarray(points, dtype=float)
+
+    Points are handled as complex numbers x + iy (sums, differences and real multiples are
+    then exactly the per-axis ones)."""
+    pts = np.ascontiguousarray(points, dtype=float)
     if len(pts) < 2 or link_m <= 0 or densify_m <= 0:
         return pts
-    ox, oy = float(origin[0]), float(origin[1])
-    rel = pts - np.array([ox, oy])
-    bearing = np.arctan2(rel[:, 1], rel[:, 0])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        extra = _completion(pts.view(np.complex128)[:, 0], complex(origin[0], origin[1]),
+                            link_m, densify_m, spacing_rad)
+    return np.concatenate([pts.view(np.complex128)[:, 0], extra]).view(float).reshape(-1, 2)
+
+
+def _completion(z: np.ndarray, origin: complex, link_m: float, densify_m: float,
+                spacing_rad: float | None) -> np.ndarray:
+    """The points :func:`complete_scan` adds, (M,) complex."""
+    rel_all = z - origin
+    bearing = np.arctan2(rel_all.imag, rel_all.real)
     order = np.argsort(bearing, kind="stable")
-    p = pts[order]
+    p = z[order]
     b = bearing[order]
-    r = np.sqrt(np.square(rel[order]).sum(axis=1))
+    rel = rel_all[order]
+    r = np.sqrt(np.square(rel.real) + np.square(rel.imag))
     dth = beam_spacing(b) if spacing_rad is None else float(spacing_rad)
     n = len(p)
-    nxt = np.arange(1, n + 1) % n
-    gap = np.mod(b[nxt] - b, 2 * math.pi)
-    chord = np.sqrt(np.square(p[nxt] - p).sum(axis=1))
+    p_next = _next(p)  # beam i + 1 (cyclic)
+    gap = np.mod(_next(b) - b, 2 * math.pi)
+    step = p_next - p
+    chord = np.sqrt(np.square(step.real) + np.square(step.imag))
     linked = (gap <= 1.5 * dth) & (chord <= link_m) & (gap > 0)  # i -- i+1 same surface
-    prv = np.arange(-1, n - 1) % n
-    prev_linked = linked[prv]  # i-1 -- i
+    prev_linked = np.concatenate((linked[-1:], linked[:-1]))  # i-1 -- i
     # ends of runs, both ways at once: no link towards the next beam (sign +1) or the
     # previous one (sign -1); "back" is the run's neighbour on the other side
     f_idx = np.flatnonzero(~linked)
     b_idx = np.flatnonzero(~prev_linked)
     idx = np.concatenate([f_idx, b_idx])
-    sign = np.concatenate([np.ones(len(f_idx)), -np.ones(len(b_idx))])
-    back = np.concatenate([prv[f_idx], nxt[b_idx]])
+    sign = np.ones(len(idx))
+    sign[len(f_idx):] = -1.0
+    back = np.concatenate([f_idx - 1, b_idx + 1]) % n
     back_ok = np.concatenate([prev_linked[f_idx], linked[b_idx]])
-    w = rel[order][idx]
-    u_ray = w / np.maximum(r[idx], 1e-9)[:, None]
-    tang = np.stack([-u_ray[:, 1], u_ray[:, 0]], axis=1) * sign[:, None]
+    w = rel[idx]
+    r_idx = r[idx]
+    rr = np.maximum(r_idx, 1e-9)
+    tang = _divided(w, rr) * (1j * sign)  # perpendicular to the beam, towards the next one
     along = p[idx] - p[back]
-    norm = np.maximum(np.hypot(along[:, 0], along[:, 1]), 1e-9)
-    direction = np.where((back_ok & (norm > 1e-9))[:, None], along / norm[:, None], tang)
+    norm = np.maximum(np.hypot(along.real, along.imag), 1e-9)
+    direction = np.where(back_ok & (norm > 1e-9), _divided(along, norm), tang)
     # it must advance in bearing; otherwise take the tangent
-    adv = direction[:, 0] * tang[:, 0] + direction[:, 1] * tang[:, 1]
-    direction = np.where((adv > 0.05)[:, None], direction, tang)
+    adv = direction.real * tang.real + direction.imag * tang.imag
+    direction = np.where(adv > 0.05, direction, tang)
     # distance along ``direction`` to the next beam's ray (bearing b +- dtheta), at most
     # 3 r dtheta and link_m (a surface near grazing incidence)
     nb = b[idx] + sign * dth
     vx, vy = np.cos(nb), np.sin(nb)
-    denom = direction[:, 0] * vy - direction[:, 1] * vx
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t_hit = -(w[:, 0] * vy - w[:, 1] * vx) / denom
-    cap = np.minimum(3.0 * r[idx] * dth, link_m)
+    t_hit = -(w.real * vy - w.imag * vx) / (direction.real * vy - direction.imag * vx)
+    cap = np.minimum(3.0 * r_idx * dth, link_m)
     length = np.where(np.isfinite(t_hit) & (t_hit > 0), np.minimum(t_hit, cap), cap)
-    ends = p[idx] + length[:, None] * direction
+    ends = p[idx] + length * direction
     starts = [p[linked], p[idx]]
-    stops = [p[nxt][linked], ends]
+    stops = [p_next[linked], ends]
     # convex corners between two beams: where a linked pair i -- i+1 sits between two
     # linked neighbours whose directions differ, the surfaces' lines through (i-1, i) and
     # (i+1, i+2) meet at the corner; it is kept when it lies between the two beams and
     # at most 0.55 chord from the chord (a right-angled corner is at most half the chord
     # out, an obtuse one less; range noise cannot put a phantom corner farther out)
-    nxt2 = nxt[nxt]
-    mid = np.flatnonzero(linked & prev_linked & linked[nxt])
+    mid = np.flatnonzero(linked & prev_linked & _next(linked))
     if len(mid):
-        d1 = p[mid] - p[prv[mid]]
-        d2 = p[nxt2[mid]] - p[nxt[mid]]
-        delta = p[nxt[mid]] - p[mid]
-        cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
-        n1 = np.sqrt(np.square(d1).sum(axis=1))
-        n2 = np.sqrt(np.square(d2).sum(axis=1))
+        p_mid, p_nxt = p[mid], p_next[mid]
+        d1 = p_mid - p[mid - 1]
+        d2 = p[(mid + 2) % n] - p_nxt
+        delta = step[mid]
+        cross = d1.real * d2.imag - d1.imag * d2.real
+        n1 = np.sqrt(np.square(d1.real) + np.square(d1.imag))
+        n2 = np.sqrt(np.square(d2.real) + np.square(d2.imag))
         bent = np.abs(cross) > math.sin(math.radians(10.0)) * n1 * n2
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = (delta[:, 0] * d2[:, 1] - delta[:, 1] * d2[:, 0]) / cross
-            u = (d1[:, 0] * delta[:, 1] - d1[:, 1] * delta[:, 0]) / cross
+        t = (delta.real * d2.imag - delta.imag * d2.real) / cross
+        u = (d1.real * delta.imag - d1.imag * delta.real) / cross
         t = np.where(bent, t, 0.0)
-        corner = p[mid] + t[:, None] * d1
+        corner = p_mid + t * d1
         ch = chord[mid]
         # distance of the corner from the chord, and its bearing between the two beams
-        off = np.abs((corner[:, 0] - p[mid][:, 0]) * delta[:, 1]
-                     - (corner[:, 1] - p[mid][:, 1]) * delta[:, 0]) / np.maximum(ch, 1e-12)
-        c_rel = corner - np.array([ox, oy])
-        cb = np.mod(np.arctan2(c_rel[:, 1], c_rel[:, 0]) - b[mid], 2 * math.pi)
+        off_c = corner - p_mid
+        off = np.abs(off_c.real * delta.imag - off_c.imag * delta.real) / np.maximum(ch, 1e-12)
+        c_rel = corner - origin
+        cb = np.mod(np.arctan2(c_rel.imag, c_rel.real) - b[mid], 2 * math.pi)
         good = bent & (t > 0) & (u > 0) & (off <= 0.55 * ch) & (cb <= gap[mid])
         if good.any():
             c = corner[good]
-            starts += [p[mid][good], c]
-            stops += [c, p[nxt[mid]][good]]
-            ends = np.vstack([ends, c])
-    extra = [_fill(np.vstack(starts), np.vstack(stops), densify_m), ends]
-    return np.vstack([pts] + extra)
+            starts += [p_mid[good], c]
+            stops += [c, p_nxt[good]]
+            ends = np.concatenate([ends, c])
+    return np.concatenate([_fill(np.concatenate(starts), np.concatenate(stops), densify_m),
+                           ends])
