@@ -13,12 +13,17 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from planner.footprint import Footprint
-from planner.geometry import rectangle_signed_distance, wrap_angle
+from planner.geometry import as_complex, box_excess, min_box_distance, placed, wrap_angle
 from planner.observation import Observation, PlannerState, Reason
 from planner.reaching_goal import turns_in_first
 
 BOUNDARY_SPACING_M = 0.02
 """Spacing of the points sampled along obstacle edges for the collision test, m."""
+
+NEAR_MARGIN_M = 0.25
+"""The clearance is first looked for among the boundary points this near the footprint's
+reach (the common case, and all a collision test needs); only when none is that close are
+the points up to 1 m out looked at, m."""
 
 
 @dataclass(frozen=True)
@@ -103,6 +108,9 @@ class PlanarWorld:
             self.polygons.append(arr)
         self._grid = None
         self._poly_cache = None
+        self._poly_lists = [[(float(x), float(y)) for x, y in p] for p in self.polygons]
+        self._poly_boxes = [(float(p[:, 0].min()), float(p[:, 0].max()), float(p[:, 1].min()),
+                             float(p[:, 1].max())) for p in self.polygons]
         edges = [_polygon_edges(p) for p in self.polygons]
         self.walled = walled
         if walled:
@@ -146,6 +154,9 @@ class PlanarWorld:
 
     def _set_segments(self, segments: np.ndarray) -> None:
         self.segments = np.asarray(segments, dtype=float).reshape(-1, 4)
+        ax, ay, bx, by = self.segments.T
+        ex, ey = bx - ax, by - ay
+        self._seg_parts = (ax, ay, ex, ey, np.maximum(ex * ex + ey * ey, 1e-18))
         pts = []
         for x0, y0, x1, y1 in self.segments:
             n = max(int(math.ceil(math.hypot(x1 - x0, y1 - y0) / BOUNDARY_SPACING_M)), 1)
@@ -153,14 +164,48 @@ class PlanarWorld:
             pts.append(np.stack([x0 + t * (x1 - x0), y0 + t * (y1 - y0)], axis=1))
         self.boundary_points = np.vstack(pts) if pts else np.zeros((0, 2))
         order = np.argsort(self.boundary_points[:, 0], kind="stable")
-        self._bx_sorted = self.boundary_points[order]
+        self._bx_sorted = np.ascontiguousarray(self.boundary_points[order])
         self._bx = self._bx_sorted[:, 0].copy()
+        self._bz_sorted = as_complex(self._bx_sorted)
 
     def _near_boundary(self, pos, reach: float) -> np.ndarray:
         """Boundary points within ``reach`` of ``pos`` (a superset: the square around it)."""
         lo, hi = np.searchsorted(self._bx, (pos[0] - reach, pos[0] + reach))
         cand = self._bx_sorted[lo:hi]
         return cand[np.abs(cand[:, 1] - pos[1]) <= reach]
+
+    def _min_distance(self, pos, heading: float, footprint: Footprint, extend_back_m: float,
+                      reach: float) -> float:
+        """Smallest signed distance of the footprint placed at (pos, heading) (lengthened
+        back by ``extend_back_m``) to the boundary points in the square of half side
+        ``reach`` around ``pos``, m (inf without any)."""
+        lo, hi = np.searchsorted(self._bx, (pos[0] - reach, pos[0] + reach))
+        near = self._bz_sorted[lo:hi]
+        near = near[np.abs(near.imag - pos[1]) <= reach]
+        if len(near) == 0:
+            return math.inf
+        local = placed(near, pos, heading)
+        return float(min_box_distance(*box_excess(local, footprint, extend_back_m))[0])
+
+    def _inside_one(self, x: float, y: float) -> bool:
+        """:meth:`inside_obstacle` for one point, in plain floats (the same tests)."""
+        inside = False
+        if self._grid is not None:
+            occ, (ox, oy), r = self._grid
+            i = math.floor((x - ox) / r)
+            j = math.floor((y - oy) / r)
+            inside = bool(0 <= i < occ.shape[1] and 0 <= j < occ.shape[0] and occ[j, i])
+        for poly, (xmin, xmax, ymin, ymax) in zip(self._poly_lists, self._poly_boxes,
+                                                   strict=True):
+            if not (xmin <= x <= xmax and ymin <= y <= ymax):
+                continue
+            for (x0, y0), (x1, y1) in zip(poly, poly[1:] + poly[:1], strict=True):
+                if (y0 > y) != (y1 > y) and x < x0 + (y - y0) * (x1 - x0) / (y1 - y0):
+                    inside = not inside
+        if self.walled:
+            x0, y0, x1, y1 = self.bounds
+            inside = inside or not (x0 <= x <= x1 and y0 <= y <= y1)
+        return inside
 
     # ------------------------------------------------------------------------------------
     def contains(self, xy) -> bool:
@@ -207,18 +252,18 @@ class PlanarWorld:
     def cast_rays(self, origin, angles: np.ndarray, max_range_m: float) -> np.ndarray:
         """Distance along each ray to the first obstacle edge, (B,) m (inf without a hit)."""
         o = np.asarray(origin, dtype=float)[:2]
-        seg = self.segments
-        if len(seg) == 0:
+        if len(self.segments) == 0:
             return np.full(len(angles), np.inf)
-        # keep segments that can be within range
-        ax, ay, bx, by = seg.T
-        ex, ey = bx - ax, by - ay
-        l2 = np.maximum(ex * ex + ey * ey, 1e-18)
-        t = np.clip(((o[0] - ax) * ex + (o[1] - ay) * ey) / l2, 0, 1)
-        near = np.hypot(ax + t * ex - o[0], ay + t * ey - o[1]) <= max_range_m
-        ax, ay, ex, ey = ax[near], ay[near], ex[near], ey[near]
-        if len(ax) == 0:
-            return np.full(len(angles), np.inf)
+        ax, ay, ex, ey, l2 = self._seg_parts
+        if len(ax) > 64:
+            # keep segments that can be within range (a segment out of range only gives
+            # hits beyond it, which are dropped anyway; with few segments the test costs
+            # more than it saves)
+            t = np.clip(((o[0] - ax) * ex + (o[1] - ay) * ey) / l2, 0, 1)
+            near = np.hypot(ax + t * ex - o[0], ay + t * ey - o[1]) <= max_range_m
+            ax, ay, ex, ey = ax[near], ay[near], ex[near], ey[near]
+            if len(ax) == 0:
+                return np.full(len(angles), np.inf)
         dx, dy = np.cos(angles)[:, None], np.sin(angles)[:, None]
         denom = dx * ey[None, :] - dy * ex[None, :]
         wx, wy = (ax - o[0])[None, :], (ay - o[1])[None, :]
@@ -262,23 +307,26 @@ class PlanarWorld:
         when overlapping; accurate to the boundary sampling, ``BOUNDARY_SPACING_M``; values
         above 1 m are lower bounds: farther edges are not looked at)."""
         pos = np.asarray(xy, dtype=float)[:2]
-        reach = footprint.bounding_radius_m + abs(extend_back_m) + 1.0
-        near = self._near_boundary(pos, reach)
-        d = math.inf
-        if len(near):
-            d = float(rectangle_signed_distance(near, pos[None, :], np.array([heading]),
-                                                footprint, extend_back_m).min())
-        if self.inside_obstacle(pos[None, :])[0]:
+        # every part of the (lengthened) footprint is within R + |extend_back| of pos, so a
+        # smallest distance below NEAR_MARGIN_M found among the points that near is the
+        # smallest among those up to 1 m farther too
+        base = footprint.bounding_radius_m + abs(extend_back_m)
+        d = self._min_distance(pos, heading, footprint, extend_back_m, base + NEAR_MARGIN_M)
+        if not d < NEAR_MARGIN_M:
+            d = self._min_distance(pos, heading, footprint, extend_back_m, base + 1.0)
+        if self._inside_one(float(pos[0]), float(pos[1])):
             d = min(d, -1e-9)
         return d
 
     def _clear_many(self, position, headings, footprint: Footprint) -> np.ndarray:
         pos = np.asarray(position, dtype=float)
-        near = self._near_boundary(pos, footprint.bounding_radius_m + 0.05)
+        reach = footprint.bounding_radius_m + 0.05
+        lo, hi = np.searchsorted(self._bx, (pos[0] - reach, pos[0] + reach))
+        near = self._bz_sorted[lo:hi]
+        near = near[np.abs(near.imag - pos[1]) <= reach]
         if len(near) == 0:
             return np.full(len(headings), np.inf)
-        return rectangle_signed_distance(near, np.repeat(pos[None, :], len(headings), 0),
-                                         headings, footprint).min(axis=1)
+        return min_box_distance(*box_excess(placed(near, pos, headings), footprint))
 
     def step(self, pose, configuration: str, decision, catalogue,
              tolerance_m: float = 0.02) -> StepResult:
