@@ -4,7 +4,9 @@
    planar scan and a 16 x 360 3-D scan in the building-s7 preset: medians of interleaved
    repeats, the overhead as their ratio and as the median difference of each pair (what the
    wrapper adds: the sensor pose, ray ends, reading the result tuples, ranges, points in
-   both frames and the planar points). The raw call's result is dropped unread.
+   both frames and the planar points). The raw call's result is dropped unread. Then the
+   simulation's scanner on the robot in "d", which looks through the robot by its collision
+   filter group in one cast, and the same scanner re-casting past the robot instead.
 2. Physics step time of a robot-like body (a 0.9 x 0.6 m chassis on 6 wheels) driving over
    a rubble field whose concrete chunks are convex pieces vs concave triangle meshes.
 
@@ -32,6 +34,45 @@ from amoeba_bullet.scene import (
 from amoeba_bullet.scene.generator import concrete_chunk
 
 
+def compare_row(label, cid, scanner, repeats, pose=None) -> None:
+    """Print one row: ``scanner.scan(pose)`` against rayTestBatch on the same rays with the
+    same thread count and ray mask, interleaved."""
+    params = scanner.params
+    frame = scanner.sensor_frame(pose)
+    dirs = params.directions() @ frame[:3]
+    start = frame[3] + dirs * params.range_min_m
+    end = frame[3] + dirs * params.range_max_m
+    kw = {} if scanner.ray_mask == -1 else {"collisionFilterMask": scanner.ray_mask}
+
+    def raw():
+        for k in range(0, len(start), 16383):
+            p.rayTestBatch(
+                start[k : k + 16383],
+                end[k : k + 16383],
+                numThreads=params.threads,
+                physicsClientId=cid,
+                **kw,
+            )
+
+    raw()
+    scanner.scan(pose=pose)
+    raw_t, scan_t = [], []
+    for _ in range(repeats):  # interleaved, so load changes hit both alike
+        t0 = time.perf_counter()
+        raw()
+        t1 = time.perf_counter()
+        scanner.scan(pose=pose)
+        t2 = time.perf_counter()
+        raw_t.append(t1 - t0)
+        scan_t.append(t2 - t1)
+    raw_ms, scan_ms = 1e3 * statistics.median(raw_t), 1e3 * statistics.median(scan_t)
+    added_us = 1e6 * statistics.median(s - r for r, s in zip(raw_t, scan_t, strict=True))
+    print(
+        f"{label:>26} {params.threads:>7} {raw_ms:8.3f} {scan_ms:9.3f} "
+        f"{100 * (scan_ms / raw_ms - 1):7.1f}% {added_us:8.1f}"
+    )
+
+
 def bench_scans(repeats: int) -> None:
     cid = p.connect(p.DIRECT)
     scene = load_scene_file(resolve_scene("building-s7"))
@@ -39,48 +80,26 @@ def bench_scans(repeats: int) -> None:
     pose = (*scene.start.xy, 0.0)
     print(f"scan time, building-s7 ({len(scene.solids())} bodies), median of {repeats}")
     print(
-        f"{'scan':>14} {'threads':>7} {'raw ms':>8} {'scan() ms':>9} {'overhead':>8} "
+        f"{'scan':>26} {'threads':>7} {'raw ms':>8} {'scan() ms':>9} {'overhead':>8} "
         f"{'added us':>8}"
     )
-    for label, params in (
-        ("360 planar", ScannerParams(beams=360)),
-        ("16 x 360 3-D", ScannerParams(beams=360, layers=16)),
-    ):
+    for label, layers in (("360 planar", 1), ("16 x 360 3-D", 16)):
         for threads in (0, 1):
-            params.threads = threads
-            scanner = LaserScanner(cid, params)
-            origin, rot = scanner.sensor_pose(pose)
-            dirs = params.directions() @ rot.T
-            start = origin + dirs * params.range_min_m
-            end = origin + dirs * params.range_max_m
-
-            def raw(start=start, end=end, threads=threads):
-                for k in range(0, len(start), 16383):
-                    p.rayTestBatch(
-                        start[k : k + 16383],
-                        end[k : k + 16383],
-                        numThreads=threads,
-                        physicsClientId=cid,
-                    )
-
-            raw()
-            scanner.scan(pose=pose)
-            raw_t, scan_t = [], []
-            for _ in range(repeats):  # interleaved, so load changes hit both alike
-                t0 = time.perf_counter()
-                raw()
-                t1 = time.perf_counter()
-                scanner.scan(pose=pose)
-                t2 = time.perf_counter()
-                raw_t.append(t1 - t0)
-                scan_t.append(t2 - t1)
-            raw_ms, scan_ms = 1e3 * statistics.median(raw_t), 1e3 * statistics.median(scan_t)
-            added_us = 1e6 * statistics.median(s - r for r, s in zip(raw_t, scan_t, strict=True))
-            print(
-                f"{label:>14} {threads:>7} {raw_ms:8.3f} {scan_ms:9.3f} "
-                f"{100 * (scan_ms / raw_ms - 1):7.1f}% {added_us:8.1f}"
-            )
+            scanner = LaserScanner(cid, ScannerParams(beams=360, layers=layers, threads=threads))
+            compare_row(label, cid, scanner, repeats, pose)
     p.disconnect(cid)
+    # the simulation's scanner on the robot (8 x 360, 20 degrees down to level) in "d": the
+    # robot looked through by its collision group in one cast, or by casting again
+    from amoeba_bullet.simulation import Simulation
+
+    sim = Simulation(scene, "shape-shifting", seed=0, engine="bullet")
+    sim.robot.reconfigure("d")
+    mounted = (sim.robot.body, sim.robot.laser_link)
+    cid = sim.world.client
+    compare_row("8 x 360 on the robot", cid, sim.scanner, max(10, repeats // 10))
+    recast = LaserScanner(cid, sim.scanner.params, mount=mounted, filter_excluded=False)
+    compare_row("  the same, re-cast only", cid, recast, max(10, repeats // 10))
+    sim.close()
 
 
 def rubble_scene(seed: int = 1) -> Scene:
