@@ -23,20 +23,22 @@ CATALOGUE = example_catalogue()
 def decision_latency(repeats: int = 300) -> tuple[float, float, int]:
     """Median and 90th percentile latency (ms) of one decide() with 360 points, c3 = 16."""
     # the Fig. 9 wall in a smaller walled field, so that all 360 beams hit within 8 m
-    world = PlanarWorld(list(fig9_narrow_gap().polygons), (-3.0, -4.5, 8.0, 4.5))
+    world = PlanarWorld(list(fig9_narrow_gap().polygons), (-2.0, -4.5, 7.5, 4.5))
+    goal = (7.0, 0.0)
     out = []
-    n_points = 0
+    counts = set()
     for pose in [(3.0, 0.1, 0.0), (1.0, 0.0, 0.0), (3.2, -1.5, 1.6)]:
-        obs = world.observe(pose, "T", (9.0, 0.0))
-        pts = obs.obstacle_points
-        n_points = len(pts)
+        obs = world.observe(pose, "T", goal)
+        counts.add(len(obs.obstacle_points))
         pl = make_planner("shape-shifting", CATALOGUE, {"c3": 16}, seed=0)
-        pl.reset(pose, (9.0, 0.0), "T")
+        pl.reset(pose, goal, "T")
         for _ in range(repeats // 3):
             t = time.perf_counter()
             pl.decide(obs)
             out.append(time.perf_counter() - t)
-    return 1e3 * statistics.median(out), 1e3 * float(np.percentile(out, 90)), n_points
+    if counts != {360}:
+        raise RuntimeError(f"expected 360 obstacle points at every pose, got {sorted(counts)}")
+    return 1e3 * statistics.median(out), 1e3 * float(np.percentile(out, 90)), 360
 
 
 def world_throughput(seeds: int = 10) -> tuple[float, int, float]:
