@@ -328,7 +328,7 @@ class LaserScanner:
         """The sensor frame as the (4, 3) matrix of :func:`frame_matrix` (``pose`` as in
         :meth:`sensor_pose`): one product takes sensor-frame points to the world."""
         if pose is not None:
-            if len(pose) == 3 and np.ndim(pose[0]) == 0:
+            if len(pose) == 3 and not hasattr(pose[0], "__len__"):  # (x, y, yaw_deg)
                 x, y, yaw = (float(v) for v in pose)
                 c, s = math.cos(math.radians(yaw)), math.sin(math.radians(yaw))
                 h = self.params.sensor_height_m
@@ -359,7 +359,7 @@ class LaserScanner:
             mask |= np.isin(bodies * 100003 + (links + 1), self._pair_keys) & (bodies >= 0)
         return mask
 
-    def _recast_self_hits(self, origin, dirs_w, end, bodies, links, frac, dist, again) -> None:
+    def _recast_self_hits(self, origin, dirs_w, end, bodies, links, dist, again) -> None:
         """Cast again, from just past the hit, every ray whose first hit is an excluded body
         (the robot's own links, mask ``again``); arrays are updated in place."""
         prm = self.params
@@ -371,7 +371,7 @@ class LaserScanner:
             idx = np.nonzero(again)[0]
             restart = dist[idx] + step[idx]
             ok = restart < prm.range_max_m
-            bodies[idx[~ok]], frac[idx[~ok]], again[idx[~ok]] = -1, 1.0, False
+            bodies[idx[~ok]], again[idx[~ok]] = -1, False
             idx, restart = idx[ok], restart[ok]
             if len(idx) == 0:
                 break
@@ -407,17 +407,18 @@ class LaserScanner:
         bodies, links, frac = cast_rays(
             self.client_id, start, end, prm.threads, want_links, self.ray_mask
         )
-        dist = frac * (prm.range_max_m - prm.range_min_m)
+        dist = frac  # the fractions become ranges in place
+        dist *= prm.range_max_m - prm.range_min_m
         dist += prm.range_min_m
         again = self._excluded(bodies, links) if len(self._exclude_array) or want_links else None
         if again is not None and again.any():
             if links is None:
                 links = np.full(n, -1, dtype=np.int64)
             dirs_w = self._dirs @ rot.T
-            self._recast_self_hits(origin, dirs_w, end, bodies, links, frac, dist, again)
+            self._recast_self_hits(origin, dirs_w, end, bodies, links, dist, again)
         hit = bodies >= 0
         noisy = rng is not None and prm.noise_std_m > 0
-        if hit.all():  # walls all round, the usual indoor case: no indexing needed
+        if np.count_nonzero(hit) == n:  # walls all round, the usual indoor case: no indexing
             idx, r, ranges = None, dist, dist
         else:
             idx = np.flatnonzero(hit)
@@ -441,6 +442,10 @@ class LaserScanner:
         z = pts_w[:, 2]
         in_band = z >= z0
         in_band &= z <= z1
+        if np.count_nonzero(in_band) == len(in_band):  # a planar scan between walls
+            planar = pts_w[:, :2].copy()
+        else:
+            planar = pts_w[in_band, :2]  # boolean indexing copies
         shape = self._shape
         return Scan(
             time_s=float(time_s),
@@ -453,7 +458,7 @@ class LaserScanner:
             hit_body=bodies.reshape(shape),  # -1 exactly where nothing was hit
             points_sensor=pts_s,
             points_world=pts_w,
-            planar_points=pts_w[in_band, :2],  # boolean indexing copies
+            planar_points=planar,
             z_band_m=(float(z0), float(z1)),
         )
 
