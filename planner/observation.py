@@ -74,7 +74,8 @@ class Observation:
             pts = np.zeros((0, 2))
         if pts.ndim != 2 or pts.shape[1] != 2:
             raise ValueError(f"obstacle_points must have shape (N, 2), got {pts.shape}")
-        pts = pts[np.all(np.isfinite(pts), axis=1)]
+        finite = np.isfinite(pts)
+        pts = pts.copy() if finite.all() else pts[finite.all(axis=1)]
         object.__setattr__(self, "pose", pose)
         object.__setattr__(self, "goal", goal)
         object.__setattr__(self, "obstacle_points", pts)

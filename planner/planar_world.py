@@ -170,7 +170,7 @@ class PlanarWorld:
 
     def _near_boundary(self, pos, reach: float) -> np.ndarray:
         """Boundary points within ``reach`` of ``pos`` (a superset: the square around it)."""
-        lo, hi = np.searchsorted(self._bx, (pos[0] - reach, pos[0] + reach))
+        lo, hi = self._bx.searchsorted(pos[0] - reach), self._bx.searchsorted(pos[0] + reach)
         cand = self._bx_sorted[lo:hi]
         return cand[np.abs(cand[:, 1] - pos[1]) <= reach]
 
@@ -179,13 +179,15 @@ class PlanarWorld:
         """Smallest signed distance of the footprint placed at (pos, heading) (lengthened
         back by ``extend_back_m``) to the boundary points in the square of half side
         ``reach`` around ``pos``, m (inf without any)."""
-        lo, hi = np.searchsorted(self._bx, (pos[0] - reach, pos[0] + reach))
+        x, y = float(pos[0]), float(pos[1])
+        lo, hi = self._bx.searchsorted(x - reach), self._bx.searchsorted(x + reach)
         near = self._bz_sorted[lo:hi]
-        near = near[np.abs(near.imag - pos[1]) <= reach]
+        near = near[np.abs(near.imag - y) <= reach]
         if len(near) == 0:
             return math.inf
-        local = placed(near, pos, heading)
-        return float(min_box_distance(*box_excess(local, footprint, extend_back_m))[0])
+        # one pose: its rotation e^{-i heading} as a complex scalar (the same value)
+        local = ((near - complex(x, y)) * complex(math.cos(heading), -math.sin(heading)))
+        return float(min_box_distance(*box_excess(local[None, :], footprint, extend_back_m))[0])
 
     def _inside_one(self, x: float, y: float) -> bool:
         """:meth:`inside_obstacle` for one point, in plain floats (the same tests)."""
@@ -251,9 +253,14 @@ class PlanarWorld:
     # ------------------------------------------------------------------------------------
     def cast_rays(self, origin, angles: np.ndarray, max_range_m: float) -> np.ndarray:
         """Distance along each ray to the first obstacle edge, (B,) m (inf without a hit)."""
+        return self._cast(origin, angles, max_range_m)[0]
+
+    def _cast(self, origin, angles: np.ndarray, max_range_m: float) -> tuple:
+        """:meth:`cast_rays` and the rays' directions: (distances, cos, sin), each (B,)."""
         o = np.asarray(origin, dtype=float)[:2]
+        cos, sin = np.cos(angles), np.sin(angles)
         if len(self.segments) == 0:
-            return np.full(len(angles), np.inf)
+            return np.full(len(angles), np.inf), cos, sin
         ax, ay, ex, ey, l2 = self._seg_parts
         if len(ax) > 64:
             # keep segments that can be within range (a segment out of range only gives
@@ -263,8 +270,8 @@ class PlanarWorld:
             near = np.hypot(ax + t * ex - o[0], ay + t * ey - o[1]) <= max_range_m
             ax, ay, ex, ey = ax[near], ay[near], ex[near], ey[near]
             if len(ax) == 0:
-                return np.full(len(angles), np.inf)
-        dx, dy = np.cos(angles)[:, None], np.sin(angles)[:, None]
+                return np.full(len(angles), np.inf), cos, sin
+        dx, dy = cos[:, None], sin[:, None]
         denom = dx * ey[None, :] - dy * ex[None, :]
         wx, wy = (ax - o[0])[None, :], (ay - o[1])[None, :]
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -272,7 +279,7 @@ class PlanarWorld:
             s_seg = (wx * dy - wy * dx) / denom
         valid = (np.abs(denom) > 1e-12) & (t_ray >= 0) & (s_seg >= 0) & (s_seg <= 1)
         dist = np.where(valid, t_ray, np.inf).min(axis=1)
-        return np.where(dist <= max_range_m, dist, np.inf)
+        return np.where(dist <= max_range_m, dist, np.inf), cos, sin
 
     def scan(self, pose, layout: ScannerLayout | None = None,
              rng: np.random.Generator | None = None) -> np.ndarray:
@@ -282,15 +289,17 @@ class PlanarWorld:
         """
         layout = layout or ScannerLayout()
         angles = pose[2] + layout.beam_angles()
-        dist = self.cast_rays(pose, angles, layout.max_range_m)
+        dist, cos, sin = self._cast(pose, angles, layout.max_range_m)
         hit = np.isfinite(dist)
         d = dist[hit]
         if layout.noise_sigma_m > 0:
             if rng is None:
                 raise ValueError("scanner noise_sigma_m > 0 needs a numpy Generator (rng)")
             d = np.maximum(d + rng.normal(0.0, layout.noise_sigma_m, d.shape), 0.0)
-        a = angles[hit]
-        return np.stack([pose[0] + d * np.cos(a), pose[1] + d * np.sin(a)], axis=1)
+        out = np.empty((len(d), 2))
+        out[:, 0] = pose[0] + d * cos[hit]
+        out[:, 1] = pose[1] + d * sin[hit]
+        return out
 
     def observe(self, pose, configuration: str, goal, time_s: float = 0.0,
                 layout: ScannerLayout | None = None, rng: np.random.Generator | None = None,
@@ -318,10 +327,21 @@ class PlanarWorld:
             d = min(d, -1e-9)
         return d
 
+    def collides(self, xy, footprint: Footprint, heading: float,
+                 extend_back_m: float = 0.0) -> bool:
+        """Whether :meth:`clearance` is <= 0 (the footprint overlaps or touches an obstacle):
+        only the boundary points within R + |extend_back| + ``NEAR_MARGIN_M`` are looked
+        at (a farther point keeps more than ``NEAR_MARGIN_M``)."""
+        x, y = float(xy[0]), float(xy[1])
+        reach = footprint.bounding_radius_m + abs(extend_back_m) + NEAR_MARGIN_M
+        if self._min_distance((x, y), heading, footprint, extend_back_m, reach) <= 0:
+            return True
+        return self._inside_one(x, y)
+
     def _clear_many(self, position, headings, footprint: Footprint) -> np.ndarray:
         pos = np.asarray(position, dtype=float)
         reach = footprint.bounding_radius_m + 0.05
-        lo, hi = np.searchsorted(self._bx, (pos[0] - reach, pos[0] + reach))
+        lo, hi = self._bx.searchsorted(pos[0] - reach), self._bx.searchsorted(pos[0] + reach)
         near = self._bz_sorted[lo:hi]
         near = near[np.abs(near.imag - pos[1]) <= reach]
         if len(near) == 0:
@@ -361,7 +381,7 @@ class PlanarWorld:
             sweep_fp = catalogue.sweep(configuration, new_cfg) if hasattr(catalogue, "sweep") \
                 else catalogue[new_cfg]
         if new_cfg != configuration and not turn_first:
-            reconf_ok = self.clearance(pos, sweep_fp, place_heading) > 0
+            reconf_ok = not self.collides(pos, sweep_fp, place_heading)
             if not reconf_ok:
                 return StepResult((x, y, yaw), configuration, True, False, 0.0)
             configuration = new_cfg
@@ -372,24 +392,25 @@ class PlanarWorld:
                 last = float(headings[bad - 1]) if bad > 0 else yaw
                 return StepResult((x, y, last), configuration, True, reconf_ok, 0.0)
         if new_cfg != configuration:
-            reconf_ok = self.clearance(pos, sweep_fp, place_heading) > 0
+            reconf_ok = not self.collides(pos, sweep_fp, place_heading)
             if not reconf_ok:
                 return StepResult((x, y, heading), configuration, True, False, 0.0)
             configuration = new_cfg
         fp = catalogue[configuration]
         target = np.asarray(decision.target_xy, dtype=float)
-        travel = float(np.hypot(*(target - pos)))
+        tx, ty = float(target[0]), float(target[1])
+        travel = float(np.hypot(tx - x, ty - y))
         if travel < 1e-9:
             return StepResult((x, y, heading), configuration, False, reconf_ok, 0.0)
-        along = (target - pos) @ np.array([math.cos(heading), math.sin(heading)])
+        along = (tx - x) * math.cos(heading) + (ty - y) * math.sin(heading)
         back = travel if along >= 0 else -travel
-        if self.clearance(target, fp, heading, extend_back_m=back) <= 0:
+        if self.collides(target, fp, heading, extend_back_m=back):
             # find the last free point along the segment
             ts = np.linspace(0, 1, max(int(travel / tolerance_m), 2))
             last = pos
             for t in ts[1:]:
                 p_t = pos + t * (target - pos)
-                if self.clearance(p_t, fp, heading) <= 0:
+                if self.collides(p_t, fp, heading):
                     break
                 last = p_t
             return StepResult((float(last[0]), float(last[1]), heading), configuration, True,
