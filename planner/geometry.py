@@ -16,22 +16,33 @@ from planner.footprint import Footprint
 
 def wrap_angle(angle):
     """Wrap an angle (rad, scalar or array) to (-pi, pi]."""
-    if isinstance(angle, float | int):
+    if isinstance(angle, (float, int)):
         wrapped = math.fmod(angle + math.pi, 2.0 * math.pi)
         if wrapped < 0:
             wrapped += 2.0 * math.pi
         wrapped -= math.pi
         return math.pi if wrapped == -math.pi else float(wrapped)
-    wrapped = np.mod(np.asarray(angle, dtype=float) + np.pi, 2.0 * np.pi) - np.pi
-    wrapped = np.where(wrapped == -np.pi, np.pi, wrapped)
-    return float(wrapped) if np.ndim(wrapped) == 0 else wrapped
+    wrapped = np.asarray(angle, dtype=float) + np.pi  # a new array: changed in place below
+    np.mod(wrapped, 2.0 * np.pi, out=wrapped)
+    wrapped -= np.pi
+    wrapped[wrapped == -np.pi] = np.pi
+    return float(wrapped) if wrapped.ndim == 0 else wrapped
+
+
+def _is_scalar(value) -> bool:
+    """Whether ``value`` is one number (``np.ndim(value) == 0``, cheaper for the usual types)."""
+    if isinstance(value, (float, int)):
+        return True
+    if isinstance(value, np.ndarray):
+        return value.ndim == 0
+    return np.ndim(value) == 0
 
 
 def body_heading(motion_heading, current_heading):
     """The robot drives forwards or backwards along its axis, whichever needs the smaller turn:
     returns (body heading rad, signed turn rad, +1 forwards / -1 backwards), scalars or arrays.
     """
-    if np.ndim(motion_heading) == 0 and np.ndim(current_heading) == 0:  # plain floats
+    if _is_scalar(motion_heading) and _is_scalar(current_heading):  # plain floats
         m, h = float(motion_heading), float(current_heading)
         fwd, rev = wrap_angle(m - h), wrap_angle(m + math.pi - h)
         forwards = abs(fwd) <= abs(rev)
@@ -44,7 +55,7 @@ def body_heading(motion_heading, current_heading):
     turn = np.where(forwards, fwd, rev)
     body = wrap_angle(current_heading + turn)
     direction = np.where(forwards, 1.0, -1.0)
-    if np.ndim(motion) == 0:
+    if motion.ndim == 0:
         return float(body), float(turn), float(direction)
     return body, turn, direction
 
@@ -97,7 +108,7 @@ def box_excess(local: np.ndarray, footprint: Footprint, extend_back_m=None) -> t
     pose from that far behind."""
     hx, hy = footprint.half_extent_m
     ox, oy = footprint.offset_m
-    if extend_back_m is not None and (np.ndim(extend_back_m) or extend_back_m != 0.0):
+    if extend_back_m is not None and (not _is_scalar(extend_back_m) or extend_back_m != 0.0):
         back = np.asarray(extend_back_m, dtype=float)
         if back.ndim:
             back = back[..., None]  # one value per pose (row), over the points
@@ -110,9 +121,9 @@ def excess(local: np.ndarray, cx, cy, hx, hy) -> tuple:
     (cx, cy) and half extents (hx, hy) (scalars, or arrays broadcasting against ``local``:
     several rectangles at once)."""
     xl, yl = local.real, local.imag
-    qx = np.abs(xl - cx) if np.ndim(cx) or cx else np.abs(xl)
+    qx = np.abs(xl - cx) if not _is_scalar(cx) or cx else np.abs(xl)
     qx -= hx
-    qy = np.abs(yl - cy) if np.ndim(cy) or cy else np.abs(yl)
+    qy = np.abs(yl - cy) if not _is_scalar(cy) or cy else np.abs(yl)
     qy -= hy
     return qx, qy
 
@@ -152,7 +163,7 @@ def min_box_distance(qx: np.ndarray, qy: np.ndarray, where: np.ndarray | None = 
     d2 = np.minimum.reduce(d2, axis=-1, initial=np.inf)
     out = np.sqrt(d2)
     touching = d2 == 0.0
-    if touching.any():
+    if np.count_nonzero(touching):
         inside = np.maximum(qx, qy)
         if where is not None:
             inside[~where] = np.inf
@@ -339,7 +350,7 @@ class PointView:
 
     def within(self, radius: float) -> int:
         """How many points lie within ``radius`` of q_{i-1} (they are the first ones)."""
-        return int(np.searchsorted(self.dist, radius, side="right"))
+        return int(self.dist.searchsorted(radius, side="right"))
 
     def turn_reach(self, footprint: Footprint, heading: float, step: float, n_neg: int,
                    n_pos: int, n_points: int, limit: float) -> tuple[np.ndarray, np.ndarray]:

@@ -73,15 +73,22 @@ def step_length(nearest_m: float, goal_distance_m: float, params: PlannerParams,
     return min(lam, goal_distance_m)  # eq. (3)
 
 
+_SPREAD: dict[int, np.ndarray] = {}
+"""(k - 1) 2 pi / c3, k = 1..c3, per c3 (as a running sum of the steps), rad."""
+
+
 def candidate_headings(heading: float, params: PlannerParams,
                        rng: np.random.Generator) -> np.ndarray:
     """theta_k, k = 1..c3 (eq. 2): theta_1 is the current heading plus the c4 disturbance,
     each next one 2 pi / c3 further plus its own disturbance. Returns (c3,) rad."""
     c3 = int(params.candidate_count)
     noise = (math.pi / params.heading_disturbance_divisor) * (2 * rng.random(c3) - 1)
-    steps = np.full(c3, 2 * math.pi / c3)
-    steps[0] = 0.0
-    return heading + np.cumsum(steps) + noise  # eq. (2)
+    spread = _SPREAD.get(c3)
+    if spread is None:
+        steps = np.full(c3, 2 * math.pi / c3)
+        steps[0] = 0.0
+        spread = _SPREAD[c3] = np.cumsum(steps)
+    return heading + spread + noise  # eq. (2)
 
 
 def generate_candidates(points: np.ndarray, position: np.ndarray, heading: float,
@@ -89,7 +96,7 @@ def generate_candidates(points: np.ndarray, position: np.ndarray, heading: float
                         rng: np.random.Generator) -> Candidates:
     """Eqs. (1)-(3): x_i(k) = q_{i-1} + (lambda, theta_k) in polar form."""
     nearest = nearest_distance(points, position)
-    goal_distance = float(np.hypot(*(np.asarray(target) - position)))
+    goal_distance = float(np.hypot(target[0] - position[0], target[1] - position[1]))
     lam = step_length(nearest, goal_distance, params, rng)
     theta = candidate_headings(heading, params, rng)
     positions = position[None, :] + lam * np.stack([np.cos(theta), np.sin(theta)], axis=1)
@@ -133,9 +140,11 @@ def motion_admissible(points: np.ndarray | PointView, position: np.ndarray, head
         (D_k (K,) m, admissible (K,) bool).
     """
     position = np.asarray(position, dtype=float)
-    end_positions = np.atleast_2d(end_positions)
-    end_headings = np.atleast_1d(end_headings)
-    turns = np.atleast_1d(np.asarray(turns, dtype=float))
+    end_positions = np.asarray(end_positions, dtype=float)
+    if end_positions.ndim == 1:
+        end_positions = end_positions[None, :]
+    end_headings = np.asarray(end_headings, dtype=float).reshape(-1)
+    turns = np.asarray(turns, dtype=float).reshape(-1)
     view = PointView.of(points, position)
     delta = end_positions - position[None, :]
     travel = np.sqrt(np.square(delta[:, 0]) + np.square(delta[:, 1]))
@@ -182,14 +191,14 @@ def motion_admissible(points: np.ndarray | PointView, position: np.ndarray, head
     else:
         clearance = np.asarray(clearance, dtype=float)
     ok = clearance > params.safe_distance_m  # eq. (4): abolished when d_Xk(1) <= d_s
-    if n_move == 0 or not ok.any():
+    if n_move == 0 or not np.count_nonzero(ok):
         return clearance, ok
     tol = params.sweep_tolerance_m
     turn_fp = footprint
     if reconfigure_from is not None:
         # the reconfiguration envelope first: placed at the current heading it is one pose
         # for all candidates, and when it has no room nothing else needs computing
-        idx = np.flatnonzero(ok)
+        idx = ok.nonzero()[0]
         if turns_in_first(reconfigure_from, footprint):
             turn_fp = reconfigure_from
             placed_headings = end_headings[idx]
@@ -202,7 +211,7 @@ def motion_admissible(points: np.ndarray | PointView, position: np.ndarray, head
     if swept is not None:
         ok &= swept > tol
     else:
-        idx = np.flatnonzero(ok)
+        idx = ok.nonzero()[0]
         if len(idx):
             if frames is None:
                 frames = Placement(view, end_positions, end_headings)
@@ -210,7 +219,7 @@ def motion_admissible(points: np.ndarray | PointView, position: np.ndarray, head
             if len(idx) < len(ok):
                 local, back = local[idx], back[idx]
             ok[idx] = min_box_distance(*box_excess(local, footprint, back)) > tol
-    idx = np.flatnonzero(ok)
+    idx = ok.nonzero()[0]
     if len(idx):
         ok[idx] = turn_is_clear(view, position, heading, turns[idx], turn_fp, tol,
                                 params.turn_clearance_m)
@@ -244,7 +253,7 @@ def perturb(points: np.ndarray, position: np.ndarray, heading: float, chosen: np
     Returns:
         (q_i (2,) m, body heading rad, clearance m) of the kept point.
     """
-    step = float(np.hypot(*(chosen - position)))
+    step = float(np.hypot(chosen[0] - position[0], chosen[1] - position[1]))
     scale = min(params.perturbation_m, 0.5 * step)  # never more than a quarter step per axis
     offset = scale * (rng.random(2) - 0.5)  # eq. (7)
     if params.perturbation_m == 0:
@@ -254,7 +263,9 @@ def perturb(points: np.ndarray, position: np.ndarray, heading: float, chosen: np
                                  params.clearance_metric)[0]
         return chosen, base_heading, float(d0)
     scales = 0.5 ** np.arange(params.perturbation_retries + 1)
-    tries = np.vstack([chosen[None, :] + scales[:, None] * offset[None, :], chosen[None, :]])
+    tries = np.empty((len(scales) + 1, 2))  # the offset halved k times, then the bare point
+    tries[:-1] = chosen[None, :] + scales[:, None] * offset[None, :]
+    tries[-1] = chosen
     motion = np.arctan2(tries[:, 1] - position[1], tries[:, 0] - position[0])
     # the full offset first (it usually passes), then the halvings and the bare point
     head, turn, _ = body_heading(float(motion[0]), heading)
