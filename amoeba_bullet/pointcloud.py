@@ -7,7 +7,8 @@ with open3d's tensor I/O (``open3d.t.io``), which keeps the extra fields:
 * binary PLY: float64 x y z (lossless), int ``scan_index``, double ``time``;
 * binary PCD: float32 x y z (the usual PCD type), int ``scan_index``, double ``time``.
 
-Both open in PCL's tools (``pcl_viewer``, ``pcl_pcd2ply``), CloudCompare and open3d.
+Both open in PCL's tools (``pcl_viewer``, ``pcl_pcd2ply``) and open3d, the PLY in CloudCompare
+(whose PCD reader is a plugin, missing from Debian's build).
 open3d is imported lazily through :func:`import_open3d` (it is slow to import and needs
 libusb, loaded from the ``libusb-package`` wheel first).
 """

@@ -308,8 +308,8 @@ with tempfile.TemporaryDirectory() as tmp:
 
 # %% [markdown]
 # PLY stores float64 coordinates, so they come back unchanged; PCD stores the usual float32,
-# which rounds them to about a micrometre. Both files open in CloudCompare, PCL's
-# `pcl_viewer` and open3d.
+# which rounds them to about a micrometre. Both files open in PCL's `pcl_viewer` and open3d,
+# the PLY in CloudCompare (its PCD reader is a plugin that not every build has).
 
 # %%
 fig = plt.figure(figsize=(12, 5))

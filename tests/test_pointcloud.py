@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import re
 import shutil
 import subprocess
@@ -88,6 +89,30 @@ def test_pcl_reads_the_files(tmp_path, scans):
         counts = [int(n) for n in re.findall(r": (\d+) points", out)]
         assert counts and all(n == len(cloud) for n in counts), out
         assert "scan_index" in out
+
+
+@pytest.mark.skipif(
+    shutil.which("CloudCompare") is None,
+    reason="CloudCompare (Debian package cloudcompare) is not installed",
+)
+def test_cloudcompare_reads_the_ply(tmp_path, scans):
+    cloud = accumulate_scans(scans)
+    path = write_cloud(cloud, tmp_path / "c.ply")
+    # headless: Qt's offscreen platform; CloudCompare writes "c_<date>.asc" beside the input
+    env = {**os.environ, "QT_QPA_PLATFORM": "offscreen"}
+    run = subprocess.run(
+        ["CloudCompare", "-SILENT", "-O", str(path), "-C_EXPORT_FMT", "ASC", "-SAVE_CLOUDS"],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+        cwd=tmp_path,
+    )
+    assert f"Found one cloud with {len(cloud)} points" in run.stdout, run.stdout + run.stderr
+    (exported,) = tmp_path.glob("c_*.asc")
+    xyz = np.loadtxt(exported)
+    assert xyz.shape == (len(cloud), 3)
+    assert np.allclose(xyz, cloud.points, atol=1e-5)  # same points, same order
 
 
 def test_bad_names(tmp_path):
