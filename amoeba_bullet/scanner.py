@@ -295,8 +295,8 @@ class LaserScanner:
             bodies.add(int(mount[0]))
         self.exclude_bodies = frozenset(bodies)
         self.exclude_links = frozenset(pairs)
-        self._exclude_array = np.array(sorted(bodies), dtype=np.int64)
         self.ray_mask = -1
+        recast = set(bodies)  # the excluded bodies the rays' mask does not skip
         for body in sorted(bodies) if filter_excluded else ():
             bit = _exclusion_bit(self.client_id, body)
             if bit is None:
@@ -304,6 +304,8 @@ class LaserScanner:
             for link in range(-1, p.getNumJoints(body, physicsClientId=self.client_id)):
                 p.setCollisionFilterGroupMask(body, link, bit, -1, physicsClientId=self.client_id)
             self.ray_mask &= ~bit
+            recast.discard(body)
+        self._exclude_array = np.array(sorted(recast), dtype=np.int64)
         self._pair_keys = np.array(sorted(b * 100003 + (l + 1) for b, l in pairs), dtype=np.int64)
         # ray starts then ray ends in homogeneous sensor coordinates (2 * rays, 4): one
         # product with the sensor frame's matrix moves them all into the world
@@ -414,26 +416,22 @@ class LaserScanner:
         if again is not None and again.any():
             if links is None:
                 links = np.full(n, -1, dtype=np.int64)
-            dirs_w = self._dirs @ rot.T
+            dirs_w = self._dirs @ frame[:3]
             self._recast_self_hits(origin, dirs_w, end, bodies, links, dist, again)
         hit = bodies >= 0
-        noisy = rng is not None and prm.noise_std_m > 0
-        if np.count_nonzero(hit) == n:  # walls all round, the usual indoor case: no indexing
-            idx, r, ranges = None, dist, dist
-        else:
-            idx = np.flatnonzero(hit)
-            ranges = np.where(hit, dist, np.inf)
-            r = dist.take(idx)
-        if noisy and len(r):
-            r = r + rng.normal(0.0, prm.noise_std_m, size=len(r))
-            np.clip(r, prm.range_min_m, prm.range_max_m, out=r)
-            if idx is None:
-                ranges = r
-            else:
-                ranges[idx] = r
+        # every beam returning (walls all round, the usual indoor case) needs no indexing
+        idx = None if np.count_nonzero(hit) == n else np.flatnonzero(hit)
+        r = dist if idx is None else dist.take(idx)  # hit ranges
+        if rng is not None and prm.noise_std_m > 0 and len(r):
+            r = np.clip(
+                r + rng.normal(0.0, prm.noise_std_m, size=len(r)), prm.range_min_m, prm.range_max_m
+            )
         if idx is None:
+            ranges = r
             pts_s = self._dirs * r[:, None]
         else:
+            ranges = np.full(n, np.inf)
+            ranges[idx] = r
             pts_s = self._dirs.take(idx, axis=0)
             pts_s *= r[:, None]
         pts_w = pts_s @ frame[:3]

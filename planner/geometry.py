@@ -66,11 +66,6 @@ def as_complex(xy) -> np.ndarray:
     return xy.view(np.complex128)[:, 0]
 
 
-def _xy(points) -> np.ndarray:
-    """The (N, 2) array of points given as an array or a :class:`PointView`."""
-    return points.points if isinstance(points, PointView) else points
-
-
 def _z(points) -> np.ndarray:
     """The points given as an array or a :class:`PointView`, as x + iy, (N,)."""
     return points.z if isinstance(points, PointView) else as_complex(points)

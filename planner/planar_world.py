@@ -164,15 +164,9 @@ class PlanarWorld:
             pts.append(np.stack([x0 + t * (x1 - x0), y0 + t * (y1 - y0)], axis=1))
         self.boundary_points = np.vstack(pts) if pts else np.zeros((0, 2))
         order = np.argsort(self.boundary_points[:, 0], kind="stable")
-        self._bx_sorted = np.ascontiguousarray(self.boundary_points[order])
-        self._bx = self._bx_sorted[:, 0].copy()
-        self._bz_sorted = as_complex(self._bx_sorted)
-
-    def _near_boundary(self, pos, reach: float) -> np.ndarray:
-        """Boundary points within ``reach`` of ``pos`` (a superset: the square around it)."""
-        lo, hi = self._bx.searchsorted(pos[0] - reach), self._bx.searchsorted(pos[0] + reach)
-        cand = self._bx_sorted[lo:hi]
-        return cand[np.abs(cand[:, 1] - pos[1]) <= reach]
+        by_x = np.ascontiguousarray(self.boundary_points[order])
+        self._bx = by_x[:, 0].copy()
+        self._bz_sorted = as_complex(by_x)
 
     def _min_distance(self, pos, heading: float, footprint: Footprint, extend_back_m: float,
                       reach: float) -> float:
