@@ -67,7 +67,9 @@ class ScannerParams:
     range noise ``noise_std_m`` (applied only with a passed numpy Generator); ``threads``
     for rayTestBatch (0 = all cores); ``z_band_m`` the robot body's height band for planar
     points; ``sensor_height_m`` the sensor height for scans from a planar pose with no
-    robot; ``max_self_passes`` the most re-casts through the robot's own links.
+    robot; ``max_self_passes`` the most re-casts through the robot's own links;
+    ``hit_bodies`` also record which body each beam hit (``Scan.hit_body``; one more read
+    of every ray's result, about 8 us per 360 rays, so it is off unless asked for).
     """
 
     beams: int = 360
@@ -82,6 +84,7 @@ class ScannerParams:
     z_band_m: tuple[float, float] = (0.03, 0.45)
     sensor_height_m: float = 0.42
     max_self_passes: int = 16
+    hit_bodies: bool = False
 
     def __post_init__(self) -> None:
         def bad(name, expected):
@@ -106,6 +109,8 @@ class ScannerParams:
             raise bad("noise_std_m", "a standard deviation >= 0 m")
         if self.threads < 0:
             raise bad("threads", "an integer >= 0 (0 = all cores)")
+        if not isinstance(self.hit_bodies, bool):
+            raise bad("hit_bodies", "True or False")
         if self.z_band_m[0] >= self.z_band_m[1]:
             raise bad("z_band_m", "(low, high) heights with low < high")
 
@@ -144,7 +149,8 @@ class Scan:
     """One scan. Shapes: L layers, B beams, N hits, M planar points; metres, world = floor frame.
 
     ``ranges`` (L, B) distance from the sensor origin, ``inf`` where nothing was hit;
-    ``hit`` (L, B) bool; ``hit_body`` (L, B) body id hit (-1 none); ``points_sensor`` and
+    ``hit`` (L, B) bool; ``hit_body`` (L, B) body id hit (-1 none), or None unless
+    ``ScannerParams.hit_bodies``; ``points_sensor`` and
     ``points_world`` (N, 3) the hits in layer-major beam order; ``planar_points`` (M, 2) the
     world hits whose z lies in ``z_band_m``, projected to the floor (the planner's ``p_j``).
     """
@@ -156,7 +162,7 @@ class Scan:
     elevation_deg: np.ndarray
     ranges: np.ndarray
     hit: np.ndarray
-    hit_body: np.ndarray
+    hit_body: np.ndarray | None
     points_sensor: np.ndarray
     points_world: np.ndarray
     planar_points: np.ndarray
@@ -209,13 +215,13 @@ def frame_matrix(position, q) -> np.ndarray:
 _BODY, _LINK, _FRACTION = itemgetter(0), itemgetter(1), itemgetter(2)
 
 
-def _read_results(res, m: int, want_links: bool):
+def _read_results(res, m: int, want_links: bool, want_bodies: bool = True):
     if len(res) != m:
         raise RuntimeError(f"rayTestBatch returned {len(res)} results for {m} rays")
     # np.fromiter over C item getters of only the fields needed is the cheapest way to read
     # the result tuples (half the time of zip(*res) with np.array)
     return (
-        np.fromiter(map(_BODY, res), np.int64, m),
+        np.fromiter(map(_BODY, res), np.int64, m) if want_bodies else None,
         np.fromiter(map(_LINK, res), np.int64, m) if want_links else None,
         np.fromiter(map(_FRACTION, res), np.float64, m),
     )
@@ -228,19 +234,21 @@ def cast_rays(
     threads: int = 0,
     want_links: bool = True,
     mask: int = -1,
+    want_bodies: bool = True,
 ):
     """Cast rays (N, 3) -> (N, 3) in chunks under the batch limit; ``mask`` is Bullet's
     ``collisionFilterMask`` (bodies whose group shares no bit with it are not hit).
 
-    Returns ``(body_ids (N,) int, link_ids (N,) int or None, fractions (N,) float)``; body
-    -1 and fraction 1 where nothing was hit; link ids only if ``want_links``. Raises
+    Returns ``(body_ids (N,) int or None, link_ids (N,) int or None, fractions (N,)
+    float)``; body -1 and fraction 1 where nothing was hit (a hit's fraction is always
+    below 1); body ids only if ``want_bodies``, link ids only if ``want_links``. Raises
     RuntimeError if PyBullet returns a wrong count.
     """
     n = len(ray_from)
     kw = {} if mask == -1 else {"collisionFilterMask": int(mask)}
     if n <= MAX_RAYS_PER_BATCH:
         res = p.rayTestBatch(ray_from, ray_to, numThreads=threads, physicsClientId=client_id, **kw)
-        return _read_results(res, n, want_links)
+        return _read_results(res, n, want_links, want_bodies)
     parts = []
     for start in range(0, n, MAX_RAYS_PER_BATCH):
         stop = min(start + MAX_RAYS_PER_BATCH, n)
@@ -251,7 +259,7 @@ def cast_rays(
             physicsClientId=client_id,
             **kw,
         )
-        parts.append(_read_results(res, stop - start, want_links))
+        parts.append(_read_results(res, stop - start, want_links, want_bodies))
     bodies, links, fractions = (
         np.concatenate(col) if col[0] is not None else None for col in zip(*parts, strict=True)
     )
@@ -315,6 +323,11 @@ class LaserScanner:
             [self._dirs * prm.range_min_m, self._dirs * prm.range_max_m]
         )
         self._shape = (prm.layers, prm.beams)
+        self._cast_kw = {"numThreads": prm.threads, "physicsClientId": self.client_id}
+        if self.ray_mask != -1:
+            self._cast_kw["collisionFilterMask"] = self.ray_mask
+        self._level = not self._dirs[:, 2].any()  # every beam in the sensor's xy plane
+        self._dirs_t = np.ascontiguousarray(self._dirs.T)  # (3, rays)
 
     # ------------------------------------------------------------------ pose
     def sensor_pose(self, pose=None) -> tuple[np.ndarray, np.ndarray]:
@@ -331,10 +344,13 @@ class LaserScanner:
         :meth:`sensor_pose`): one product takes sensor-frame points to the world."""
         if pose is not None:
             if len(pose) == 3 and not hasattr(pose[0], "__len__"):  # (x, y, yaw_deg)
-                x, y, yaw = (float(v) for v in pose)
-                c, s = math.cos(math.radians(yaw)), math.sin(math.radians(yaw))
+                x, y, yaw = pose
+                yaw = math.radians(yaw)
+                c, s = math.cos(yaw), math.sin(yaw)
                 h = self.params.sensor_height_m
-                return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0], [x, y, h]])
+                return np.array(
+                    [[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0], [x, y, h]], dtype=np.float64
+                )
             pos, quat = pose
             return frame_matrix(pos, quat)
         if self.mount is None:
@@ -406,19 +422,31 @@ class LaserScanner:
         ends = self._ends_sensor @ frame
         start, end = ends[:n], ends[n:]
         want_links = bool(len(self._pair_keys))
-        bodies, links, frac = cast_rays(
-            self.client_id, start, end, prm.threads, want_links, self.ray_mask
-        )
+        check_self = want_links or bool(len(self._exclude_array))
+        want_bodies = check_self or prm.hit_bodies
+        if n <= MAX_RAYS_PER_BATCH and not (want_bodies or want_links):
+            # one batch, fractions only: cast_rays' steps without its call overhead
+            res = p.rayTestBatch(start, end, **self._cast_kw)
+            bodies, links, frac = _read_results(res, n, False, False)
+            del res
+        else:
+            bodies, links, frac = cast_rays(
+                self.client_id, start, end, prm.threads, want_links, self.ray_mask, want_bodies
+            )
+        # a hit's fraction is below 1, a miss's exactly 1: the hit mask needs no body ids
+        hit = frac < 1.0 if bodies is None else None
         dist = frac  # the fractions become ranges in place
         dist *= prm.range_max_m - prm.range_min_m
         dist += prm.range_min_m
-        again = self._excluded(bodies, links) if len(self._exclude_array) or want_links else None
-        if again is not None and again.any():
-            if links is None:
-                links = np.full(n, -1, dtype=np.int64)
-            dirs_w = self._dirs @ frame[:3]
-            self._recast_self_hits(origin, dirs_w, end, bodies, links, dist, again)
-        hit = bodies >= 0
+        if check_self:
+            again = self._excluded(bodies, links)
+            if again.any():
+                if links is None:
+                    links = np.full(n, -1, dtype=np.int64)
+                dirs_w = self._dirs @ frame[:3]
+                self._recast_self_hits(origin, dirs_w, end, bodies, links, dist, again)
+        if hit is None:
+            hit = bodies >= 0
         # every beam returning (walls all round, the usual indoor case) needs no indexing
         idx = None if np.count_nonzero(hit) == n else np.flatnonzero(hit)
         r = dist if idx is None else dist.take(idx)  # hit ranges
@@ -426,24 +454,31 @@ class LaserScanner:
             r = np.clip(
                 r + rng.normal(0.0, prm.noise_std_m, size=len(r)), prm.range_min_m, prm.range_max_m
             )
+        # points are computed as (3, N) rows, whose element-wise operations run along N
+        # instead of broadcasting over rows of 3; the Scan holds their (N, 3) views
         if idx is None:
             ranges = r
-            pts_s = self._dirs * r[:, None]
+            pts_s = self._dirs_t * r
         else:
             ranges = np.full(n, np.inf)
             ranges[idx] = r
-            pts_s = self._dirs.take(idx, axis=0)
-            pts_s *= r[:, None]
-        pts_w = pts_s @ frame[:3]
-        pts_w += origin
+            pts_s = self._dirs_t.take(idx, axis=1)
+            pts_s *= r
+        pts_w = rot @ pts_s
+        pts_w += frame[3:].T  # the origin as a column
         z0, z1 = prm.z_band_m
-        z = pts_w[:, 2]
-        in_band = z >= z0
-        in_band &= z <= z1
-        if np.count_nonzero(in_band) == len(in_band):  # a planar scan between walls
-            planar = pts_w[:, :2].copy()
+        if self._level and frame[0, 2] == 0.0 and frame[1, 2] == 0.0:
+            # level beams in a frame whose x and y axes are level: every point lies
+            # exactly at the sensor's height
+            planar = pts_w[:2].T.copy() if z0 <= origin[2] <= z1 else np.empty((0, 2))
         else:
-            planar = pts_w[in_band, :2]  # boolean indexing copies
+            z = pts_w[2]
+            in_band = z >= z0
+            in_band &= z <= z1
+            if np.count_nonzero(in_band) == len(in_band):  # a planar scan between walls
+                planar = pts_w[:2].T.copy()
+            else:
+                planar = pts_w[:2].T[in_band]  # boolean indexing copies, row-major
         shape = self._shape
         return Scan(
             time_s=float(time_s),
@@ -453,9 +488,9 @@ class LaserScanner:
             elevation_deg=self._el,
             ranges=ranges.reshape(shape),
             hit=hit.reshape(shape),
-            hit_body=bodies.reshape(shape),  # -1 exactly where nothing was hit
-            points_sensor=pts_s,
-            points_world=pts_w,
+            hit_body=bodies.reshape(shape) if prm.hit_bodies else None,  # -1: no hit
+            points_sensor=pts_s.T,
+            points_world=pts_w.T,
             planar_points=planar,
             z_band_m=(float(z0), float(z1)),
         )

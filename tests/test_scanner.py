@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pybullet as p
@@ -119,7 +120,7 @@ def test_self_hits_excluded(client, monkeypatch, filter_excluded):
     robot = box_robot(client, [0, 0, 0.2])
     wall = add_box(client, [4.0, 0.0, 0.5], [0.1, 5.0, 0.5])
     p.performCollisionDetection(physicsClientId=client)
-    params = ScannerParams(beams=180, layers=8, vertical_fov_deg=(-30, 5))
+    params = ScannerParams(beams=180, layers=8, vertical_fov_deg=(-30, 5), hit_bodies=True)
     mounted = LaserScanner(client, params, mount=(robot, 2), filter_excluded=filter_excluded)
     casts = []
     real = p.rayTestBatch
@@ -140,11 +141,27 @@ def test_self_hits_excluded(client, monkeypatch, filter_excluded):
     assert (scan.hit_body == wall).any()
 
 
+def test_hit_mask_without_body_ids_matches_the_body_ids(client):
+    floor = add_floor(client)
+    wall = add_box(client, [3.0, 0.0, 0.5], [0.1, 2.0, 0.5])
+    params = ScannerParams(beams=360, layers=4, vertical_fov_deg=(-10, 10))
+    pose = ([0.0, 0.0, 0.4], (0, 0, 0, 1))
+    plain = LaserScanner(client, params).scan(pose=pose)
+    full = LaserScanner(client, replace(params, hit_bodies=True)).scan(pose=pose)
+    assert plain.hit_body is None  # body ids only when asked for
+    # the mask read from the fractions alone is the one the body ids give
+    assert 0 < plain.hit.sum() < plain.hit.size
+    assert np.array_equal(plain.hit, full.hit_body >= 0)
+    assert set(np.unique(full.hit_body[full.hit])) <= {floor, wall}
+    assert np.array_equal(plain.ranges, full.ranges)
+    assert np.array_equal(plain.points_world, full.points_world)
+
+
 def test_exclude_link_pairs_only(client):
     add_floor(client)
     robot = box_robot(client, [0, 0, 0.2])
     p.performCollisionDetection(physicsClientId=client)
-    params = ScannerParams(beams=180, layers=8, vertical_fov_deg=(-30, 5))
+    params = ScannerParams(beams=180, layers=8, vertical_fov_deg=(-30, 5), hit_bodies=True)
     only_front = LaserScanner(client, params, exclude_bodies=[(robot, 0)])
     scan = only_front.scan(pose=([0, 0, 0.5], (0, 0, 0, 1)))
     assert (scan.hit_body == robot).any()  # base and rear still seen
