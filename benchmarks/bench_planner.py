@@ -58,6 +58,52 @@ def world_throughput(seeds: int = 10) -> tuple[float, int, float]:
     return n / (time.perf_counter() - t), n, n / (time.process_time() - c)
 
 
+class _TimedWorld:
+    """The world with the time spent in its own calls (scan, step, clearance) counted."""
+
+    def __init__(self, world: PlanarWorld) -> None:
+        self._world = world
+        self.seconds = 0.0
+
+    def __getattr__(self, name):
+        attr = getattr(self._world, name)
+        if name not in ("observe", "step", "clearance"):
+            return attr
+
+        def timed(*args, **kwargs):
+            t = time.perf_counter()
+            try:
+                return attr(*args, **kwargs)
+            finally:
+                self.seconds += time.perf_counter() - t
+
+        return timed
+
+
+PLANNERS = ("shape-shifting", "shape-shifting-no-memory", "fixed", "bug2", "apf")
+
+
+def per_planner(seeds: int = 10) -> list[tuple[str, int, float, float]]:
+    """Per planner on Fig. 9: decisions, decisions per second of the whole loop, and the
+    world's share (ms per decision in its scan, step and the episode's clearance check)."""
+    sc = fig9_narrow_gap()
+    rows = []
+    for name in PLANNERS:
+        # one untimed episode first (lazy imports, per-process caches)
+        run_episode(sc.world(), make_planner(name, CATALOGUE, seed=0), sc.start_pose, sc.goal,
+                    max_decisions=100)
+        world = _TimedWorld(sc.world())
+        n, total = 0, 0.0
+        for seed in range(seeds):
+            planner = make_planner(name, CATALOGUE, seed=seed)
+            t = time.perf_counter()
+            rec = run_episode(world, planner, sc.start_pose, sc.goal, max_decisions=800)
+            total += time.perf_counter() - t
+            n += rec.decisions
+        rows.append((name, n, n / total, 1e3 * world.seconds / n))
+    return rows
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--seeds", type=int, default=20)
@@ -69,6 +115,10 @@ def main() -> None:
     rate, n, cpu_rate = world_throughput()
     print(f"planar world: {rate:.0f} decisions/s ({n} decisions, one core; "
           f"{cpu_rate:.0f} per CPU second)")
+    print("\nper planner, Fig. 9, 10 seeds (the world: its scan, step and clearance calls)")
+    print(f"{'planner':>26} {'decisions':>9} {'decisions/s':>11} {'world ms/decision':>17}")
+    for name, n, rate, world_ms in per_planner():
+        print(f"{name:>26} {n:>9} {rate:>11.0f} {world_ms:>17.3f}")
     if args.no_claims:
         return
     seeds = range(args.seeds)
