@@ -32,5 +32,8 @@ lint: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py
 
+notebooks: $(STAMP)
+	cd notebooks && ../$(BIN)/jupytext --update --to ipynb 0*.py
+
 clean-venv:
 	rm -rf $(VENV)

@@ -37,7 +37,7 @@ class RobotGeometry:
     """Sizes (m), masses (kg), limits (rad, rad/s, N m) of AMOEBA-I as modelled here.
 
     The paper gives no dimensions; these are chosen for a tracked rescue robot of this class
-    (module 0.56 m long, about 75 kg in all) and are the single source of every size used by
+    (module 0.56 m long, 79.2 kg in all) and are the single source of every size used by
     the URDF, the footprints and the drive mapping.
     """
 

@@ -6,8 +6,8 @@ import argparse
 import json
 
 EPILOG = """examples:
-  amoeba-bullet run --scene narrow-gap --planner shape-shifting --seed 1 --out out/run1
-  amoeba-bullet run --scene narrow-gap --planner fixed --config T --engine planar --out out/r2
+  amoeba-bullet run --scene narrow-passage --planner shape-shifting --seed 1 --out out/run1
+  amoeba-bullet run --scene narrow-passage --planner fixed --config T --engine planar --out out/r2
   amoeba-bullet run --scene my.yaml --planner shape-shifting --param c3=24 --param d_s=0.12 \\
       --max-time 600 --gif --out out/r3
 
