@@ -2,12 +2,15 @@
 
 import json
 import os
+import re
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
 from amoeba_bullet.cli import build_parser
+from amoeba_bullet.scene import preset_names
 
 CLI = [sys.executable, "-m", "amoeba_bullet.cli"]
 
@@ -23,6 +26,30 @@ def test_every_command_has_help_with_examples():
             "export-cloud"} <= set(sub.choices)
     for name, p in sub.choices.items():
         assert "example" in (p.epilog or ""), name
+
+
+def test_examples_name_only_existing_presets_and_options():
+    """Every ``--scene NAME`` in the help examples and the README's command block is a preset
+    (or a YAML path), and every option an example uses is one its command accepts."""
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.dest == "command")
+    readme = (Path(__file__).parent.parent / "README.md").read_text()
+    block = readme.split("## Commands", 1)[1].split("```", 2)[1]
+    texts = [p.epilog or "" for p in sub.choices.values()] + [block]
+    for text in texts:
+        for line in text.replace("\\\n", " ").splitlines():
+            m = re.search(r"amoeba-bullet (\S+)(.*)", line.split("#")[0])
+            if not m or m.group(1) not in sub.choices:
+                continue
+            command = sub.choices[m.group(1)]
+            if m.group(1) == "scene":
+                command = next(a for a in command._actions
+                               if a.dest == "scene_command").choices["generate"]
+            known = {o for a in command._actions for o in a.option_strings}
+            for opt in re.findall(r"(?<!\S)(--[a-z][a-z-]*)", m.group(2)):
+                assert opt in known, f"{line.strip()}: {opt} is not an option"
+            for scene in re.findall(r"--scene (\S+)", line):
+                assert scene.endswith((".yaml", ".yml")) or scene in preset_names(), line
 
 
 def test_configs_json_lists_nine_with_footprints():
