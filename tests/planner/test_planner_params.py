@@ -64,3 +64,14 @@ def test_readme_parameter_table_lists_every_field():
     text = (Path(__file__).resolve().parents[2] / "planner" / "README.md").read_text()
     missing = [f.name for f in dataclasses.fields(PlannerParams) if f"`{f.name}`" not in text]
     assert not missing, f"planner/README.md parameter table lacks {missing}"
+
+
+def test_readme_lists_every_transition_reason():
+    from pathlib import Path
+
+    from planner.observation import Reason
+
+    text = (Path(__file__).resolve().parents[2] / "planner" / "README.md").read_text()
+    listed = text.split("reasons are", 1)[1].split("\n\n", 1)[0]
+    missing = [r.value for r in Reason if f"`{r.value}`" not in listed]
+    assert not missing, f"planner/README.md's list of transition reasons lacks {missing}"
