@@ -234,6 +234,8 @@ def test_params_validation():
         ScannerParams(range_min_m=5.0, range_max_m=1.0)
     with pytest.raises(UserInputError, match="noise_std_m"):
         ScannerParams(noise_std_m=-1.0)
+    with pytest.raises(UserInputError, match=r"hit_bodies: expected True or False \(got 'yes'\)"):
+        ScannerParams(hit_bodies="yes")
     assert ScannerParams(rate_hz=20).period_s == 0.05
     assert len(ScannerParams(beams=10, layers=3).directions()) == 30
 
