@@ -5,8 +5,9 @@
    repeats, the overhead as their ratio and as the median difference of each pair (what the
    wrapper adds: the sensor pose, ray ends, reading the result tuples, ranges, points in
    both frames and the planar points). The raw call's result is dropped unread. Then the
-   simulation's scanner on the robot in "d", which looks through the robot by its collision
-   filter group in one cast, and the same scanner re-casting past the robot instead.
+   same 360 rays in an empty world: pybullet's own cost per call, part of every raw figure.
+   Then the simulation's scanner on the robot in "d", which looks through the robot by its
+   collision filter group in one cast, and the same scanner re-casting past the robot.
 2. Physics step time of a robot-like body (a 0.9 x 0.6 m chassis on 6 wheels) driving over
    a rubble field whose concrete chunks are convex pieces vs concave triangle meshes.
 
@@ -88,6 +89,21 @@ def bench_scans(repeats: int) -> None:
             scanner = LaserScanner(cid, ScannerParams(beams=360, layers=layers, threads=threads))
             compare_row(label, cid, scanner, repeats, pose)
     p.disconnect(cid)
+    # pybullet's own cost per call (parsing the rays, building the result tuples), with no
+    # body to hit: part of every raw figure above
+    empty = p.connect(p.DIRECT)
+    scanner = LaserScanner(empty, ScannerParams(beams=360))
+    frame = scanner.sensor_frame(pose)
+    dirs = scanner.params.directions() @ frame[:3]
+    start, end = frame[3] + dirs * 0.05, frame[3] + dirs * 10.0
+    for threads in (0, 1):
+        t = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            p.rayTestBatch(start, end, numThreads=threads, physicsClientId=empty)
+            t.append(time.perf_counter() - t0)
+        print(f"{'360 rays, empty world':>26} {threads:>7} {1e3 * statistics.median(t):8.3f}")
+    p.disconnect(empty)
     # the simulation's scanner on the robot (8 x 360, 20 degrees down to level) in "d": the
     # robot looked through by its collision group in one cast, or by casting again
     from amoeba_bullet.simulation import Simulation
