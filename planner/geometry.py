@@ -90,9 +90,6 @@ def to_local(points: np.ndarray, positions: np.ndarray, headings: np.ndarray) ->
     return local.real, local.imag
 
 
-local_frames = to_local
-
-
 def box_excess(local: np.ndarray, footprint: Footprint, extend_back_m=None) -> tuple:
     """Per-axis excesses (qx, qy) = (|x - cx| - hx, |y - cy| - hy) of local points over the
     footprint's rectangle (centre (cx, cy) = its offset), each shaped like ``local``.
@@ -172,17 +169,6 @@ def local_distance(points, positions, headings, footprint, extend_back_m=0.0):
     local = placed(_z(points), positions, headings)
     qx, qy = box_excess(local, footprint, extend_back_m)
     return _signed_box_distance(qx, qy), local.imag
-
-
-def distance_from_local(xl: np.ndarray, yl: np.ndarray, footprint: Footprint) -> np.ndarray:
-    """The signed distance table of :func:`rectangle_signed_distance` from local frames."""
-    hx, hy = footprint.half_extent_m
-    ox, oy = footprint.offset_m
-    qx = np.abs(xl - ox)
-    qx -= hx
-    qy = np.abs(yl - oy)
-    qy -= hy
-    return _signed_box_distance(qx, qy)
 
 
 def rectangle_signed_distance(

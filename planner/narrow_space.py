@@ -16,7 +16,6 @@ from planner.footprint import Footprint, FootprintCatalogue
 from planner.geometry import (
     Placement,
     PointView,
-    distance_from_local,
     excess,
     footprint_clearance,
     min_box_distance,
@@ -69,28 +68,15 @@ def shape_fits(points: np.ndarray, position: np.ndarray, heading: float,
 
 def _shape_fits(points, position, heading, cand_positions, cand_headings, turns, footprint,
                 params, motion_headings=None, reconfigure_from=None, sweep=None,
-                also_without_sweep=False, frames=None):
+                also_without_sweep=False):
     """:func:`shape_fits`, plus (with ``also_without_sweep``) the candidates that pass
     everything except the sweep envelope at q_{i-1} (else None). The motion check, the
     dearest part, is made only for candidates passing the cheap tests (both sides > d_s, the
     paper's sum, A_d free), which every admissible motion must pass anyway."""
     if motion_headings is None:
         motion_headings = cand_headings
-    pruned = frames is not None and len(points) > 0
-    if pruned:
-        # from precomputed local frames of the points within R_Y + d_s of the candidates:
-        # exact for the thresholds below (a farther point is farther than d_s from R_Y)
-        xl, yl, _ = frames
-        if xl.shape[1]:
-            table = distance_from_local(xl, yl, footprint)
-            lside = yl > footprint.offset_m[1]
-            left = np.where(lside, table, np.inf).min(axis=1)
-            right = np.where(lside, np.inf, table).min(axis=1)
-        else:
-            left = right = np.full(len(cand_positions), np.inf)
-    else:
-        left, right = side_clearances(points, cand_positions, cand_headings, footprint,
-                                      params.clearance_metric)
+    left, right = side_clearances(points, cand_positions, cand_headings, footprint,
+                                  params.clearance_metric)
     paper_ok = left + right >= params.safe_distance_m
     pre = paper_ok & (np.minimum(left, right) > params.safe_distance_m)
     if pre.any():
@@ -98,11 +84,6 @@ def _shape_fits(points, position, heading, cand_positions, cand_headings, turns,
         idx = np.flatnonzero(pre)
         pre[idx] = ~points_in_region(points, cand_positions[idx], motion_headings[idx],
                                      l_a, b_a)
-    if pruned and pre.any():  # the exact sides (D_k) of the candidates still in
-        idx = np.flatnonzero(pre)
-        left, right = left.copy(), right.copy()
-        left[idx], right[idx] = side_clearances(points, cand_positions[idx],
-                                                cand_headings[idx], footprint)
     ok = np.zeros(len(pre), dtype=bool)
     idx = np.flatnonzero(pre)
     if len(idx):
