@@ -13,18 +13,23 @@ The sweep file (YAML)::
     params: {c3: [12, 16], d_s: [0.1]}        # grid: every combination is run
     max_time_s: 600                           # optional budgets
     max_decisions: 600
+    workers: 2                                # optional; --workers overrides it
 
 Every line of ``results.jsonl`` has the fields of ``result.json`` plus ``run_key`` and the
-sweep keys (``scene``, ``planner``, ``seed``, ``engine`` and the grid values under
-``grid``). Only the parent process writes the file, one whole line per finished run, so a
-killed batch loses at most the runs in flight; running the same command again skips every
-``run_key`` already in the file.
+sweep keys (``scene``, ``scene_label``, ``planner``, ``seed``, ``engine`` and the grid
+values under ``grid``). Only the parent process writes the file, one whole line per
+finished run, so a killed batch loses at most the runs in flight; running the same command
+again skips every ``run_key`` already in the file. The key holds everything that decides a
+run (a scene file by name and content digest, planner, seed, engine, grid values, start
+configuration, budgets), so changing any of them runs again instead of reusing old lines.
 """
 
 from __future__ import annotations
 
+import hashlib
 import itertools
 import json
+import math
 import os
 from pathlib import Path
 
@@ -72,12 +77,24 @@ def check_spec(spec: dict, base_dir: Path = Path(".")) -> dict:
         if not candidate.is_absolute() and (base_dir / candidate).is_file():
             candidate = base_dir / candidate
             resolved.append(str(candidate.resolve()))
-        else:
+            continue
+        try:
             resolved.append(str(resolve_scene(str(s))))
+        except UserInputError:
+            from amoeba_bullet.scene.presets import preset_names
+
+            raise UserInputError(
+                f"sweep file: scenes entry {s!r} is neither a scene file (paths are relative "
+                f"to the sweep file's folder) nor a preset; presets: "
+                f"{', '.join(preset_names())}") from None
+    _no_duplicates("scenes", [str(Path(r).resolve()) for r in resolved], scenes)
     out["scenes"] = resolved
+    out["scene_names"] = [str(s) for s in scenes]
     for g in gen:
-        if not isinstance(g, int):
-            raise UserInputError(f"sweep file: generator_seeds entry {g!r} is not an integer")
+        if isinstance(g, bool) or not isinstance(g, int) or g < 0:
+            raise UserInputError(f"sweep file: generator_seeds entry {g!r} is not an integer "
+                                 ">= 0")
+    _no_duplicates("generator_seeds", gen)
     planners = spec.get("planners")
     if not planners or not isinstance(planners, list):
         raise UserInputError("sweep file: 'planners' must be a non-empty list")
@@ -85,14 +102,35 @@ def check_spec(spec: dict, base_dir: Path = Path(".")) -> dict:
         if name not in planner_pkg.PLANNER_NAMES:
             raise UserInputError(f"sweep file: unknown planner {name!r}; valid planners are "
                                  f"{', '.join(planner_pkg.PLANNER_NAMES)}")
+    _no_duplicates("planners", planners)
     seeds = spec.get("seeds", 1)
-    if isinstance(seeds, int) and seeds >= 1:
+    if _is_int(seeds) and seeds >= 1:
         out["seeds"] = list(range(seeds))
-    elif isinstance(seeds, list) and seeds and all(isinstance(s, int) for s in seeds):
+    elif isinstance(seeds, list) and seeds and all(_is_int(s) and s >= 0 for s in seeds):
+        _no_duplicates("seeds", seeds)
         out["seeds"] = seeds
     else:
         raise UserInputError(f"sweep file: 'seeds' {seeds!r} must be a count >= 1 or a list "
-                             "of integers")
+                             "of integers >= 0")
+    for key, default, kind, low in (("max_time_s", 600.0, "a number", 0.0),
+                                    ("max_decisions", 600, "an integer", 0),
+                                    ("workers", None, "an integer", 0)):
+        value = spec.get(key, default)
+        if value is None:
+            continue
+        number = _is_int(value) or (kind == "a number" and isinstance(value, float)
+                                    and math.isfinite(value))
+        if not number or value <= low:
+            raise UserInputError(f"sweep file: {key} {value!r}: expected {kind} > {low:g}")
+        out[key] = value
+    cfg = spec.get("configuration")
+    if cfg is not None:
+        from amoeba_bullet.configurations import default_catalogue
+
+        names = default_catalogue().names
+        if cfg not in names:
+            raise UserInputError(f"sweep file: configuration {cfg!r}; valid names are "
+                                 f"{', '.join(names)}")
     engine = spec.get("engine", "planar")
     if engine not in ("bullet", "planar"):
         raise UserInputError(f"sweep file: engine {engine!r}; expected bullet or planar")
@@ -103,6 +141,9 @@ def check_spec(spec: dict, base_dir: Path = Path(".")) -> dict:
     grid = {}
     for key, values in params.items():
         values = values if isinstance(values, list) else [values]
+        if not values:
+            raise UserInputError(f"sweep file: params {key!r} has no values")
+        _no_duplicates(f"params {key!r}", [json.dumps(v) for v in values], values)
         grid[str(key)] = values
     from planner.params import PlannerParams
 
@@ -115,6 +156,30 @@ def check_spec(spec: dict, base_dir: Path = Path(".")) -> dict:
     return out
 
 
+def _is_int(value) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _no_duplicates(key: str, values: list, shown: list | None = None) -> None:
+    """Raise naming the first entry of ``key`` listed twice (``shown``: how to name it)."""
+    seen = set()
+    for i, value in enumerate(values):
+        if value in seen:
+            name = (shown or values)[i]
+            raise UserInputError(f"sweep file: {key} lists {name!r} twice; each run must be "
+                                 "distinct")
+        seen.add(value)
+
+
+def _scene_digest(path: str) -> str:
+    """First 16 hex digits of the scene file's SHA-256: two files of the same name are two
+    scenes, and an edited file is a new one."""
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
+    except OSError as exc:
+        raise UserInputError(f"sweep file: cannot read scene {path!r} ({exc.strerror})") from None
+
+
 def _grid(grid: dict) -> list[dict]:
     keys = sorted(grid)
     return [dict(zip(keys, vals, strict=True))
@@ -122,22 +187,33 @@ def _grid(grid: dict) -> list[dict]:
 
 
 def expand(spec: dict) -> list[dict]:
-    """Every run of the sweep, in a stable order, each with a unique ``run_key``."""
-    scene_refs = [("file", s) for s in spec["scenes"]] + [
-        ("generated", g) for g in spec.get("generator_seeds") or []]
-    runs = []
-    for (kind, ref), planner, seed, combo in itertools.product(
+    """Every run of the sweep, in a stable order, each with a unique ``run_key``.
+
+    The key names what decides a run's result: the scene (a file by its name and the
+    digest of its content, so the key survives moving the files; a generated building by
+    its seed), planner, seed, engine, grid values, start configuration and the budgets.
+    ``scene_label`` is the scene as the sweep file names it (for the summary)."""
+    names = spec.get("scene_names") or [Path(s).name for s in spec["scenes"]]
+    scene_refs = [("file", s, label, [Path(s).name, _scene_digest(s)])
+                  for s, label in zip(spec["scenes"], names, strict=True)]
+    scene_refs += [("generated", g, f"building-{g}", g)
+                   for g in spec.get("generator_seeds") or []]
+    runs, seen = [], {}
+    for (kind, ref, label, ident), planner, seed, combo in itertools.product(
             scene_refs, spec["planners"], spec["seeds"], _grid(spec["params"])):
-        run = {"scene_ref": [kind, ref], "planner": planner, "seed": seed,
-               "engine": spec["engine"], "grid": combo,
+        run = {"scene_ref": [kind, ref], "scene_label": label, "planner": planner,
+               "seed": seed, "engine": spec["engine"], "grid": combo,
                "configuration": spec.get("configuration"),
                "max_time_s": float(spec.get("max_time_s", 600.0)),
                "max_decisions": int(spec.get("max_decisions", 600))}
-        key = {k: run[k] for k in ("scene_ref", "planner", "seed", "engine", "grid",
-                                   "configuration")}
-        if kind == "file":
-            key["scene_ref"] = [kind, Path(ref).name]
+        key = {k: run[k] for k in ("planner", "seed", "engine", "grid", "configuration",
+                                   "max_time_s", "max_decisions")}
+        key["scene_ref"] = [kind, ident]
         run["run_key"] = json.dumps(key, sort_keys=True)
+        if run["run_key"] in seen:
+            raise UserInputError(f"sweep file: scenes {seen[run['run_key']]!r} and {label!r} "
+                                 "are identical scene files; list one of them")
+        seen[run["run_key"]] = label
         runs.append(run)
     return runs
 
@@ -188,7 +264,7 @@ def execute_run(run: dict, generated_dir: str | None = None) -> dict:
         sim.run()
         result = sim.result()
     result.update(run_key=run["run_key"], grid=run["grid"], scene_ref=run["scene_ref"],
-                  worker_pid=os.getpid())
+                  scene_label=run["scene_label"], worker_pid=os.getpid())
     return result
 
 
@@ -258,7 +334,7 @@ def run_batch(spec: dict, out_dir: str | os.PathLike, workers: int = 2,
 
         try:
             client = Client(scheduler, timeout=f"{connect_timeout_s}s")
-        except (OSError, TimeoutError) as exc:
+        except (OSError, TimeoutError, ValueError) as exc:  # unreachable or malformed
             raise UserInputError(f"--scheduler {scheduler!r}: cannot connect ({exc})") from None
         try:
             futures = [client.submit(execute_run, r, gen_dir, key=f"run-{i}-{os.getpid()}",
@@ -282,7 +358,8 @@ def run_batch(spec: dict, out_dir: str | os.PathLike, workers: int = 2,
     if bar is not None:
         bar.close()
     keys = {r["run_key"] for r in runs}
-    rows = summarise([row for k, row in done.items() if k in keys])
+    rows = summarise([row for k, row in done.items() if k in keys],
+                     by=("scene_label", "planner", "grid"))
     write_summary(rows, out)
     return {"runs": len(runs), "skipped": len(runs) - len(todo), "ran": finished,
             "results": str(results_path), "summary": rows}

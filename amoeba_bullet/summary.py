@@ -1,5 +1,6 @@
 """Tables over many runs: success rate, path length, ratio to the oracle, reconfigurations and
-boundary following per planner, mean and spread; written as markdown and CSV."""
+boundary following per planner (a batch: per scene, planner and grid point), mean and
+spread; written as markdown and CSV."""
 
 from __future__ import annotations
 
@@ -21,14 +22,31 @@ def _stats(values: list[float]) -> tuple[float, float]:
     return float(np.mean(vals)), float(np.std(vals))
 
 
-def summarise(results: list[dict], by: str = "planner") -> list[dict]:
-    """One row per value of ``by`` (default: planner). Path lengths and oracle ratios are
-    over the runs that reached the goal."""
-    groups: dict[str, list[dict]] = {}
+def _params_label(grid) -> str:
+    return ", ".join(f"{k}={v}" for k, v in sorted((grid or {}).items()))
+
+
+def _group_value(result: dict, field: str) -> str:
+    if field == "grid":
+        return _params_label(result.get("grid"))
+    if field == "scene_label":  # lines written before the label existed: the scene name
+        return str(result.get("scene_label", result.get("scene")))
+    return str(result.get(field))
+
+
+def summarise(results: list[dict], by: str | tuple[str, ...] = "planner") -> list[dict]:
+    """One row per value of ``by`` (default: planner), or per combination of the fields in
+    a tuple such as ``("scene_label", "planner", "grid")`` (a batch: one row per scene,
+    planner and grid point; the rows then also carry ``scene`` and ``params``). Path
+    lengths and oracle ratios are over the runs that reached the goal."""
+    fields = (by,) if isinstance(by, str) else tuple(by)
+    groups: dict[tuple, list[dict]] = {}
     for r in results:
-        groups.setdefault(str(r.get(by)), []).append(r)
+        groups.setdefault(tuple(_group_value(r, f) for f in fields), []).append(r)
     rows = []
-    for name, rs in groups.items():
+    for key, rs in groups.items():
+        labels = dict(zip(fields, key, strict=True))
+        name = labels.get("planner", key[0])
         ok = [r for r in rs if r["status"] == "reached"]
         pl = _stats([r["path_length_m"] for r in ok])
         ratio = _stats([r["path_length_m"] / r["oracle_length_m"] for r in ok
@@ -44,6 +62,10 @@ def summarise(results: list[dict], by: str = "planner") -> list[dict]:
             "decisions": _stats([float(r["decisions"]) for r in rs])[0],
             "wall_time_s": _stats([float(r["wall_time_s"]) for r in rs])[0],
         })
+        if "scene_label" in labels:
+            rows[-1]["scene"] = labels["scene_label"]
+        if "grid" in labels:
+            rows[-1]["params"] = labels["grid"]
     return rows
 
 
@@ -53,13 +75,21 @@ def _fmt(v) -> str:
     return str(v)
 
 
+def _label_columns(rows: list[dict]) -> list[str]:
+    """The grouping columns the rows carry (a batch's scene and params)."""
+    return [c for c in ("scene", "params") if any(c in r for r in rows)]
+
+
 def markdown_table(rows: list[dict]) -> str:
-    head = ("| planner | runs | success | path length (m) | / oracle | reconfigurations "
+    extra = _label_columns(rows)
+    head = ("| " + "".join(f"{c} | " for c in extra)
+            + "planner | runs | success | path length (m) | / oracle | reconfigurations "
             "| boundary-following decisions |")
-    lines = [head, "|---|---:|---:|---:|---:|---:|---:|"]
+    lines = [head, "|" + "---|" * len(extra) + "---|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
+        labels = "".join(f"{r.get(c, '') or '-'} | " for c in extra)
         lines.append(
-            f"| {r['planner']} | {r['runs']} | {r['success_rate']:.0%} "
+            f"| {labels}{r['planner']} | {r['runs']} | {r['success_rate']:.0%} "
             f"| {_fmt(r['path_length_m'])} ± {_fmt(r['path_length_std_m'])} "
             f"| {_fmt(r['oracle_ratio'])} ± {_fmt(r['oracle_ratio_std'])} "
             f"| {_fmt(r['reconfigurations'])} ± {_fmt(r['reconfigurations_std'])} "
@@ -74,8 +104,9 @@ def write_summary(rows: list[dict], out_dir: Path, stem: str = "summary") -> dic
     md.write_text(markdown_table(rows), encoding="utf-8")
     path_csv = out_dir / f"{stem}.csv"
     with path_csv.open("w", newline="", encoding="utf-8") as f:
-        w = csv.DictWriter(f, fieldnames=list(COLUMNS))
+        columns = _label_columns(rows) + list(COLUMNS)
+        w = csv.DictWriter(f, fieldnames=columns)
         w.writeheader()
         for r in rows:
-            w.writerow({k: r[k] for k in COLUMNS})
+            w.writerow({k: r.get(k, "") for k in columns})
     return {"markdown": md, "csv": path_csv}

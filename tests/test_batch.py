@@ -123,3 +123,112 @@ def test_unreachable_scheduler_is_a_clear_error(tmp_path):
     with pytest.raises(UserInputError, match="--scheduler"):
         run_batch(spec, tmp_path / "x", scheduler="tcp://127.0.0.1:1", progress=False,
                   connect_timeout_s=2)
+
+
+@pytest.mark.parametrize("change, match", [
+    ({"max_decisions": "abc"}, "max_decisions 'abc': expected an integer > 0"),
+    ({"max_decisions": 0}, "max_decisions 0"),
+    ({"max_time_s": [1]}, r"max_time_s \[1\]: expected a number > 0"),
+    ({"max_time_s": -5}, "max_time_s -5"),
+    ({"workers": 0}, "workers 0"),
+    ({"configuration": "Q"}, "configuration 'Q'"),
+    ({"planners": ["fixed", "fixed"]}, "planners lists 'fixed' twice"),
+    ({"seeds": [0, 0]}, "seeds lists 0 twice"),
+    ({"params": {"c3": [12, 12]}}, "params 'c3' lists 12 twice"),
+    ({"scenes": ["narrow-passage", "narrow-passage"]}, "lists 'narrow-passage' twice"),
+    ({"generator_seeds": [-1]}, "generator_seeds entry -1"),
+])
+def test_bad_budgets_and_duplicates_are_clear_errors(change, match):
+    with pytest.raises(UserInputError, match=match):
+        check_spec({**SPEC, **change})
+
+
+def test_a_bad_scene_entry_names_the_sweep_entry(tmp_path):
+    path = _write_spec(tmp_path, {**SPEC, "scenes": ["nope.yaml"]})
+    with pytest.raises(UserInputError, match="sweep file: scenes entry 'nope.yaml'") as exc:
+        load_spec(path)
+    assert "--scene" not in str(exc.value)
+
+
+def _two_scene_files(tmp_path: Path) -> list[str]:
+    """Two small scene files of the same name in two folders, with different goals."""
+    import yaml
+
+    paths = []
+    for folder, gx in (("a", 5.0), ("b", 4.5)):
+        (tmp_path / folder).mkdir()
+        scene = {"name": "s", "size": [6.0, 4.0], "boundary": {"height": 1.0, "thickness": 0.2},
+                 "start": {"xy": [1.0, 2.0], "yaw_deg": 0}, "goal": {"xy": [gx, 2.0]},
+                 "boxes": [{"center": [3.0, 0.8, 0.3], "size": [0.4, 0.4, 0.6]}]}
+        (tmp_path / folder / "s.yaml").write_text(yaml.safe_dump(scene))
+        paths.append(f"{folder}/s.yaml")
+    return paths
+
+
+def test_scene_files_of_the_same_name_are_two_scenes(tmp_path):
+    spec = {**SPEC, "scenes": _two_scene_files(tmp_path), "planners": ["fixed"], "seeds": 1,
+            "params": {}, "max_decisions": 5}
+    info = run_batch(load_spec(_write_spec(tmp_path, spec)), tmp_path / "out", workers=1,
+                     progress=False)
+    assert info["runs"] == 2 and info["ran"] == 2
+    assert len(read_done(tmp_path / "out" / "results.jsonl")) == 2
+    assert sorted(r["scene"] for r in info["summary"]) == ["a/s.yaml", "b/s.yaml"]
+    table = (tmp_path / "out" / "summary.md").read_text()
+    assert "a/s.yaml" in table and "b/s.yaml" in table
+
+
+def test_identical_scene_files_are_refused(tmp_path):
+    a, b = _two_scene_files(tmp_path)
+    (tmp_path / b).write_text((tmp_path / a).read_text())
+    spec = {**SPEC, "scenes": [a, b]}
+    with pytest.raises(UserInputError, match="'a/s.yaml' and 'b/s.yaml' are identical"):
+        expand(load_spec(_write_spec(tmp_path, spec)))
+
+
+def test_changed_budget_or_scene_runs_again(tmp_path):
+    spec = {**SPEC, "scenes": _two_scene_files(tmp_path)[:1], "planners": ["fixed"],
+            "seeds": 1, "params": {}, "max_decisions": 5}
+    out = tmp_path / "out"
+    assert run_batch(load_spec(_write_spec(tmp_path, spec)), out, workers=1,
+                     progress=False)["ran"] == 1
+    again = run_batch(load_spec(_write_spec(tmp_path, {**spec, "max_decisions": 6})), out,
+                      workers=1, progress=False)
+    assert again["ran"] == 1 and again["skipped"] == 0
+    scene = tmp_path / "a" / "s.yaml"
+    scene.write_text(scene.read_text() + "# edited\n")
+    edited = run_batch(load_spec(_write_spec(tmp_path, spec)), out, workers=1, progress=False)
+    assert edited["ran"] == 1
+    assert len(read_done(out / "results.jsonl")) == 3  # nothing written before is lost
+
+
+def test_summary_has_a_row_per_grid_point(tmp_path):
+    spec = check_spec({**SPEC, "planners": ["fixed"], "seeds": 1, "max_decisions": 5})
+    info = run_batch(spec, tmp_path / "out", workers=1, progress=False)
+    assert sorted(r["params"] for r in info["summary"]) == ["c3=12", "c3=16"]
+    assert all(r["runs"] == 1 for r in info["summary"])
+    header = (tmp_path / "out" / "summary.csv").read_text().splitlines()[0]
+    assert header.startswith("scene,params,planner,runs")
+
+
+def test_malformed_scheduler_address_is_a_clear_error(tmp_path):
+    spec = check_spec({**SPEC, "seeds": 1, "planners": ["fixed"], "params": {}})
+    with pytest.raises(UserInputError, match="--scheduler 'foo'"):
+        run_batch(spec, tmp_path / "x", scheduler="foo", progress=False, connect_timeout_s=2)
+
+
+def test_sweep_workers_key_is_used(tmp_path, monkeypatch):
+    import amoeba_bullet.batch as batch
+    from amoeba_bullet.cli import main
+
+    seen = {}
+
+    def fake_run_batch(spec, out, workers, scheduler):
+        seen["workers"] = workers
+        return {"summary": [], "runs": 0}
+
+    monkeypatch.setattr(batch, "run_batch", fake_run_batch)
+    path = _write_spec(tmp_path, {**SPEC, "workers": 3})
+    assert main(["batch", str(path), "--out", str(tmp_path / "o")]) == 0
+    assert seen["workers"] == 3
+    assert main(["batch", str(path), "--out", str(tmp_path / "o"), "--workers", "1"]) == 0
+    assert seen["workers"] == 1

@@ -33,8 +33,9 @@ def register(sub) -> None:
         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("spec", help="sweep file (YAML)")
     ap.add_argument("--out", required=True, help="output folder")
-    ap.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1),
-                    help="local worker processes (default: 2 or the number of cores)")
+    ap.add_argument("--workers", type=int, default=None,
+                    help="local worker processes (default: the sweep file's 'workers', "
+                    "else 2 or the number of cores if fewer)")
     ap.add_argument("--scheduler", default=None, metavar="ADDRESS",
                     help="address of a Dask distributed scheduler to run on instead")
     ap.set_defaults(func=run)
@@ -45,10 +46,11 @@ def run(args) -> int:
     from amoeba_bullet.errors import UserInputError
     from amoeba_bullet.summary import markdown_table
 
-    if args.workers < 1:
+    if args.workers is not None and args.workers < 1:
         raise UserInputError(f"--workers {args.workers}: expected at least 1")
     spec = load_spec(args.spec)
-    info = run_batch(spec, args.out, workers=args.workers, scheduler=args.scheduler)
+    workers = args.workers or spec.get("workers") or min(2, os.cpu_count() or 1)
+    info = run_batch(spec, args.out, workers=workers, scheduler=args.scheduler)
     print(markdown_table(info["summary"]))
     info.pop("summary")
     print(json.dumps(info))
