@@ -114,3 +114,34 @@ def test_start_and_goal_across_a_d_gap():
 def test_start_goal_option_is_checked():
     with pytest.raises(UserInputError, match="start_goal"):
         generate_building(1, start_goal="diagonal")
+
+
+def test_the_openings_asked_for_are_placed_when_the_walls_allow():
+    for seed in range(12):  # with the defaults (3 x 2 rooms) every opening gets a wall
+        _, meta = generate_building(seed)
+        kinds = [g["kind"] for g in meta.gaps]
+        assert meta.openings == {"d_gap": [2, 2], "narrow": [1, 1]}, seed
+        assert kinds.count("d_gap") == 2 and kinds.count("narrow") == 1, seed
+        assert meta.shortfall() is None
+        assert "d" in meta.reachable_by
+
+
+def test_too_few_walls_for_the_openings_is_reported(tmp_path):
+    # 2 x 2 rooms have four interior walls; three hold the doorways of a spanning tree
+    _, meta = generate_building(1, **SMALL, d_only_rooms=0, n_d_gaps=2, n_narrow_gaps=1)
+    kinds = [g["kind"] for g in meta.gaps]
+    placed = {k: meta.openings[k][0] for k in meta.openings}
+    assert placed == {"d_gap": kinds.count("d_gap"), "narrow": kinds.count("narrow")}
+    assert sum(placed.values()) == 1
+    line = meta.shortfall()
+    assert line is not None and "\n" not in line and "--rooms" in line
+    written = write_building(*generate_building(1, **SMALL, d_only_rooms=0, n_d_gaps=2),
+                             tmp_path, png=False)
+    import json
+
+    assert json.loads(written["metadata"].read_text())["openings"]["d_gap"][1] == 2
+
+
+def test_fewer_d_gaps_than_d_only_rooms_is_refused():
+    with pytest.raises(UserInputError, match="n_d_gaps: 0 is fewer than d_only_rooms 1"):
+        generate_building(1, n_d_gaps=0, d_only_rooms=1)

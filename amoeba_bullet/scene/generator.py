@@ -12,6 +12,12 @@ Each wall between two adjacent rooms gets one opening kind:
 * ``solid`` - no opening; ``n_collapsed_walls`` of these have a broken section (a low, jagged
   stub with debris).
 
+Walls are given out in that order: the doorways, a d-gap into each d-only room, d-gaps
+between ordinary rooms, the narrow gaps, then (while ``n_d_gaps`` is not reached) second
+d-gaps into d-only rooms. A grid of rooms with too few interior walls gets fewer openings
+than asked; ``BuildingMetadata.openings`` records placed and asked, and
+``BuildingMetadata.shortfall()`` says it in one line.
+
 Then: leaning slabs against walls (their low end blocks the body band, the high part not),
 flat slabs on posts leaving low overhangs the robot passes under, and rubble fields of cinder
 blocks (0.41 x 0.20 x 0.20 m), lumber (0.61 to 2.44 x 0.10 x 0.05 m) and concrete chunks
@@ -106,6 +112,11 @@ class BuildingParams:
             )
         if self.start_goal == "across_d_gap" and self.n_d_gaps < 1:
             raise UserInputError("start_goal: 'across_d_gap' needs n_d_gaps >= 1")
+        if int(self.n_d_gaps) < int(self.d_only_rooms):
+            raise UserInputError(
+                f"n_d_gaps: {self.n_d_gaps} is fewer than d_only_rooms {self.d_only_rooms}; "
+                "each d-only room is entered through a d-gap of its own"
+            )
         if self.start_goal_distance_m <= 0:
             raise UserInputError(
                 f"start_goal_distance_m: expected a distance > 0 m "
@@ -170,11 +181,25 @@ class BuildingMetadata:
     thresholds: dict
     grid_resolution_m: float
     grid: np.ndarray = field(repr=False)
+    #: {"d_gap": [placed, asked], "narrow": [placed, asked]}: an opening needs an interior
+    #: wall of its own, so a small grid of rooms can hold fewer than asked
+    openings: dict = field(default_factory=dict)
 
     def to_json_dict(self) -> dict:
         d = {k: v for k, v in asdict(self).items() if k != "grid"}
         d["grid_shape"] = list(self.grid.shape)
         return d
+
+    def shortfall(self) -> str | None:
+        """One line saying which openings got fewer walls than asked, or None."""
+        names = {"d_gap": "d-gaps", "narrow": "narrow gaps"}
+        short = [f"{placed} of {asked} {names.get(kind, kind)}"
+                 for kind, (placed, asked) in sorted(self.openings.items()) if placed < asked]
+        if not short:
+            return None
+        return ("placed " + " and ".join(short) + ": each opening needs an interior wall "
+                "of its own, and the others hold the doorways that keep every ordinary room "
+                "reachable; ask for more rooms (--rooms) or fewer openings")
 
 
 def _r(x: float) -> float:
@@ -404,7 +429,7 @@ def generate_building(seed: int, **params) -> tuple[Scene, BuildingMetadata]:
         if options:
             kinds[options[0]] = "d_gap"
             n_d += 1
-    for s in order:
+    for s in order:  # further d-gaps: short cuts between ordinary rooms
         if n_d >= prm.n_d_gaps:
             break
         a, b = segments[s][0], segments[s][1]
@@ -418,6 +443,14 @@ def generate_building(seed: int, **params) -> tuple[Scene, BuildingMetadata]:
         if kinds[s] == "solid":
             kinds[s] = "narrow"
             n_narrow += 1
+    for s in order:  # walls left: second entrances to d-only rooms (still "d" only)
+        if n_d >= prm.n_d_gaps:
+            break
+        if kinds[s] == "solid":
+            kinds[s] = "d_gap"
+            n_d += 1
+    # what was asked for and what the interior walls had room for
+    openings = {"d_gap": [n_d, int(prm.n_d_gaps)], "narrow": [n_narrow, int(prm.n_narrow_gaps)]}
     solid_left = [s for s in order if kinds[s] == "solid"]
     for s in solid_left[: prm.n_collapsed_walls]:
         kinds[s] = "collapsed"
@@ -707,6 +740,7 @@ def generate_building(seed: int, **params) -> tuple[Scene, BuildingMetadata]:
         grid=grid,
     )
     meta.d_only_rooms = sorted(int(r) for r in d_only)
+    meta.openings = openings
     return scene, meta
 
 
