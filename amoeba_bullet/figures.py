@@ -3,6 +3,7 @@ distance to the goal against decisions (the paper's Fig. 10(b))."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -73,9 +74,15 @@ def path_figure(scene, result: dict, trajectory: list[dict], out: Path,
         pts = np.array([r["xy"] for r in rc])
         ax.scatter(pts[:, 0], pts[:, 1], marker="D", s=60, c="orange", edgecolors="k",
                    zorder=6, label="reconfiguration")
+        anchors: list[list] = []  # [xy, labels so far]: changes at one spot stack
         for r in rc:
-            ax.annotate(f"{r['from']}→{r['to']}", r["xy"], textcoords="offset points",
-                        xytext=(6, 6), fontsize=8)
+            near = next((a for a in anchors if math.dist(a[0], r["xy"]) < 0.3), None)
+            if near is None:
+                near = [r["xy"], 0]
+                anchors.append(near)
+            ax.annotate(f"{r['from']}→{r['to']}", near[0], textcoords="offset points",
+                        xytext=(6, 6 + 10 * near[1]), fontsize=8)
+            near[1] += 1
     dl = result.get("deadlocks", [])
     if dl:
         pts = np.array([d["xy"] for d in dl])
