@@ -194,9 +194,9 @@ print(f"fastest joint motion {rate:.2f} rad/s (limit {geometry.arm_joint_speed} 
 
 # %% [markdown]
 # The front arm unfolds first, then the rear one. Each joint moves at about its speed limit
-# (0.6 rad/s), so 90 degrees take about 2.6 s per arm: the whole change lasts about 5.5 s of
-# simulated time. The footprint measured in physics (from the link poses PyBullet reports)
-# agrees with the one forward kinematics gave:
+# (0.6 rad/s; the set-points move at 95 % of it), so 90 degrees take about 2.75 s per arm:
+# the whole change lasts about 5.5 s of simulated time. The footprint measured in physics
+# (from the link poses PyBullet reports) agrees with the one forward kinematics gave:
 
 # %%
 measured = robot.measured_footprint()
@@ -208,8 +208,8 @@ print(f"measured footprint {measured.length_m:.3f} x {measured.width_m:.3f} m; "
 # ## 4. Rendering the robot in two configurations
 #
 # `pybullet.getCameraImage(..., renderer=ER_TINY_RENDERER)` is the CPU renderer; it works
-# without a display or GPU. Orange is the centre module with the control platform and the
-# laser (blue) on top.
+# without a display or GPU. The three module hulls are orange; the grey box on the centre
+# module is the control platform, with the laser (blue) on top.
 
 # %%
 image_d = render(world, [0.0, 0.0, 0.1])
@@ -252,7 +252,8 @@ print(f"set_twist for 2 s: moved {math.hypot(x1 - x0, y1 - y0):.2f} m (ideal 0.6
 
 # %% [markdown]
 # The open-loop twist shows why the followers close the loop: the tracks slip sideways
-# while turning, so the robot turns much less than an ideal differential drive would.
+# while turning, so the robot turns and moves less than an ideal differential drive would
+# (here about three quarters of the ideal angle).
 
 # %%
 trace = np.array(trace)

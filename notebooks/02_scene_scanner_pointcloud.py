@@ -144,9 +144,12 @@ ax.set_title("generate_building(3): gaps by kind")
 plt.show()
 
 # %% [markdown]
-# Here the goal is reachable by "d" only: every way into the goal's room passes a "d"-only
-# gap, so a robot locked in "T" cannot get there. Another seed gives another building; the
-# same seed always gives the same one.
+# Here the goal is reachable by "d" only, although doorways lead into its room: the goal
+# lies less than 0.3 m from a leaning slab (the block below the star), closer than half the
+# width of "T" (0.54 m). The generator checks reachability on the occupancy grid, where a
+# shape of width b can stand only where no obstacle lies within b / 2. (The room only "d"
+# can enter is the lower left one, behind the "d"-gap.) Another seed gives another
+# building; the same seed always gives the same one.
 #
 # ## 2. Loading a scene into PyBullet
 #

@@ -40,10 +40,16 @@ from matplotlib.patches import Circle, Polygon
 
 from planner import Footprint, FootprintCatalogue, PlannerParams, make_planner
 from planner.boundary_following import DeadlockDetector, tracking_distance
-from planner.geometry import footprint_clearance, rectangle_corners, side_clearances
-from planner.narrow_space import narrow_space_options, region_size
+from planner.geometry import (
+    body_heading,
+    footprint_clearance,
+    rectangle_corners,
+    side_clearances,
+)
+from planner.narrow_space import gap_probes, narrow_space_options, region_size
 from planner.planar_world import run_episode
 from planner.reaching_goal import (
+    Candidates,
     candidate_headings,
     generate_candidates,
     goal_cost,
@@ -193,7 +199,7 @@ for k, xy in enumerate(cand.positions):
     ax.annotate(str(k), xy, fontsize=7, xytext=(3, 3), textcoords="offset points")
 draw_rect(ax, q_next, heading_next, T, facecolor="tab:green", alpha=0.25, ec="k")
 ax.plot([], [], "o", color="tab:green", label="admissible candidate")
-ax.plot([], [], "o", color="tab:red", label="abolished (D_k <= d_s)")
+ax.plot([], [], "o", color="tab:red", label="abolished (D_k <= d_s, or turn not clear)")
 ax.plot(*q_next, "*", color="tab:green", mec="k", ms=14, label="q_i (eq. 7)")
 ax.legend(loc="upper left", fontsize=8)
 ax.set_title(f"One decision in \"T\": lambda = {lam:.2f} m, c3 = {params.candidate_count}")
@@ -201,68 +207,108 @@ plt.show()
 
 # %% [markdown]
 # Every candidate towards the wall is abolished: "T" placed there would come within d_s of
-# the wall. The best survivor points away from the gap. Repeated, this makes the robot turn
-# back and forth in front of the wall: the deadlock of section C. Unless it can change shape.
+# the wall (a negative D_k: it would overlap it). Most of those to the sides (4-6, 11-13)
+# keep D_k > d_s, but turning in place to face them would swing a corner of "T" within
+# `turn_clearance_m` of the wall, so they are abolished too. The best survivor points away
+# from the gap. Repeated, this makes the robot turn back and forth in front of the wall: the
+# deadlock of section C. Unless it can change shape.
 #
 # ## B. Accessibility to Narrow Space, eq. (8)
 #
 # For a candidate abolished in the current shape X **because both sides are blocked**
-# (d_XLk(1) < d_s and d_XRk(1) < d_s), the desired shape Y is tried: it passes when
-# d_YLk(1) + d_YRk(1) >= d_s and no obstacle point lies in the region A_d ahead of the
-# candidate, of size l_A >= l_d + d_s by b_A >= b_d (eq. 8). The candidate is then kept with
-# D_k = (d_YLk(1) + d_YRk(1)) / 2, and if it wins eq. (5) the robot reconfigures at q_{i-1}.
-# With nine shapes the package tries them in preference order (travelling first, then the
-# widest) and takes the first that passes; it also requires each side > d_s and the whole
-# motion to be clear (the reconfiguration at q_{i-1}, the turn, the drive).
+# (d_XLk(1) < d_s and d_XRk(1) < d_s; the package adds `narrow_side_margin_m` = 0.1 m to
+# d_s here), the desired shape Y is tried: it passes when d_YLk(1) + d_YRk(1) >= d_s and no
+# obstacle point lies in the region A_d ahead of the candidate, of size l_A >= l_d + d_s by
+# b_A >= b_d (eq. 8). The candidate is then kept with D_k = (d_YLk(1) + d_YRk(1)) / 2, and
+# if it wins eq. (5) the robot reconfigures at q_{i-1}. With nine shapes the package tries
+# them in preference order (travelling first, then the widest) and takes the first that
+# passes; it also requires each side > d_s and the whole motion to be clear: the turn, the
+# drive, and the reconfiguration at q_{i-1}, where the sweep envelope of the change
+# (`catalogue.sweep("T", "d")`: here the smallest rectangle holding both shapes,
+# 2.56 x 1.08 m) must keep d_s.
 #
-# From a point on the gap's centre line, 0.55 m before the wall:
+# That last check matters here. The step lambda is about half the distance to the nearest
+# point, so an eq. (1) candidate reaches the gap's mouth, where "T" is blocked on both
+# sides, only from close to the wall; there the envelope at q_{i-1} would reach into the
+# wall (from 0.55 m before the wall, the candidate straight into the gap fits "d" and is
+# dropped for that alone). So the package also tests *gap probes* (`gap_probes`): one more
+# candidate just inside each gap ahead that the narrow shape fits and the wide one does
+# not. From a point on the gap's centre line, 1.5 m before the wall:
 
 # %%
-pose_b = (3.45, 0.0, 0.0)
+def append_candidates(cand, q, heading, positions):
+    """The candidates with extra positions, each reached straight from q (drive forwards or
+    backwards, whichever needs the smaller turn)."""
+    theta = np.arctan2(positions[:, 1] - q[1], positions[:, 0] - q[0])
+    body, turns, directions = body_heading(theta, heading)
+    return Candidates(np.vstack([cand.positions, positions]),
+                      np.concatenate([cand.headings, theta]),
+                      np.concatenate([cand.body_headings, body]),
+                      np.concatenate([cand.turns, turns]),
+                      np.concatenate([cand.directions, directions]),
+                      cand.step_m, cand.nearest_m)
+
+
+pose_b = (2.5, 0.0, 0.0)
 obs_b = world.observe(pose_b, "T", scenario.goal)
 q_b, pts_b = obs_b.position, obs_b.obstacle_points
 cand_b = generate_candidates(pts_b, q_b, pose_b[2], goal, params, np.random.default_rng(3))
+n_eq1 = len(cand_b.positions)
+probes = gap_probes(pts_b, q_b, goal, T, D, params, range_m=params.max_step_m + 1.0)
+cand_b = append_candidates(cand_b, q_b, pose_b[2], probes)
 clear_b, ok_b = motion_admissible(pts_b, q_b, pose_b[2], cand_b.positions,
                                   cand_b.body_headings, cand_b.turns, T, params)
 left, right = side_clearances(pts_b, cand_b.positions, cand_b.body_headings, T)
 names, d_y = narrow_space_options(pts_b, q_b, pose_b[2], cand_b, T, ok_b, catalogue,
                                   catalogue.preference_order(exclude="T"), params)
+kept_b = ok_b | (names != "")
+f_b = goal_cost(np.where(names != "", d_y, clear_b), cand_b.positions, goal, params)
+best_b = int(np.argmin(np.where(kept_b, f_b, np.inf)))
 l_a, b_a = region_size(D, params)
+print(f"lambda = {cand_b.step_m:.2f} m; {len(probes)} gap probe(s) after the {n_eq1} "
+      f"eq. (1) candidates")
 print(f"A_d for \"d\": l_A = {l_a:.2f} m, b_A = {b_a:.2f} m (eq. 8)")
-print(" k  theta(deg)  in T: ok   d_XL   d_XR  ->  shape Y   D_k")
+print(" k  theta(deg)  in T: ok   d_XL   d_XR  ->  shape Y   D_k      f")
 for k in range(len(cand_b.positions)):
-    y_text = f"{names[k]:>3s}  {d_y[k]:.3f}" if names[k] else ""
+    y_text = f"{names[k]:>3s}  {d_y[k]:.3f}" if names[k] else " " * 10
+    f_text = f"  {f_b[k]:6.3f}" if kept_b[k] else ""
     print(f"{k:2d}  {np.degrees(cand_b.headings[k]):9.0f}  {ok_b[k]!s:>8s}  {left[k]:5.2f}"
-          f"  {right[k]:5.2f}  ->  {y_text}")
+          f"  {right[k]:5.2f}  ->  {y_text}{f_text}"
+          + ("   probe" if k >= n_eq1 else "") + ("   <- best" if k == best_b else ""))
 
 # %%
-fig, ax = plt.subplots(figsize=(8, 6))
-draw_world(ax, scenario, xlim=(1.2, 6.0), ylim=(-1.8, 1.8))
+fig, ax = plt.subplots(figsize=(9, 6))
+draw_world(ax, scenario, xlim=(1.0, 7.0), ylim=(-1.8, 1.8))
 ax.plot(*pts_b.T, ".", ms=3, color="k")
 draw_rect(ax, q_b, pose_b[2], T, fill=False, ec="tab:blue", lw=2)
 for k, xy in enumerate(cand_b.positions):
     colour = "tab:green" if ok_b[k] else ("tab:orange" if names[k] else "tab:red")
-    ax.plot(*xy, "o", color=colour, ms=6)
+    ax.plot(*xy, "s" if k >= n_eq1 else "o", color=colour, mec="k", ms=7)
     if names[k]:
         h = cand_b.body_headings[k]
         draw_rect(ax, xy, h, D, facecolor="tab:orange", alpha=0.3, ec="tab:orange")
         region = Footprint("A_d", "0", l_a, b_a, offset_m=(l_a / 2, 0.0))
         draw_rect(ax, xy, cand_b.headings[k], region, fill=False, ec="purple", ls="--")
-ax.plot([], [], "o", color="tab:green", label="admissible in T")
-ax.plot([], [], "o", color="tab:orange", label="kept in d (reconfigure)")
-ax.plot([], [], "o", color="tab:red", label="abolished")
+        draw_rect(ax, q_b, h, catalogue.sweep("T", names[k]), fill=False, ec="0.4", ls=":")
+ax.plot([], [], "o", color="tab:green", mec="k", label="admissible in T")
+ax.plot([], [], "o", color="tab:orange", mec="k", label="kept in d (reconfigure)")
+ax.plot([], [], "o", color="tab:red", mec="k", label="abolished")
+ax.plot([], [], "s", color="0.7", mec="k", label="gap probe")
 ax.plot([], [], "--", color="purple", label="region A_d")
+ax.plot([], [], ":", color="0.4", label="T -> d envelope at q_{i-1}")
 ax.legend(loc="upper left", fontsize=8)
 ax.set_title("Accessibility to Narrow Space at the gap")
 plt.show()
 
 # %% [markdown]
-# The candidates into the gap are blocked on both sides for "T" but pass for "d" (orange):
-# an environmental variation. Were one of them chosen by eq. (5), the robot would change into
-# "d" where it stands and drive into the gap. It changes back ("RE") as soon as "T" placed at
-# the current pose has a clearance >= d_s + `change_back_margin_m`: our reading of the
-# garbled change-back condition "d_YL >= d_s and d_YR >= b_d" (room on both sides for the
-# wider shape).
+# The 16 eq. (1) candidates stay in the open and are admissible in "T". The probe just
+# inside the gap is blocked on both sides for "T" (negative d_XL, d_XR) but passes for "d"
+# (orange): an environmental variation. It also has the lowest f, so the robot changes into
+# "d" where it stands (the dotted envelope keeps d_s from the wall) and drives into the gap,
+# as the shape-shifting robot of the Fig. 9 run below does. It changes back ("RE") as soon
+# as "T" placed at the current pose has a clearance >= d_s + `change_back_margin_m`: our
+# reading of the garbled change-back condition "d_YL >= d_s and d_YR >= b_d" (room on both
+# sides for the wider shape).
 #
 # ## C. Boundary Following
 #
@@ -361,11 +407,12 @@ axes[1].text(scenario.goal[0], scenario.goal[1] + d_block + 0.2, "D_block", colo
 plt.show()
 
 # %% [markdown]
-# Both robots deadlock in front of the wall (X). The shape-shifting robot then finds the
-# candidates into the gap admissible in "d" (EV), reconfigures, passes and changes back
-# (RE). The fixed robot can only follow the wall (red) round its end, until it is inside
-# the dotted circle of radius D_block around the goal, where D_rG < D_block ends the
-# boundary following: the path is much longer, as in the paper's Fig. 9.
+# The shape-shifting robot never deadlocks: 1.5 m before the wall the gap probe passes in
+# "d" (EV), as in section B; it reconfigures, passes the gap and changes back (RE) once the
+# wall is behind it. The fixed robot deadlocks in front of the wall (X) and follows it (red)
+# round its lower end, until it is inside the dotted circle of radius D_block around the
+# goal, where D_rG < D_block ends the boundary following: its path is much longer, as in
+# the paper's Fig. 9.
 #
 # ## D. Reconfiguration Memory (Fig. 11)
 #
@@ -411,11 +458,13 @@ plt.show()
 
 # %% [markdown]
 # The purple square is P_m1, where the robot changed into "d"; the dotted circle is the radius
-# l. With the memory (left), the deadlock in the pocket lies within l of P_m1: the robot
-# heads back there (purple), sets eta_1 = 1, and, not allowed to reconfigure there again,
-# follows the wall round to the goal. Without the memory (right) it goes on following the
-# pocket's walls and runs out of decisions: the unnecessary boundary following the memory
-# removes.
+# l. With the memory (left), the robot deadlocks in the pocket twice while still in "d"
+# (rule 1 waits for the travelling shape: a reversal while squeezing through is no dead end)
+# and follows the boundary; back in "T", its next deadlock, within l of P_m1, sends it back
+# there (purple, `memory_return`). It sets eta_1 = 1 and, not allowed to reconfigure there
+# again, follows the wall round to the goal. Without the memory (right) it goes on following
+# the pocket's walls and runs out of decisions: the unnecessary boundary following the
+# memory removes.
 #
 # One seed shows one run. Over seeds (notebook 4 does this with the full simulation):
 
@@ -440,8 +489,9 @@ for name in ("shape-shifting", "shape-shifting-no-memory", "fixed"):
 # - Change the paper's coefficients: `params.replace(c3=8)`, `params.replace(c1=0.3)`,
 #   `params.replace(K=3.0)`: how do the step lengths and the paths change?
 # - Use the literal eq. (4), `params.replace(clearance_metric="ray")`, and compare.
-# - Widen the gap (`SCENARIOS["fig9"](gap_width_m=1.4)`): "T" fits, and no reconfiguration
-#   happens.
+# - Widen the gap (`SCENARIOS["fig9"](gap_width_m=1.6)`): "T" fits, and no reconfiguration
+#   happens. At 1.4 m "T" fits too, but both its sides come within d_s +
+#   `narrow_side_margin_m`, and most runs still change into "d".
 # - Plot `record.goal_distance` against the decision index: the paper's Fig. 10(b).
 # - Compare with the baselines `make_planner("bug2", ...)` and `make_planner("apf", ...)`.
 # - Next notebook: the same planner in the PyBullet simulation loop.

@@ -100,8 +100,9 @@ display(Image(filename=str(dist_png), width=560))
 # The same call with `engine="bullet"`: PyBullet loads the scene and the robot (headless),
 # scans with 8 layers, drives the tracks closed-loop and actuates reconfigurations with the
 # joint motors. Physics is much slower than the planar world, so we cap the run at 12
-# decisions; a reconfiguration can fail here (a module touching a wall), which the planar
-# world does not model, and the result says why.
+# decisions (reaching the cap counts as a timeout). A reconfiguration can fail here (a
+# module pressing against an obstacle, the joints not settling in time), and the result
+# says why.
 
 # %%
 with Simulation("narrow-passage", planner="shape-shifting", engine="bullet", seed=1,
@@ -132,10 +133,16 @@ display(Image(filename=str(out_dir / "engines.png"), width=720))
 # %% [markdown]
 # The physical robot does not land exactly on each q_i (track slip, closed-loop following),
 # so the planner sees different scans and the two runs part ways. Here the planner asks for
-# "d" in front of the gap, as in the planar run, but in physics an end module swinging out
-# touches the wall: the reconfiguration is reported as blocked, the robot changes back to
-# "T" and the planner is told (`Observation.last_reconfiguration_ok`). The planar world
-# checks only the start and end shapes of a reconfiguration, not the sweep between them.
+# "d" in front of the gap, as in the planar run, from a spot a little further up; the joint
+# motors complete the change (`reached=True`, about 5.5 s), nothing touches the scene, and
+# the robot drives through the gap in "d" until the 12-decision cap ends the run. Had a
+# module been blocked, the result would say `reached=False` and why, the robot would change
+# back and the planner be told (`Observation.last_reconfiguration_ok`). The planar world
+# moves no joints: it places the change's sweep envelope `FootprintCatalogue.sweep(a, b)`
+# (for "T" -> "d" 2.60 x 1.84 m, wider than both shapes: the end modules swing out) where
+# the change is made, and rejects the change (`reason="blocked"`, shape unchanged) when it
+# overlaps an obstacle. The planner asks only for changes whose envelope keeps d_s from the
+# scan points.
 #
 # ## Comparing planners over seeds
 #
@@ -166,11 +173,11 @@ display(Image(filename=str(overlay_png), width=720))
 # Four seeds are far too few for a claim; they show the spread a local, randomised method
 # has, and why a reproduction reports many seeds with their spread. Failures (timeouts)
 # count in the success rate but not in the path lengths. In this scene the shape-shifting
-# runs pass the gap in "d" and reach the goal in about 10.4 m, close to the oracle's 10 m.
+# runs pass the gap in "d" and reach the goal in 10.0-10.6 m, close to the oracle's 10 m.
 # The fixed "T" robot deadlocks at the wall and follows its boundary to the doorway at the
-# top; which way it turns at the deadlock decides whether that costs 15 m or 50 m. Print
-# the `deadlocks` of a fixed run to see where boundary following starts and ends: a purely
-# local method has no notion of a detour it has not seen.
+# top; which way it turns at the deadlock decides whether that costs 15-18 m or 43-53 m.
+# Print the `deadlocks` of a fixed run to see where boundary following starts and ends: a
+# purely local method has no notion of a detour it has not seen.
 #
 # ## The same from the command line
 #
