@@ -67,8 +67,83 @@ def load_scene(scene) -> object:
     return Scene.load(resolve_scene(str(scene)))
 
 
+#: Text accepted for a boolean planner parameter (``--param gap_probes=false``).
+BOOL_WORDS = {"true": True, "yes": True, "1": True, "false": False, "no": False, "0": False}
+
+
+def planner_param_types() -> dict[str, type]:
+    """The type :class:`~planner.params.PlannerParams` declares for each parameter (bool,
+    int, float or str), keyed by field name and by paper symbol."""
+    import dataclasses
+    import typing
+
+    from planner.params import PlannerParams
+
+    hints = typing.get_type_hints(PlannerParams)
+    types = {f.name: hints[f.name] for f in dataclasses.fields(PlannerParams)}
+    types.update({alias: types[name] for alias, name in PlannerParams.ALIASES.items()})
+    return types
+
+
+def _param_label(key: str) -> str:
+    from planner.params import PlannerParams
+
+    name = PlannerParams.ALIASES.get(key)
+    return f"{key} ({name})" if name else key
+
+
+def _param_value(item: str, key: str, raw: str, kind: type | None):
+    """``raw`` as the type ``kind`` of parameter ``key`` (None: not a planner parameter,
+    typed by its look so that PlannerParams can name it with the list of valid keys)."""
+    low = raw.lower()
+
+    def bad(expected: str) -> UserInputError:
+        return UserInputError(f"--param {item!r}: expected {expected} for "
+                              f"{_param_label(key)}, got {raw!r}")
+
+    if kind is bool:
+        if low not in BOOL_WORDS:
+            raise bad("true or false (or yes/no, 1/0)")
+        return BOOL_WORDS[low]
+    if kind is int:
+        try:
+            return int(raw)
+        except ValueError:
+            raise bad("a whole number") from None
+    if kind is float:
+        try:
+            value = float(raw)
+        except ValueError:
+            raise bad("a number") from None
+        if not math.isfinite(value):
+            raise bad("a finite number")
+        return value
+    if kind is str:
+        return raw
+    if low in ("true", "false"):
+        return low == "true"
+    for cast in (int, float):
+        try:
+            return cast(raw)
+        except ValueError:
+            pass
+    return raw
+
+
 def parse_params(items: list[str] | None) -> dict:
-    """``KEY=VALUE`` strings (``--param``) to a dict of floats/ints/bools."""
+    """``KEY=VALUE`` strings (``--param``) to a dict of planner parameters.
+
+    Each value takes the type :class:`~planner.params.PlannerParams` declares for its key:
+    booleans from true/false, yes/no or 1/0; whole numbers for int fields; finite numbers for
+    float fields; text as given for str fields (``follow_side=left``). The known values are
+    then checked together by PlannerParams' own validation (choices such as follow_side's,
+    ranges, relations between parameters). A key that is no planner parameter is kept, typed
+    by its look, for PlannerParams to refuse with the list of valid keys. Every bad item
+    raises :class:`UserInputError` naming it.
+    """
+    from planner.params import PlannerParams
+
+    types = planner_param_types()
     out: dict = {}
     for item in items or []:
         if "=" not in item:
@@ -77,20 +152,44 @@ def parse_params(items: list[str] | None) -> dict:
         key, raw = key.strip(), raw.strip()
         if not key or not raw:
             raise UserInputError(f"--param {item!r}: expected KEY=VALUE, e.g. c3=16")
-        low = raw.lower()
-        if low in ("true", "false"):
-            value: object = low == "true"
-        else:
-            try:
-                value = int(raw)
-            except ValueError:
-                try:
-                    value = float(raw)
-                except ValueError:
-                    raise UserInputError(
-                        f"--param {item!r}: value {raw!r} is not a number") from None
-        out[key] = value
+        if key in out:
+            raise UserInputError(f"--param {item!r}: {key} is given twice; give each "
+                                 "parameter once")
+        out[key] = _param_value(item, key, raw, types.get(key))
+    try:
+        PlannerParams.from_mapping({k: v for k, v in out.items() if k in types})
+    except ValueError as exc:
+        raise UserInputError(f"--param: {exc}") from None
     return out
+
+
+def check_run_settings(seed, noise_std_m, max_time_s, max_decisions,
+                       stuck_decisions=1) -> None:
+    """Raise :class:`UserInputError` naming the first unusable setting of a run (the
+    command-line option in brackets): ``seed`` an integer >= 0 (numpy seeds), ``noise_std_m``
+    a finite standard deviation >= 0 m, ``max_time_s`` a finite time > 0 s, ``max_decisions``
+    and ``stuck_decisions`` integers >= 1. Both engines check the same way."""
+
+    def is_int(v) -> bool:
+        return isinstance(v, int | np.integer) and not isinstance(v, bool)
+
+    def is_number(v) -> bool:
+        return isinstance(v, int | float | np.integer | np.floating) and \
+            not isinstance(v, bool) and math.isfinite(v)
+
+    if not is_int(seed) or seed < 0:
+        raise UserInputError(f"seed (--seed) {seed!r}: expected an integer >= 0")
+    if not is_number(noise_std_m) or noise_std_m < 0:
+        raise UserInputError(f"noise_std_m (--noise) {noise_std_m!r}: expected a scanner "
+                             "range noise standard deviation >= 0 m")
+    if not is_number(max_time_s) or max_time_s <= 0:
+        raise UserInputError(f"max_time_s (--max-time) {max_time_s!r}: expected a simulated "
+                             "time budget > 0 s")
+    if not is_int(max_decisions) or max_decisions < 1:
+        raise UserInputError(f"max_decisions (--max-decisions) {max_decisions!r}: expected "
+                             "an integer >= 1")
+    if not is_int(stuck_decisions) or stuck_decisions < 1:
+        raise UserInputError(f"stuck_decisions {stuck_decisions!r}: expected an integer >= 1")
 
 
 @dataclass
@@ -206,6 +305,7 @@ class Simulation:
         if planner not in planner_pkg.PLANNER_NAMES:
             raise UserInputError(f"unknown planner {planner!r}; valid planners are "
                                  f"{', '.join(planner_pkg.PLANNER_NAMES)}")
+        check_run_settings(seed, noise_std_m, max_time_s, max_decisions, stuck_decisions)
         self.scene = load_scene(scene)
         if self.scene.start is None or self.scene.goal is None:
             raise UserInputError(f"scene {self.scene.name!r} has no start or no goal")
