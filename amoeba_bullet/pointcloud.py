@@ -15,6 +15,7 @@ libusb, loaded from the ``libusb-package`` wheel first).
 
 from __future__ import annotations
 
+import errno
 import os
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -140,18 +141,43 @@ def _format(path: Path) -> str:
 
 
 def write_cloud(cloud: Cloud, path: str | os.PathLike, binary: bool = True) -> Path:
-    """Write ``cloud`` as PLY or PCD (by extension) with open3d, keeping the extra fields."""
+    """Write ``cloud`` as PLY or PCD (by extension) with open3d, keeping the extra fields.
+
+    The folder is created if needed. A cloud without points (open3d writes none), a folder
+    that cannot be created and a file that cannot be opened raise :class:`UserInputError`
+    naming the path; open3d failing anyway raises ``OSError`` with the path.
+    """
     path = Path(path)
     ext = _format(path)
+    if len(cloud) == 0:
+        raise UserInputError(f"cloud file {str(path)!r}: the cloud has no points, nothing to write")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UserInputError(
+            f"cloud file {str(path)!r}: cannot create the folder "
+            f"{str(path.parent)!r} ({exc.strerror})"
+        ) from None
+    if path.is_dir():
+        raise UserInputError(f"cloud file {str(path)!r}: is an existing folder, not a file")
+    existed = path.exists()
+    try:
+        with open(path, "ab"):
+            pass  # open3d only says yes or no; this says why not
+    except OSError as exc:
+        raise UserInputError(
+            f"cloud file {str(path)!r}: cannot write the file ({exc.strerror})"
+        ) from None
     o3d = import_open3d()
     pc = o3d.t.geometry.PointCloud()
     dtype = np.float32 if ext == ".pcd" else np.float64
     pc.point.positions = o3d.core.Tensor(np.ascontiguousarray(cloud.points, dtype=dtype))
     pc.point.scan_index = o3d.core.Tensor(cloud.scan_index.reshape(-1, 1).astype(np.int32))
     pc.point.time = o3d.core.Tensor(cloud.time_s.reshape(-1, 1).astype(np.float64))
-    path.parent.mkdir(parents=True, exist_ok=True)
     if not o3d.t.io.write_point_cloud(str(path), pc, write_ascii=not binary):
-        raise OSError(f"open3d could not write {path}")
+        if not existed:
+            path.unlink(missing_ok=True)
+        raise OSError(errno.EIO, "open3d could not write the cloud", str(path))
     return path
 
 

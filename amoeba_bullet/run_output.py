@@ -14,9 +14,16 @@ from amoeba_bullet.errors import UserInputError
 def prepare_out_dir(out: str | os.PathLike) -> Path:
     """Create ``out`` (and parents) or raise a one-line error if it cannot be written."""
     path = Path(out)
+    if path.exists() and not path.is_dir():
+        raise UserInputError(f"--out {str(path)!r}: is an existing file, not a folder")
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
+        # Name the culprit when a parent is a file ("--out notes.txt/run1").
+        blocker = next((p for p in path.parents if p.exists()), None)
+        if blocker is not None and not blocker.is_dir():
+            raise UserInputError(f"--out {str(path)!r}: cannot create the folder "
+                                 f"({str(blocker)!r} is a file, not a folder)") from None
         raise UserInputError(
             f"--out {str(path)!r}: cannot create the folder ({exc.strerror})") from None
     if not path.is_dir() or not os.access(path, os.W_OK):
