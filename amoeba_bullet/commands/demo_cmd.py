@@ -8,6 +8,8 @@ import argparse
 import json
 from pathlib import Path
 
+from amoeba_bullet.commands import options
+
 EPILOG = """examples:
   amoeba-bullet demo --out out/demo
   amoeba-bullet demo --seed 3 --engine planar --out out/demo-planar
@@ -24,21 +26,30 @@ DEMO_BUILDING = {"seed": 9, "extent": (12.0, 8.0), "rooms": (2, 2), "d_only_room
                  "n_d_gaps": 1, "n_narrow_gaps": 1, "start_goal": "across_d_gap"}
 
 
+DESCRIPTION = """\
+The main job, headless: generate a collapsed building, run the shape-shifting planner and
+the fixed-shape robot (locked in T) on it in PyBullet physics (or with --engine planar in
+the kinematic 2-D world), and write results, figures and a point cloud."""
+
+
 def register(sub) -> None:
     ap = sub.add_parser(
         "demo", help="generate a building, run shape-shifting and fixed, write everything",
-        description=__doc__, epilog=EPILOG,
+        description=DESCRIPTION, epilog=EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
-    ap.add_argument("--seed", type=int, default=0, help="planner seed (default 0)")
+    ap.add_argument("--seed", type=options.seed, default=0,
+                    help="planner seed, an integer >= 0 (default 0)")
     ap.add_argument("--scene", default="generate",
                     help="'generate' (default) makes a collapsed building from "
                     "--building-seed; or a scene file or preset name to run in instead")
-    ap.add_argument("--building-seed", type=int, default=DEMO_BUILDING["seed"],
-                    help=f"generator seed (default {DEMO_BUILDING['seed']})")
-    ap.add_argument("--engine", choices=("bullet", "planar"), default="bullet")
-    ap.add_argument("--max-time", type=float, default=600.0, metavar="S",
-                    help="simulated time budget per run (default 600 s)")
+    ap.add_argument("--building-seed", type=options.seed, default=DEMO_BUILDING["seed"],
+                    help=f"generator seed, an integer >= 0 (default {DEMO_BUILDING['seed']})")
+    ap.add_argument("--engine", choices=("bullet", "planar"), default="bullet",
+                    help="PyBullet physics (default) or the planner's kinematic 2-D world "
+                    "(fast; no point cloud)")
+    ap.add_argument("--max-time", type=options.positive_float, default=600.0, metavar="S",
+                    help="simulated time budget per run, > 0 (default 600 s)")
     ap.set_defaults(func=run)
 
 
