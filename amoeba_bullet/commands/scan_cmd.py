@@ -6,6 +6,7 @@ import argparse
 import json
 import math
 
+from amoeba_bullet.commands import options
 from amoeba_bullet.errors import UserInputError
 
 EPILOG = """\
@@ -19,6 +20,8 @@ the sensor stands at --sensor-height above the floor at X,Y (metres) facing YAW_
 in the world frame and the minimum range per direction sector (sector k covers azimuths
 [-180 + k*360/S, -180 + (k+1)*360/S) degrees relative to the heading; null = no return),
 over all returns and over obstacle returns only (heights in the body band 0.03-0.45 m).
+A pose with a negative first number is written with "=": --pose=-2,4,0. A scan that returns
+no points (nothing within --range-max) cannot be written to --out: that is an error.
 """
 
 
@@ -36,15 +39,16 @@ def run_scan(args: argparse.Namespace) -> int:
     import numpy as np
     import pybullet as p
 
-    from amoeba_bullet.pointcloud import accumulate_scans, voxel_downsample, write_cloud
+    from amoeba_bullet.pointcloud import (
+        CLOUD_FORMATS,
+        accumulate_scans,
+        voxel_downsample,
+        write_cloud,
+    )
     from amoeba_bullet.scanner import LaserScanner, ScannerParams
     from amoeba_bullet.scene import load_into_bullet, load_scene_file, resolve_scene
 
     x, y, yaw = _pose(args.pose)
-    if args.out and not args.out.lower().endswith((".pcd", ".ply")):
-        raise UserInputError(f"--out: expected a .pcd or .ply file name, got {args.out!r}")
-    if args.sectors < 1:
-        raise UserInputError(f"--sectors: expected an integer >= 1, got {args.sectors}")
     scene = load_scene_file(resolve_scene(args.scene))
     if not (0 < x < scene.size[0] and 0 < y < scene.size[1]):
         raise UserInputError(
@@ -52,6 +56,8 @@ def run_scan(args: argparse.Namespace) -> int:
         )
     if scene.point_blocked((x, y)):
         raise UserInputError(f"--pose: ({x}, {y}) lies inside an obstacle of the scene")
+    if args.out:  # before the scan: a bad --out costs nothing
+        options.prepare_out_file(args.out, CLOUD_FORMATS)
     params = ScannerParams(
         beams=args.beams,
         layers=args.layers,
@@ -71,6 +77,12 @@ def run_scan(args: argparse.Namespace) -> int:
     if args.voxel > 0:
         cloud = voxel_downsample(cloud, args.voxel)
     if args.out:
+        if len(cloud) == 0:
+            raise UserInputError(
+                f"--pose {args.pose}: the scan returned no points within --range-max "
+                f"{args.range_max:g} m (sensor at {args.sensor_height:g} m), nothing to write "
+                f"to {args.out!r}"
+            )
         write_cloud(cloud, args.out)
     sectors = scan.sector_min_ranges(args.sectors)
     if args.json:
@@ -93,11 +105,14 @@ def run_scan(args: argparse.Namespace) -> int:
             )
         )
     else:
-        where = f" to {args.out}" if args.out else ""
-        print(
-            f"scanned {scan.n_points} hits ({len(cloud)} points written{where}); "
-            f"nearest {min(sectors):.3f} m"
+        written = f"written to {args.out}" if args.out else "not written: no --out"
+        nearest = min(sectors)
+        near = (
+            f"nearest {nearest:.3f} m"
+            if math.isfinite(nearest)
+            else f"no return within {args.range_max:g} m"
         )
+        print(f"scanned {scan.n_points} hits ({len(cloud)} points, {written}); {near}")
     return 0
 
 
@@ -111,28 +126,57 @@ def register(subparsers) -> None:
         epilog=EPILOG,
     )
     parser.add_argument("--scene", required=True, help="scene YAML file or preset name")
-    parser.add_argument("--pose", required=True, help="sensor pose X,Y,YAW_DEG (m, m, deg)")
+    parser.add_argument(
+        "--pose",
+        required=True,
+        help="sensor pose X,Y,YAW_DEG (m, m, deg); write a pose starting with a minus sign "
+        "with '=': --pose=-2,4,0",
+    )
     parser.add_argument("--out", default="", help="cloud file, .pcd or .ply (default: none)")
-    parser.add_argument("--layers", type=int, default=1, help="scan layers (default 1, planar)")
-    parser.add_argument("--beams", type=int, default=360, help="beams per layer (default 360)")
     parser.add_argument(
-        "--vfov-min", type=float, default=-15.0, help="lowest layer elevation, deg (default -15)"
+        "--layers", type=options.positive_int, default=1, help="scan layers (default 1, planar)"
     )
     parser.add_argument(
-        "--vfov-max", type=float, default=15.0, help="highest layer elevation, deg (default 15)"
+        "--beams", type=options.positive_int, default=360, help="beams per layer (default 360)"
     )
-    parser.add_argument("--range-max", type=float, default=10.0, help="max range, m (default 10)")
-    parser.add_argument("--noise", type=float, default=0.0, help="range noise std, m (default 0)")
-    parser.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
+    parser.add_argument(
+        "--vfov-min",
+        type=options.finite_float,
+        default=-15.0,
+        help="lowest layer elevation, deg (default -15)",
+    )
+    parser.add_argument(
+        "--vfov-max",
+        type=options.finite_float,
+        default=15.0,
+        help="highest layer elevation, deg (default 15)",
+    )
+    parser.add_argument(
+        "--range-max", type=options.positive_float, default=10.0, help="max range, m (default 10)"
+    )
+    parser.add_argument(
+        "--noise",
+        type=options.non_negative_float,
+        default=0.0,
+        help="range noise std, m (default 0)",
+    )
+    parser.add_argument(
+        "--seed", type=options.seed, default=0, help="noise seed, an integer >= 0 (default 0)"
+    )
     parser.add_argument(
         "--sensor-height",
-        type=float,
+        type=options.positive_float,
         default=0.42,
-        help="sensor height above the floor, m (default 0.42)",
+        help="sensor height above the floor, m, > 0 (default 0.42)",
     )
     parser.add_argument(
-        "--voxel", type=float, default=0.0, help="voxel size for downsampling, m (default 0: none)"
+        "--voxel",
+        type=options.non_negative_float,
+        default=0.0,
+        help="voxel size for downsampling, m (default 0: none)",
     )
-    parser.add_argument("--sectors", type=int, default=8, help="direction sectors for --json")
+    parser.add_argument(
+        "--sectors", type=options.positive_int, default=8, help="direction sectors for --json"
+    )
     parser.add_argument("--json", action="store_true", help="print a JSON summary")
     parser.set_defaults(func=run_scan)
