@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import zipfile
 from pathlib import Path
 
+from amoeba_bullet.commands import options
 from amoeba_bullet.errors import UserInputError
 
 EPILOG = """examples:
@@ -23,7 +25,7 @@ def register(sub) -> None:
         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--run", required=True, help="folder written by 'amoeba-bullet run'")
     ap.add_argument("--out", required=True, help="output file, .ply or .pcd")
-    ap.add_argument("--voxel", type=float, default=0.05, metavar="M",
+    ap.add_argument("--voxel", type=options.non_negative_float, default=0.05, metavar="M",
                     help="voxel size in metres (default 0.05; 0 keeps every point)")
     ap.set_defaults(func=run)
 
@@ -32,7 +34,7 @@ def export_run_cloud(run_dir: str | Path, out: str | Path, voxel_m: float = 0.05
     """Write the cloud of the run in ``run_dir`` to ``out``; returns a small summary."""
     import numpy as np
 
-    from amoeba_bullet.pointcloud import Cloud, voxel_downsample, write_cloud
+    from amoeba_bullet.pointcloud import CLOUD_FORMATS, Cloud, voxel_downsample, write_cloud
 
     run_dir, out = Path(run_dir), Path(out)
     scans = run_dir / "scans.npz"
@@ -41,22 +43,25 @@ def export_run_cloud(run_dir: str | Path, out: str | Path, voxel_m: float = 0.05
     if not scans.is_file():
         raise UserInputError(f"--run {str(run_dir)!r}: has no scans.npz (record a run with "
                              "--engine bullet first)")
-    if out.suffix.lower() not in (".ply", ".pcd"):
-        raise UserInputError(f"--out {str(out)!r}: expected a file name ending in .ply or .pcd")
     if voxel_m < 0:
         raise UserInputError(f"--voxel {voxel_m}: expected a size >= 0 m")
-    data = np.load(scans)
-    times = data["time_s"][data["scan_index"]]
-    cloud = Cloud(data["points"], data["scan_index"], times)
+    options.prepare_out_file(out, CLOUD_FORMATS)
+    try:
+        data = np.load(scans)
+        points, scan_index, time_s = data["points"], data["scan_index"], data["time_s"]
+    except (OSError, ValueError, KeyError, zipfile.BadZipFile) as exc:
+        raise UserInputError(f"--run {str(run_dir)!r}: scans.npz is not a recorded run's "
+                             f"scans ({str(exc).splitlines()[0]})") from None
+    cloud = Cloud(points, scan_index, time_s[scan_index])
     raw = len(cloud)
     if voxel_m > 0:
         cloud = voxel_downsample(cloud, voxel_m)
     try:
         write_cloud(cloud, out)
     except OSError as exc:
-        raise UserInputError(f"--out {str(out)!r}: cannot write ({exc})") from None
+        raise UserInputError(f"--out {str(out)!r}: cannot write ({exc.strerror})") from None
     return {"out": str(out), "points": len(cloud), "raw_points": raw,
-            "scans": int(len(data["time_s"])), "voxel_m": voxel_m}
+            "scans": int(len(time_s)), "voxel_m": voxel_m}
 
 
 def run(args) -> int:

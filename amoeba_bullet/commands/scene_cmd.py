@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 
+from amoeba_bullet.commands import options
 from amoeba_bullet.errors import UserInputError
 
 EPILOG = """\
@@ -24,14 +26,15 @@ def _pair(text: str, name: str, cast):
         a, b = (cast(v) for v in text.split(","))
     except ValueError as exc:
         raise UserInputError(f"{name}: expected two comma-separated numbers, got {text!r}") from exc
+    if not (math.isfinite(a) and math.isfinite(b)):
+        raise UserInputError(f"{name}: expected two finite numbers, got {text!r}")
     return (a, b)
 
 
 def run_generate(args: argparse.Namespace) -> int:
+    from amoeba_bullet.run_output import prepare_out_dir
     from amoeba_bullet.scene.generator import generate_building, write_building
 
-    if args.seed < 0:
-        raise UserInputError(f"--seed: expected an integer >= 0, got {args.seed}")
     params = {
         "extent": _pair(args.extent, "--extent", float),
         "rooms": _pair(args.rooms, "--rooms", int),
@@ -46,7 +49,8 @@ def run_generate(args: argparse.Namespace) -> int:
     if args.name:
         params["name"] = args.name
     scene, meta = generate_building(args.seed, **params)
-    files = write_building(scene, meta, args.out, png=not args.no_png)
+    out = prepare_out_dir(args.out)
+    files = write_building(scene, meta, out, png=not args.no_png)
     if args.json:
         out = {
             "scene": str(files["scene"]),
@@ -83,28 +87,42 @@ def register(subparsers) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog=EPILOG,
     )
-    gen.add_argument("--seed", type=int, required=True, help="random seed (same seed, same files)")
+    gen.add_argument(
+        "--seed",
+        type=options.seed,
+        required=True,
+        help="random seed, an integer >= 0 (same seed, same files)",
+    )
     gen.add_argument("--out", required=True, help="output directory")
     gen.add_argument("--name", default="", help="scene name (default collapsed-building-SEED)")
     gen.add_argument("--extent", default="20,12", help="floor size X,Y in metres (default 20,12)")
     gen.add_argument("--rooms", default="3,2", help="room grid COLS,ROWS (default 3,2)")
     gen.add_argument(
         "--rubble-density",
-        type=float,
+        type=options.non_negative_float,
         default=0.25,
         help="rubble pieces per square metre of floor (default 0.25)",
     )
-    gen.add_argument("--d-gaps", type=int, default=2, help="gaps only 'd' fits (default 2)")
-    gen.add_argument("--narrow-gaps", type=int, default=1, help="gaps nothing fits (default 1)")
+    gen.add_argument(
+        "--d-gaps", type=options.count, default=2, help="gaps only 'd' fits (default 2)"
+    )
+    gen.add_argument(
+        "--narrow-gaps", type=options.count, default=1, help="gaps nothing fits (default 1)"
+    )
     gen.add_argument(
         "--d-only-rooms",
-        type=int,
+        type=options.count,
         default=1,
         help="rooms reachable only through a d-gap (default 1)",
     )
-    gen.add_argument("--slabs", type=int, default=3, help="fallen/leaning slabs (default 3)")
     gen.add_argument(
-        "--collapsed-walls", type=int, default=2, help="walls with a broken section (default 2)"
+        "--slabs", type=options.count, default=3, help="fallen/leaning slabs (default 3)"
+    )
+    gen.add_argument(
+        "--collapsed-walls",
+        type=options.count,
+        default=2,
+        help="walls with a broken section (default 2)",
     )
     gen.add_argument(
         "--start-goal", choices=("rooms", "across_d_gap"), default="rooms",
