@@ -204,6 +204,9 @@ class PlannerParams:
         def fail(message: str) -> None:
             raise ValueError(message)
 
+        for name in ("gap_probes", "follow_one_boundary"):
+            if not isinstance(getattr(self, name), bool):
+                fail(f"{name} must be True or False, got {getattr(self, name)!r}")
         if not isinstance(self.candidate_count, int | float) or int(self.candidate_count) != \
                 self.candidate_count or self.candidate_count < 1:
             fail(f"c3 (candidate_count) must be an integer >= 1, got {self.candidate_count!r}")

@@ -41,6 +41,8 @@ def test_key_given_twice():
     ({"c2": 1.5}, "c2"),
     ({"clearance_metric": "manhattan"}, "clearance_metric"),
     ({"follow_side": "up"}, "follow_side"),
+    ({"gap_probes": 2}, "gap_probes must be True or False, got 2"),
+    ({"follow_one_boundary": "no"}, "follow_one_boundary"),
 ])
 def test_constraint_violations_rejected(values, message):
     with pytest.raises(ValueError, match=message) as err:
