@@ -331,6 +331,7 @@ class Simulation:
         self.record_points = record_points
         self.start = (*self.scene.start.xy, math.radians(self.scene.start.yaw_deg))
         self.goal = tuple(self.scene.goal.xy)
+        self._check_start(cfg)
         kw = {}
         if planner == "fixed":
             kw["configuration"] = cfg
@@ -391,11 +392,27 @@ class Simulation:
         return ScannerParams(beams=360, layers=8, vertical_fov_deg=(-20.0, 0.0),
                              noise_std_m=self.noise_std_m)
 
-    def _init_planar(self) -> None:
-        from planner.planar_world import PlanarWorld, ScannerLayout
+    def _check_start(self, cfg: str) -> None:
+        """Refuse a start pose where the robot's footprint in its start shape overlaps an
+        obstacle of the body band (the scene only checks the start point itself)."""
+        from planner.planar_world import PlanarWorld
 
         sx, sy = self.scene.size
-        self.planar = PlanarWorld(self.scene.obstacle_polygons(), (0.0, 0.0, sx, sy))
+        self._planar_world = PlanarWorld(self.scene.obstacle_polygons(), (0.0, 0.0, sx, sy))
+        fp = self.fp_catalogue[cfg]
+        clearance = self._planar_world.clearance(self.start[:2], fp, self.start[2])
+        if clearance <= 0:
+            x, y = self.start[:2]
+            raise UserInputError(
+                f"scene {self.scene.name!r}: start.xy [{x:g}, {y:g}] (yaw "
+                f"{self.scene.start.yaw_deg:g} deg): the robot in {cfg!r} "
+                f"({fp.length_m:.2f} x {fp.width_m:.2f} m) overlaps an obstacle there; "
+                "expected a start where the whole robot is in free space")
+
+    def _init_planar(self) -> None:
+        from planner.planar_world import ScannerLayout
+
+        self.planar = self._planar_world
         self.layout = ScannerLayout(noise_sigma_m=self.noise_std_m) if self.noise_std_m else None
         self.pose = tuple(float(v) for v in self.start)
 

@@ -149,3 +149,22 @@ def test_resolve_scene(tmp_path):
     for name in preset_names():
         assert name in str(err.value)
         assert resolve_scene(name).is_file()
+
+
+def test_the_readme_scene_file_example_loads_and_runs(tmp_path):
+    """The README's scene-file example, as written (its rubble.obj made here), loads, and
+    the robot fits at its start."""
+    from pathlib import Path
+
+    import trimesh
+
+    from amoeba_bullet.simulation import Simulation
+
+    readme = (Path(__file__).parent.parent / "README.md").read_text()
+    block = readme.split("### Scene files", 1)[1].split("```yaml", 1)[1].split("```", 1)[0]
+    trimesh.creation.box((0.6, 0.6, 0.4)).export(tmp_path / "rubble.obj")
+    (tmp_path / "my-scene.yaml").write_text(block)
+    scene = load_scene_file(tmp_path / "my-scene.yaml")
+    assert scene.generator and scene.meshes and scene.walls and scene.boxes
+    with Simulation(tmp_path / "my-scene.yaml", engine="planar", max_decisions=1) as sim:
+        sim.run()

@@ -139,3 +139,24 @@ def test_oracle_length_follows_the_map_not_the_scene_name():
     la = Simulation(a, engine="planar").oracle_length()
     lb = Simulation(b, engine="planar").oracle_length()
     assert la != lb
+
+
+@pytest.mark.parametrize("engine", ["planar", "bullet"])
+def test_start_where_the_robot_overlaps_a_wall_is_refused(tmp_path, engine):
+    import yaml
+
+    from amoeba_bullet.cli import main
+
+    # the start point is free, but "T" (0.67 m long) reaches into the 0.2 m boundary wall
+    scene = {"name": "tight", "size": [6.0, 4.0], "boundary": {"height": 1.0, "thickness": 0.2},
+             "start": {"xy": [0.45, 2.0], "yaw_deg": 0}, "goal": {"xy": [5.0, 2.0]}}
+    path = tmp_path / "tight.yaml"
+    path.write_text(yaml.safe_dump(scene))
+    with pytest.raises(UserInputError, match=r"start.xy \[0.45, 2\].*'T' .*overlaps"):
+        Simulation(path, engine=engine)
+    assert main(["run", "--scene", str(path), "--engine", engine, "--out",
+                 str(tmp_path / "out")]) == 2
+    scene["start"]["xy"] = [0.7, 2.0]  # the robot's half length and the wall clear
+    path.write_text(yaml.safe_dump(scene))
+    with Simulation(path, engine=engine, max_decisions=1) as sim:
+        sim.run()

@@ -8,13 +8,13 @@ generated collapsed building (``generator:``). Every obstacle reduces to convex 
 height band are derived, so the planner's planar world and the PyBullet world see the same
 scene.
 
-YAML keys (see issue 3)::
+YAML keys::
 
     name: my-scene
     size: [20.0, 12.0]
     boundary: {height: 1.5, thickness: 0.2}
-    start: {xy: [1.0, 6.0], yaw_deg: 0}
-    goal: {xy: [18.0, 6.0]}
+    start: {xy: [5.4, 8.0], yaw_deg: 0}
+    goal: {xy: [15.2, 9.4]}
     walls: [{points: [[10, 0], [10, 5.5]], thickness: 0.2, height: 1.5}]
     boxes: [{center: [5, 3, 0.3], size: [1, 0.4, 0.6], yaw_deg: 30}]
     meshes: [{file: rubble.obj, position: [8, 8, 0], yaw_deg: 0, scale: 1.0}]
