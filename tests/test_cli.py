@@ -122,6 +122,20 @@ def test_nothing_written_is_lost_on_a_bad_second_command(tmp_path):
     assert (out / "result.json").read_bytes() == before
 
 
+def test_a_new_run_removes_an_earlier_runs_optional_files(tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    for name in ("scans.npz", "run.gif"):  # left by an earlier bullet run with --gif
+        (out / name).write_bytes(b"old")
+    ok = cli("run", "--scene", "narrow-passage", "--engine", "planar", "--max-decisions", "5",
+             "--out", str(out))
+    assert ok.returncode == 0, ok.stderr
+    assert not (out / "scans.npz").exists() and not (out / "run.gif").exists()
+    assert (out / "path.png").exists()
+    stale = cli("export-cloud", "--run", str(out), "--out", str(tmp_path / "c.ply"))
+    assert stale.returncode == 2 and "has no scans.npz" in stale.stderr
+
+
 @pytest.mark.slow
 def test_bullet_run_then_export_cloud(tmp_path):
     out = tmp_path / "run"
