@@ -23,7 +23,7 @@ shape-shifting run's scans) and summary.json.
 #: The building the demo generates: 12 x 8 m, four rooms, start and goal facing each other
 #: through a gap only "d" fits (with this seed the travelling shape has no way round).
 DEMO_BUILDING = {"seed": 9, "extent": (12.0, 8.0), "rooms": (2, 2), "d_only_rooms": 0,
-                 "n_d_gaps": 1, "n_narrow_gaps": 1, "start_goal": "across_d_gap"}
+                 "n_d_gaps": 1, "n_narrow_gaps": 0, "start_goal": "across_d_gap"}
 
 
 DESCRIPTION = """\

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 
 from amoeba_bullet.commands import options
 from amoeba_bullet.errors import UserInputError
@@ -51,6 +52,9 @@ def run_generate(args: argparse.Namespace) -> int:
     scene, meta = generate_building(args.seed, **params)
     out = prepare_out_dir(args.out)
     files = write_building(scene, meta, out, png=not args.no_png)
+    short = meta.shortfall()
+    if short:  # the building is written; say what it lacks (also in metadata.json)
+        print(f"amoeba-bullet scene generate: note: {short}", file=sys.stderr)
     if args.json:
         out = {
             "scene": str(files["scene"]),
