@@ -24,8 +24,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
-URDF_PATH = REPO_ROOT / "urdf" / "amoeba_i.urdf"
+from amoeba_bullet.paths import data_dir
+
+URDF_PATH = data_dir("urdf") / "amoeba_i.urdf"
 
 #: Names of the four reconfiguration joints, in the order joint vectors are given.
 ARM_JOINTS = ("front_arm_base", "front_arm_tip", "rear_arm_base", "rear_arm_tip")

@@ -6,9 +6,10 @@ import os
 from pathlib import Path
 
 from amoeba_bullet.errors import UserInputError
+from amoeba_bullet.paths import data_dir
 
-#: The preset directory of the source tree (the package is installed editable).
-PRESET_DIR = Path(__file__).resolve().parents[2] / "assets" / "scenes"
+#: The preset directory: the source tree's ``assets/scenes``, or the installed package's copy.
+PRESET_DIR = data_dir("assets") / "scenes"
 
 
 def preset_names() -> list[str]:

@@ -1,0 +1,21 @@
+"""Where the package's data are: the robot description (``urdf/``) and the scene presets
+(``assets/``). In a source checkout (and an editable install) they sit at the top of the
+tree, beside the package; a built wheel carries a copy inside the package, under
+``amoeba_bullet/_data/``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+PACKAGE_DIR = Path(__file__).resolve().parent
+
+
+def data_dir(name: str) -> Path:
+    """The folder ``name`` (``"urdf"`` or ``"assets"``): the source tree's if it exists,
+    else the installed package's copy (the source tree's path when neither exists, so
+    that a missing file is reported where a checkout has it)."""
+    checkout = PACKAGE_DIR.parent / name
+    if checkout.is_dir():
+        return checkout
+    installed = PACKAGE_DIR / "_data" / name
+    return installed if installed.is_dir() else checkout

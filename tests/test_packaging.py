@@ -1,0 +1,55 @@
+"""A built wheel is complete: installed outside the source tree, it finds the robot
+description and the scene presets it carries, and the commands run."""
+
+import json
+import os
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+CHECK = """
+import json, sys
+from pathlib import Path
+import amoeba_bullet
+from amoeba_bullet.robot_model import URDF_PATH
+from amoeba_bullet.scene import preset_names
+from amoeba_bullet.cli import main
+site = Path(sys.argv[1]).resolve()
+out = {"package": str(Path(amoeba_bullet.__file__).resolve()), "urdf": str(URDF_PATH),
+       "urdf_exists": URDF_PATH.is_file(), "presets": preset_names(),
+       "configs": main(["configs", "--json"]),
+       "run": main(["run", "--scene", "narrow-passage", "--engine", "planar",
+                    "--max-decisions", "3", "--out", sys.argv[2]])}
+print("RESULT " + json.dumps(out))
+"""
+
+
+def test_wheel_carries_its_data_and_runs_outside_the_tree(tmp_path):
+    wheels = tmp_path / "wheels"
+    build = subprocess.run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps",
+                            "-w", str(wheels), str(ROOT)], capture_output=True, text=True,
+                           timeout=600)
+    assert build.returncode == 0, build.stderr
+    (wheel,) = wheels.glob("amoeba_bullet-*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    assert "amoeba_bullet/_data/urdf/amoeba_i.urdf" in names
+    for preset in ("narrow-passage", "building-s7", "building-small"):
+        assert f"amoeba_bullet/_data/assets/scenes/{preset}/{preset}.yaml" in names
+    assert "amoeba_bullet/_data/assets/scenes/narrow-passage/rocks.obj" in names
+    assert any(n.endswith("licenses/LICENSE") for n in names)
+    site = tmp_path / "site"
+    zipfile.ZipFile(wheel).extractall(site)
+    env = dict(os.environ, PYTHONPATH=str(site), MPLBACKEND="Agg")
+    run = subprocess.run([sys.executable, "-c", CHECK, str(site), str(tmp_path / "out")],
+                         cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    line = next(x for x in run.stdout.splitlines() if x.startswith("RESULT "))
+    out = json.loads(line[len("RESULT "):])
+    assert out["package"].startswith(str(site.resolve())), out["package"]
+    assert out["urdf"].startswith(str(site.resolve())) and out["urdf_exists"]
+    assert {"narrow-passage", "building-s7", "building-small"} <= set(out["presets"])
+    assert out["configs"] == 0 and out["run"] == 0
+    assert json.loads((tmp_path / "out" / "result.json").read_text())["decisions"] == 3
