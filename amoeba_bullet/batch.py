@@ -53,17 +53,21 @@ def load_spec(path: str | os.PathLike) -> dict:
                              f"{str(exc).splitlines()[0]}") from None
     if not isinstance(spec, dict):
         raise UserInputError(f"sweep file {str(path)!r}: expected a mapping of keys")
-    for key in spec:
-        if key not in SPEC_KEYS:
-            raise UserInputError(f"sweep file: unknown key {key!r}; valid keys are "
-                                 f"{', '.join(SPEC_KEYS)}")
     return check_spec(spec, base_dir=path.parent)
 
 
 def check_spec(spec: dict, base_dir: Path = Path(".")) -> dict:
+    """Check a sweep (the sweep file's mapping; paths relative to ``base_dir``) and return
+    it completed: scene paths resolved, seeds as a list, the parameter grid as lists."""
     import planner as planner_pkg
     from amoeba_bullet.scene import resolve_scene
 
+    if not isinstance(spec, dict):
+        raise UserInputError(f"sweep: expected a mapping of keys, got {type(spec).__name__}")
+    for key in spec:
+        if key not in SPEC_KEYS and key != "scene_names":  # scene_names: set by a check
+            raise UserInputError(f"sweep file: unknown key {key!r}; valid keys are "
+                                 f"{', '.join(SPEC_KEYS)}")
     out = dict(spec)
     scenes = spec.get("scenes") or []
     gen = spec.get("generator_seeds") or []

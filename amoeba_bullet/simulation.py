@@ -16,6 +16,7 @@ Two engines run the same loop from the same scene file and the same planner obje
 from __future__ import annotations
 
 import math
+import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,9 +35,10 @@ STATUSES = ("reached", "timeout", "stuck", "tipped_over")
 
 
 def planner_catalogue(cat: ConfigurationCatalogue | None = None,
-                      names: tuple[str, ...] | None = None):
+                      names: tuple[str, ...] | None = None, travelling: str = "T"):
     """The planner's footprint catalogue built from the robot's configurations (``names``,
-    default all), with the area every reconfiguration between them sweeps."""
+    default all), with the area every reconfiguration between them sweeps; ``travelling``
+    is the shape the planner prefers (``travelling_configuration``)."""
     import inspect
 
     from planner.footprint import Footprint, FootprintCatalogue
@@ -55,7 +57,10 @@ def planner_catalogue(cat: ConfigurationCatalogue | None = None,
                     sweeps[(a, b)] = Footprint(f"{a}->{b}", cat[b].code, e.length_m,
                                                e.width_m, e.offset_m)
         kw["sweeps"] = sweeps
-    return FootprintCatalogue(fps, travelling="T", narrow="d", **kw)
+    if travelling not in names:
+        raise UserInputError(f"travelling_configuration {travelling!r}: expected one of "
+                             f"{', '.join(names)}")
+    return FootprintCatalogue(fps, travelling=travelling, narrow="d", **kw)
 
 
 def load_scene(scene) -> object:
@@ -63,7 +68,11 @@ def load_scene(scene) -> object:
     from amoeba_bullet.scene import Scene, resolve_scene
 
     if isinstance(scene, Scene):
+        scene.validate()  # a Scene built in code gets the checks a loaded file gets
         return scene
+    if not isinstance(scene, str | os.PathLike):
+        raise UserInputError(f"scene: expected a Scene, a scene file or a preset name, got "
+                             f"{type(scene).__name__}")
     return Scene.load(resolve_scene(str(scene)))
 
 
@@ -317,12 +326,13 @@ class Simulation:
         # The planner may choose among the shapes that turn on the spot in physics (and the
         # start shape); both engines offer it the same catalogue.
         self.shapes = tuple(n for n in self.catalogue.names if n in TURNS_IN_PLACE or n == cfg)
-        self.fp_catalogue = planner_catalogue(self.catalogue, self.shapes)
         try:
             self.params = PlannerParams.from_mapping(params or {})
             self.params.validate()
         except ValueError as exc:
             raise UserInputError(f"--param: {exc}") from None
+        self.fp_catalogue = planner_catalogue(self.catalogue, self.shapes,
+                                              self.params.travelling_configuration)
         self.planner_name, self.seed, self.engine = planner, int(seed), engine
         self.max_time_s, self.max_decisions = float(max_time_s), int(max_decisions)
         self.stuck_decisions = int(stuck_decisions)

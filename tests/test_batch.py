@@ -232,3 +232,8 @@ def test_sweep_workers_key_is_used(tmp_path, monkeypatch):
     assert seen["workers"] == 3
     assert main(["batch", str(path), "--out", str(tmp_path / "o"), "--workers", "1"]) == 0
     assert seen["workers"] == 1
+
+
+def test_check_spec_refuses_unknown_keys_too():
+    with pytest.raises(UserInputError, match="unknown key 'colour'"):
+        check_spec({**SPEC, "colour": 1})

@@ -160,3 +160,23 @@ def test_start_where_the_robot_overlaps_a_wall_is_refused(tmp_path, engine):
     path.write_text(yaml.safe_dump(scene))
     with Simulation(path, engine=engine, max_decisions=1) as sim:
         sim.run()
+
+
+def test_a_scene_built_in_code_is_checked_like_a_file():
+    from amoeba_bullet.scene import Pose2D, Scene
+
+    outside = Scene(name="direct", size=(10.0, 6.0), start=Pose2D((1.0, 3.0), 0.0),
+                    goal=Pose2D((12.0, 3.0), 0.0))
+    with pytest.raises(UserInputError, match=r"goal.xy: \[12.0, 3.0\] lies outside the floor"):
+        Simulation(outside, engine="planar")
+    with pytest.raises(UserInputError, match="expected a Scene, a scene file or a preset"):
+        Simulation({"name": "x"}, engine="planar")
+
+
+def test_travelling_configuration_reaches_the_planner():
+    with Simulation("narrow-passage", engine="planar", max_decisions=1,
+                    params={"travelling_configuration": "d"}) as sim:
+        assert sim.fp_catalogue.travelling == "d"
+        assert sim.result()["params"]["travelling_configuration"] == "d"
+    with pytest.raises(UserInputError, match="travelling_configuration 'Q'"):
+        Simulation("narrow-passage", engine="planar", params={"travelling_configuration": "Q"})
