@@ -23,6 +23,7 @@ to the floor: a slab the robot fits under is not an obstacle, nor is the floor i
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Iterable
 from dataclasses import dataclass
 from operator import itemgetter
@@ -53,6 +54,21 @@ def _exclusion_bit(client_id: int, body: int) -> int | None:
             return None
         owned[body] = free[0]
     return owned[body]
+
+
+def _is_real(v) -> bool:
+    """A finite real number (int or float, numpy's too), not a bool or a string."""
+    return isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _is_int(v) -> bool:
+    """An integer (numpy's too), not a bool."""
+    return isinstance(v, numbers.Integral) and not isinstance(v, bool)
+
+
+def _is_pair(v) -> bool:
+    """A tuple, list or array of exactly two finite real numbers."""
+    return isinstance(v, (tuple, list, np.ndarray)) and len(v) == 2 and all(_is_real(x) for x in v)
 
 
 @dataclass
@@ -92,27 +108,30 @@ class ScannerParams:
                 f"scanner {name}: expected {expected} (got {getattr(self, name)!r})"
             )
 
-        for name in ("beams", "layers"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise bad(name, "an integer >= 1")
-        if not 0 < self.fov_deg <= 360:
+        for name, low in (("beams", 1), ("layers", 1), ("threads", 0), ("max_self_passes", 0)):
+            if not _is_int(getattr(self, name)) or getattr(self, name) < low:
+                extra = " (0 = all cores)" if name == "threads" else ""
+                raise bad(name, f"an integer >= {low}{extra}")
+        if not _is_real(self.fov_deg) or not 0 < self.fov_deg <= 360:
             raise bad("fov_deg", "a field of view in (0, 360] degrees")
-        lo, hi = self.vertical_fov_deg
-        if not -90 <= lo <= hi <= 90:
+        if not _is_pair(self.vertical_fov_deg) or not (
+            -90 <= self.vertical_fov_deg[0] <= self.vertical_fov_deg[1] <= 90
+        ):
             raise bad("vertical_fov_deg", "(lowest, highest) elevations within [-90, 90] degrees")
-        if not 0 <= self.range_min_m < self.range_max_m:
-            raise bad("range_max_m", "range_min_m >= 0 and range_max_m > range_min_m")
-        if self.rate_hz <= 0:
-            raise bad("rate_hz", "a rate > 0 Hz")
-        if self.noise_std_m < 0:
-            raise bad("noise_std_m", "a standard deviation >= 0 m")
-        if self.threads < 0:
-            raise bad("threads", "an integer >= 0 (0 = all cores)")
+        if not _is_real(self.range_min_m) or self.range_min_m < 0:
+            raise bad("range_min_m", "a finite distance >= 0 m")
+        if not _is_real(self.range_max_m) or not self.range_min_m < self.range_max_m:
+            raise bad("range_max_m", f"a finite distance > range_min_m = {self.range_min_m!r} m")
+        if not _is_real(self.rate_hz) or self.rate_hz <= 0:
+            raise bad("rate_hz", "a finite rate > 0 Hz")
+        if not _is_real(self.noise_std_m) or self.noise_std_m < 0:
+            raise bad("noise_std_m", "a finite standard deviation >= 0 m")
         if not isinstance(self.hit_bodies, bool):
             raise bad("hit_bodies", "True or False")
-        if self.z_band_m[0] >= self.z_band_m[1]:
-            raise bad("z_band_m", "(low, high) heights with low < high")
+        if not _is_pair(self.z_band_m) or not self.z_band_m[0] < self.z_band_m[1]:
+            raise bad("z_band_m", "(low, high) finite heights with low < high")
+        if not _is_real(self.sensor_height_m) or self.sensor_height_m <= 0:
+            raise bad("sensor_height_m", "a finite height > 0 m")
 
     @property
     def period_s(self) -> float:
@@ -276,6 +295,8 @@ class LaserScanner:
     that the rays skip (module docstring); this sets their group with
     ``setCollisionFilterGroupMask`` (mask all), so rays of other callers that pass a
     ``collisionFilterMask`` without that bit miss them too. False: re-cast only.
+    A client that is not connected, or a mount or excluded body or link that does not exist
+    in it, raises :class:`UserInputError` naming the value.
     """
 
     def __init__(
@@ -287,18 +308,38 @@ class LaserScanner:
         exclude_mount_body: bool = True,
         filter_excluded: bool = True,
     ) -> None:
+        if not _is_int(client_id) or not p.isConnected(physicsClientId=int(client_id)):
+            raise UserInputError(
+                f"scanner client_id: expected the id of a connected PyBullet physics client "
+                f"(got {client_id!r})"
+            )
         self.client_id = int(client_id)
+        if params is not None and not isinstance(params, ScannerParams):
+            raise UserInputError(f"scanner params: expected a ScannerParams (got {params!r})")
+        for name, flag in (
+            ("exclude_mount_body", exclude_mount_body),
+            ("filter_excluded", filter_excluded),
+        ):
+            if not isinstance(flag, bool):
+                raise UserInputError(f"scanner {name}: expected True or False (got {flag!r})")
+        if mount is not None:
+            mount = self._body_link(mount, "mount")
         self.params = params or ScannerParams()
         self.mount = mount
         self._dirs = self.params.directions()
         self._az = self.params.azimuths_deg()
         self._el = self.params.elevations_deg()
+        if isinstance(exclude_bodies, (str, bytes)) or not isinstance(exclude_bodies, Iterable):
+            raise UserInputError(
+                "scanner exclude_bodies: expected a list of body ids or (body_id, link_index) "
+                f"pairs (got {exclude_bodies!r})"
+            )
         bodies, pairs = set(), set()
-        for item in exclude_bodies:
-            if isinstance(item, tuple):
-                pairs.add((int(item[0]), int(item[1])))
+        for k, item in enumerate(exclude_bodies):
+            if isinstance(item, (tuple, list)):
+                pairs.add(self._body_link(item, f"exclude_bodies[{k}]"))
             else:
-                bodies.add(int(item))
+                bodies.add(self._body(item, f"exclude_bodies[{k}]", item))
         if mount is not None and exclude_mount_body:
             bodies.add(int(mount[0]))
         self.exclude_bodies = frozenset(bodies)
@@ -328,6 +369,38 @@ class LaserScanner:
             self._cast_kw["collisionFilterMask"] = self.ray_mask
         self._level = not self._dirs[:, 2].any()  # every beam in the sensor's xy plane
         self._dirs_t = np.ascontiguousarray(self._dirs.T)  # (3, rays)
+
+    def _body(self, body, name: str, given) -> int:
+        """``body`` if it is the id of a body in this physics client, else UserInputError
+        naming ``name`` and the ``given`` value."""
+        if _is_int(body):
+            try:
+                p.getBodyInfo(int(body), physicsClientId=self.client_id)
+                return int(body)
+            except p.error:
+                pass
+        missing = ", no such body" if _is_int(body) else ""
+        raise UserInputError(
+            f"scanner {name}: expected the id of a body in physics client {self.client_id} "
+            f"(got {given!r}{missing})"
+        )
+
+    def _body_link(self, pair, name: str) -> tuple[int, int]:
+        """``pair`` as (body_id, link_index) of an existing body and link (-1 = base), else
+        UserInputError naming ``name`` and the pair."""
+        if not isinstance(pair, (tuple, list)) or len(pair) != 2:
+            raise UserInputError(
+                f"scanner {name}: expected a pair (body_id, link_index) (got {pair!r})"
+            )
+        body = self._body(pair[0], name, pair)
+        link = pair[1]
+        n = p.getNumJoints(body, physicsClientId=self.client_id)
+        if not _is_int(link) or not -1 <= link < n:
+            links = f"-1 (base) or 0..{n - 1}" if n else "-1 (base, it has no other links)"
+            raise UserInputError(
+                f"scanner {name}: expected link_index {links} of body {body} (got {pair!r})"
+            )
+        return body, int(link)
 
     # ------------------------------------------------------------------ pose
     def sensor_pose(self, pose=None) -> tuple[np.ndarray, np.ndarray]:
