@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import Any
@@ -27,6 +28,14 @@ class PlannerParams:
     ``safe_distance_m`` (eq. 4), phi ``deadlock_angle_deg`` (III.C), D_fo
     ``tracking_distance_m`` (III.C), xi ``tracking_tolerance_m`` (III.C), l
     ``memory_radius_m`` (III.D), delta ``memory_arrival_m`` (III.D).
+
+    Types: every ``float`` field takes a real number (int or float; not a bool, not a
+    string) and every ``int`` field (the counts: ``candidate_count``,
+    ``perturbation_retries``, ``failed_block_decisions``, ``deadlock_reversals``,
+    ``deadlock_window``, ``memory_patience``) an integer; a float with an integral value
+    such as ``2.0`` (what a JSON or YAML file may give) is accepted for a count and stored as
+    the int ``2``, while ``2.5`` is refused. The flags take True or False, the names a
+    string. Anything else raises a one-line ``ValueError``.
     """
 
     # --- Reaching The Goal, eqs. (1)-(7) -------------------------------------------------
@@ -151,6 +160,11 @@ class PlannerParams:
     }
 
     def __post_init__(self) -> None:
+        for name in _INT_FIELDS:  # an integral float (2.0) counts as that int
+            value = getattr(self, name)
+            if isinstance(value, numbers.Real) and not isinstance(value, numbers.Integral) \
+                    and math.isfinite(value) and float(value).is_integer():
+                object.__setattr__(self, name, int(value))
         self.validate()
 
     # ------------------------------------------------------------------------------------
@@ -168,13 +182,17 @@ class PlannerParams:
     def from_mapping(cls, mapping: Mapping[str, Any] | None) -> PlannerParams:
         """Build from a dict whose keys are field names or paper symbols (``c1``, ``K``...).
 
-        Raises ``ValueError`` for an unknown key, a key given twice (field and alias), or a
+        Raises ``ValueError`` for something other than a mapping, an unknown key, a key given
+        twice (field and alias), a value of the wrong type (see the class docstring) or a
         value breaking a paper constraint.
         """
         if mapping is None:
             return cls()
         if isinstance(mapping, PlannerParams):
             return mapping
+        if not isinstance(mapping, Mapping):
+            raise ValueError(f"planner parameters must be a mapping name -> value (e.g. a dict "
+                             f"{{'c1': 0.5}}), got {type(mapping).__name__} {_short(mapping)}")
         names = cls.field_names()
         values: dict[str, Any] = {}
         for key, value in mapping.items():
@@ -207,8 +225,17 @@ class PlannerParams:
         for name in ("gap_probes", "follow_one_boundary"):
             if not isinstance(getattr(self, name), bool):
                 fail(f"{name} must be True or False, got {getattr(self, name)!r}")
-        if not isinstance(self.candidate_count, int | float) or int(self.candidate_count) != \
-                self.candidate_count or self.candidate_count < 1:
+        for name in _REAL_FIELDS:  # before any comparison: "0.5" < 1 would be a TypeError
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                fail(f"{_LABELS.get(name, name)} must be a real number, got {_short(value)} "
+                     f"({type(value).__name__})")
+        for name in _INT_FIELDS:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+                fail(f"{_LABELS.get(name, name)} must be an integer, got {_short(value)} "
+                     f"({type(value).__name__})")
+        if self.candidate_count < 1:
             fail(f"c3 (candidate_count) must be an integer >= 1, got {self.candidate_count!r}")
         positive = {
             "c1 (step_gain)": self.step_gain,
@@ -275,3 +302,16 @@ class PlannerParams:
         if not isinstance(self.travelling_configuration, str) or not self.travelling_configuration:
             fail(f"travelling_configuration must be a non-empty name, "
                  f"got {self.travelling_configuration!r}")
+
+
+_INT_FIELDS = tuple(f.name for f in fields(PlannerParams) if f.type in ("int", int))
+"""The counts: an integral float is stored as an int, anything else non-integral refused."""
+_REAL_FIELDS = tuple(f.name for f in fields(PlannerParams) if f.type in ("float", float))
+_LABELS = {name: f"{symbol} ({name})" for symbol, name in PlannerParams.ALIASES.items()}
+"""How a field is named in an error: the paper's symbol first when it has one."""
+
+
+def _short(value: Any, limit: int = 60) -> str:
+    """``repr(value)``, cut to ``limit`` characters so the message stays one short line."""
+    text = repr(value).replace("\n", " ")
+    return text if len(text) <= limit else text[:limit - 3] + "..."
