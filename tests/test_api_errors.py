@@ -9,6 +9,7 @@ import pybullet as p
 import pytest
 
 from amoeba_bullet.errors import UserInputError
+from amoeba_bullet.pointcloud import Cloud, read_cloud, voxel_downsample, write_cloud
 from amoeba_bullet.scanner import EXCLUSION_BITS, LaserScanner, ScannerParams
 
 
@@ -193,3 +194,180 @@ def test_mounted_scanner_on_a_real_body_and_link_scans(client, link):
     assert scan.origin_world[2] == pytest.approx(0.3)
     planar = LaserScanner(client, ScannerParams(beams=36)).scan(pose=(0.0, -1.0, 90.0))
     assert planar.n_points == 36
+
+
+# ---------------------------------------------------------------------------- point clouds
+Z3 = np.zeros((1, 3))
+BAD_CLOUDS = [
+    (
+        (np.zeros((6, 2)), np.zeros(4), np.zeros(4)),
+        r"points: expected an \(N, 3\) array \(got shape \(6, 2\)\)",
+    ),
+    ((np.zeros(3), [0], [0.0]), r"points: expected an \(N, 3\) array \(got shape \(3,\)\)"),
+    ((np.zeros((2, 3, 1)), [0, 0], [0, 0]), r"points: expected .* \(got shape \(2, 3, 1\)\)"),
+    (
+        (np.zeros((4, 3)), np.zeros(3), np.zeros(4)),
+        r"scan_index: expected shape \(4,\), one value per point \(got shape \(3,\)\)",
+    ),
+    ((Z3, [0], np.zeros((1, 1))), r"time_s: expected shape \(1,\).* \(got shape \(1, 1\)\)"),
+    (
+        ([[0, 0, 0], [NAN, 1, 2]], [0, 0], [0, 0]),
+        r"points: expected finite values \(got \[nan, 1.0, 2.0\] at index 1\)",
+    ),
+    ((Z3, [0], [INF]), r"time_s: expected finite values \(got inf at index 0\)"),
+    ((Z3, [0.5], [0]), r"scan_index: expected integers \(got 0.5 at index 0\)"),
+    ((Z3, [2**40], [0]), r"scan_index: expected integers in \[-2147483648, 2147483647\]"),
+    ((Z3, ["a"], [0]), r"scan_index: expected an array of numbers \(got \['a'\]\)"),
+    ((Z3, [True], [0]), r"scan_index: expected an array of numbers \(got \[True\]\)"),
+    (([[0, 0, 0], [1, 2]], [0, 0], [0, 0]), r"points: expected an array of numbers"),
+    ((None, [], []), r"points: expected an array of numbers \(got None\)"),
+]
+
+
+@pytest.mark.parametrize("args, message", BAD_CLOUDS, ids=[m[:40] for _, m in BAD_CLOUDS])
+def test_bad_cloud_arrays(args, message):
+    with pytest.raises(UserInputError, match="^Cloud " + message):
+        Cloud(*args)
+
+
+def test_valid_clouds_still_accepted():
+    assert len(Cloud([], [], [])) == 0 and Cloud([], [], []).points.shape == (0, 3)
+    c = Cloud([[0, 0, 0], [1, 2, 3]], np.array([0.0, 4.0]), np.array([0, 1]))
+    assert c.scan_index.dtype == np.int32 and c.scan_index.tolist() == [0, 4]
+    assert c.time_s.dtype == np.float64 and c.points.dtype == np.float64
+
+
+CLOUD = Cloud([[0.01, 0.01, 0.01], [0.02, 0.03, 0.04], [0.5, 0.5, 0.5]], [0, 3, 1], [0, 0.3, 0.1])
+BAD_VOXELS = [
+    (NAN, r"voxel size: expected a finite length > 0 m \(got nan\)"),
+    (INF, r"voxel size: expected a finite length > 0 m \(got inf\)"),
+    ("0.1", r"voxel size: expected a finite length > 0 m \(got '0.1'\)"),
+    (True, r"voxel size: expected a finite length > 0 m \(got True\)"),
+    (-0.1, r"voxel size: expected a finite length > 0 m \(got -0.1\)"),
+    (0.0, r"voxel size: expected a finite length > 0 m \(got 0.0\)"),
+    (1e-300, r"voxel size: expected a length of at least 1.08e-19 m for this cloud \(got 1e-300\)"),
+]
+
+
+@pytest.mark.parametrize("voxel, message", BAD_VOXELS, ids=[repr(v) for v, _ in BAD_VOXELS])
+def test_bad_voxel_sizes(voxel, message):
+    with pytest.raises(UserInputError, match="^" + message):
+        voxel_downsample(CLOUD, voxel)
+
+
+def test_voxel_downsample_of_something_else():
+    with pytest.raises(UserInputError, match=r"^voxel_downsample: expected a Cloud \(got array"):
+        voxel_downsample(np.zeros((3, 3)), 0.1)
+    with pytest.raises(UserInputError, match=r"^write_cloud: expected a Cloud \(got \[\]\)"):
+        write_cloud([], "c.ply")
+    assert len(voxel_downsample(CLOUD, np.float32(0.1))) == 2
+    assert len(voxel_downsample(CLOUD, 1)) == 1
+
+
+@pytest.fixture(scope="module")
+def good_files(tmp_path_factory):
+    """A binary and an ascii file of each format, each of 50 points."""
+    folder = tmp_path_factory.mktemp("clouds")
+    rng = np.random.default_rng(1)
+    cloud = Cloud(rng.uniform(-5, 5, (50, 3)), np.repeat(np.arange(5), 10), np.zeros(50))
+    files = {}
+    for ext in (".ply", ".pcd"):
+        for binary in (True, False):
+            name = f"{'bin' if binary else 'ascii'}{ext}"
+            files[name] = write_cloud(cloud, folder / name, binary=binary).read_bytes()
+    return cloud, files
+
+
+def _cut_header(data: bytes) -> bytes:
+    return data[: data.index(b"\n", 20)]  # the first line or two
+
+
+def _header_only(data: bytes) -> bytes:
+    last = b"end_header" if data.startswith(b"ply") else b"DATA"
+    return data[: data.index(b"\n", data.index(last)) + 1]
+
+
+CORRUPTIONS = {
+    "not a cloud": (lambda d: b"this is not a cloud\n", r"expected a (PLY|PCD) point cloud header"),
+    "empty file": (lambda d: b"", r"expected a point cloud \(got an empty file, 0 bytes\)"),
+    "header cut": (_cut_header, r"expected a (PLY|PCD) point cloud header \(no"),
+    "no data": (
+        _header_only,
+        r"expected \d+ (values|data bytes) for the 50 points its header .* \(got 0; .*cut short\)",
+    ),
+    "data cut": (
+        lambda d: d[:-7],
+        r"expected \d+ (values|data bytes) for the 50 points its header .* \(got \d+; .*cut short",
+    ),
+}
+
+
+@pytest.mark.parametrize("name", ["bin.ply", "ascii.ply", "bin.pcd", "ascii.pcd"])
+@pytest.mark.parametrize("corruption", list(CORRUPTIONS))
+def test_corrupt_cloud_files(tmp_path, good_files, name, corruption):
+    cut, message = CORRUPTIONS[corruption]
+    path = tmp_path / name
+    path.write_bytes(cut(good_files[1][name]))
+    with pytest.raises(UserInputError, match=rf"^cloud file '.*{name}': {message}"):
+        read_cloud(path)
+
+
+@pytest.mark.parametrize("name", ["bin.ply", "ascii.ply", "bin.pcd", "ascii.pcd"])
+def test_good_cloud_files_still_read(tmp_path, good_files, name):
+    cloud, files = good_files
+    path = tmp_path / name
+    path.write_bytes(files[name])
+    back = read_cloud(path)
+    assert np.allclose(back.points, cloud.points, atol=1e-5)
+    assert np.array_equal(back.scan_index, cloud.scan_index)
+
+
+def test_a_cloud_file_without_coordinates(tmp_path):
+    path = tmp_path / "c.ply"
+    path.write_text(
+        "ply\nformat ascii 1.0\nelement vertex 1\nproperty float intensity\nend_header\n1\n"
+    )
+    with pytest.raises(
+        UserInputError, match=r"c.ply': expected x, y and z fields \(got intensity\)"
+    ):
+        read_cloud(path)
+
+
+EMPTY_FILES = {
+    "empty.ply": "ply\nformat ascii 1.0\ncomment no points\nelement vertex 0\n"
+    "property double x\nproperty double y\nproperty double z\nend_header\n",
+    "empty-bin.ply": "ply\nformat binary_little_endian 1.0\nelement vertex 0\n"
+    "property float x\nproperty float y\nproperty float z\nproperty int scan_index\nend_header\n",
+    "empty.pcd": "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+    "WIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA binary\n",
+}
+
+
+@pytest.mark.parametrize("name", list(EMPTY_FILES))
+def test_a_valid_file_of_no_points_reads_as_an_empty_cloud(tmp_path, name):
+    path = tmp_path / name
+    path.write_text(EMPTY_FILES[name])
+    cloud = read_cloud(path)
+    assert len(cloud) == 0 and cloud.points.shape == (0, 3)
+    # an empty cloud is not written (open3d would write no points): a clear error instead
+    with pytest.raises(UserInputError, match="the cloud has no points, nothing to write"):
+        write_cloud(cloud, tmp_path / f"again-{name}")
+
+
+def test_a_cloud_file_open3d_cannot_decode(tmp_path):
+    """Header and size check out, the (compressed) data does not: open3d only warns."""
+    path = tmp_path / "c.pcd"
+    path.write_bytes(
+        b"# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+        b"WIDTH 50\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 50\nDATA binary_compressed\n"
+        + (4).to_bytes(4, "little")
+        + (600).to_bytes(4, "little")
+        + b"junk"
+    )
+    with pytest.raises(
+        UserInputError, match=r"c.pcd': expected the 50 points its header declares \(open3d read 0"
+    ):
+        read_cloud(path)
+    path.write_bytes(path.read_bytes()[:-2])
+    with pytest.raises(UserInputError, match=r"c.pcd': expected 12 data bytes .* \(got 10;"):
+        read_cloud(path)
