@@ -11,6 +11,9 @@ import math
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 
+DEFAULT_TRAVELLING = "T"
+"""The travelling configuration's name unless told otherwise (``travelling_configuration``)."""
+
 
 @dataclass(frozen=True)
 class Footprint:
@@ -69,8 +72,9 @@ class FootprintCatalogue(Mapping[str, Footprint]):
 
     Args:
         footprints: the footprints (a mapping name -> Footprint or an iterable of them).
-        travelling: name of the travelling configuration (default ``"T"``; if absent and only
-            one footprint is given, that one).
+        travelling: name of the travelling configuration; it must be in the catalogue. None
+            (the default) means ``"T"``, or the only footprint of a one-footprint catalogue
+            without ``"T"``.
         narrow: optional name of the configuration meant for narrow spaces (default: the one
             with the smallest width).
         sweeps: optional envelopes of the reconfigurations, ``{(a, b): Footprint}``: the
@@ -82,7 +86,7 @@ class FootprintCatalogue(Mapping[str, Footprint]):
     def __init__(
         self,
         footprints: Mapping[str, Footprint] | Iterable[Footprint],
-        travelling: str = "T",
+        travelling: str | None = None,
         narrow: str | None = None,
         sweeps: Mapping[tuple[str, str], Footprint] | None = None,
     ) -> None:
@@ -107,14 +111,16 @@ class FootprintCatalogue(Mapping[str, Footprint]):
                 if key != fp.name:
                     raise ValueError(f"catalogue key {key!r} differs from footprint name "
                                      f"{fp.name!r}")
-        if travelling not in table:
-            if len(table) == 1:
+        if travelling is None:
+            if DEFAULT_TRAVELLING in table or len(table) > 1:
+                travelling = DEFAULT_TRAVELLING
+            else:  # a one-shape robot travels in its only shape
                 travelling = next(iter(table))
-            else:
-                raise ValueError(
-                    f"travelling configuration {travelling!r} is not in the catalogue "
-                    f"({', '.join(table)})"
-                )
+        if not isinstance(travelling, str) or travelling not in table:
+            raise ValueError(
+                f"travelling configuration {travelling!r} is not in the catalogue; expected "
+                f"one of: {', '.join(table)}"
+            )
         if narrow is None:
             narrow = min(table.values(), key=lambda f: (f.width_m, f.name)).name
         elif narrow not in table:
@@ -202,8 +208,31 @@ class FootprintCatalogue(Mapping[str, Footprint]):
 
 
 def as_catalogue(catalogue: FootprintCatalogue | Mapping[str, Footprint] | Iterable[Footprint],
-                 travelling: str = "T") -> FootprintCatalogue:
-    """Accept a catalogue, a dict name -> Footprint or a list of footprints."""
-    if isinstance(catalogue, FootprintCatalogue):
+                 travelling: str | None = None) -> FootprintCatalogue:
+    """Accept a catalogue, a dict name -> Footprint or a list of footprints, with the
+    travelling configuration asked for.
+
+    ``travelling`` None keeps a :class:`FootprintCatalogue`'s own travelling shape (and gives
+    a dict or list the constructor's default). A name in the catalogue becomes the travelling
+    shape: a :class:`FootprintCatalogue` with another one is copied (same footprints, narrow
+    shape and sweeps) with this one. The default name ``"T"`` asked of a one-footprint
+    catalogue without ``"T"`` gives that footprint (a one-shape robot travels in its only
+    shape; that is how a planner with default parameters takes such a catalogue). Any other
+    name not in the catalogue raises ``ValueError`` listing the names.
+    """
+    if not isinstance(catalogue, FootprintCatalogue):
+        if isinstance(catalogue, str) or not isinstance(catalogue, Mapping | Iterable):
+            raise ValueError(f"catalogue must be a FootprintCatalogue, a dict name -> "
+                             f"Footprint or a list of Footprints, got {type(catalogue).__name__}")
+        entries = catalogue if isinstance(catalogue, Mapping) else list(catalogue)
+        if travelling == DEFAULT_TRAVELLING and len(entries) == 1:
+            travelling = None
+        return FootprintCatalogue(entries, travelling=travelling)
+    if travelling is None or travelling == catalogue.travelling or (
+            travelling == DEFAULT_TRAVELLING and len(catalogue) == 1):
         return catalogue
-    return FootprintCatalogue(catalogue, travelling=travelling)
+    if not isinstance(travelling, str) or travelling not in catalogue:
+        raise ValueError(f"travelling configuration {travelling!r} is not in the catalogue; "
+                         f"expected one of: {', '.join(catalogue)}")
+    return FootprintCatalogue(list(catalogue.values()), travelling=travelling,
+                              narrow=catalogue.narrow, sweeps=catalogue.sweeps)

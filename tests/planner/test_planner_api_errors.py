@@ -5,7 +5,10 @@ import math
 import numpy as np
 import pytest
 
+from planner import make_planner
+from planner.footprint import Footprint, FootprintCatalogue, as_catalogue
 from planner.params import PlannerParams
+from planner.scenarios import EXAMPLE_FOOTPRINTS, example_catalogue
 
 
 def one_line(err) -> None:
@@ -63,3 +66,74 @@ def test_params_real_numbers_kept_as_given():
     p = PlannerParams.from_mapping({"c1": 1, "K": np.float64(2.0), "phi": 90})
     assert (p.step_gain, p.distance_factor_m, p.deadlock_angle_deg) == (1, 2.0, 90)
     assert PlannerParams().replace(c3=8.0).candidate_count == 8
+
+
+# --- the travelling configuration --------------------------------------------------------
+@pytest.mark.parametrize("kind", ["FootprintCatalogue", "dict", "list"])
+@pytest.mark.parametrize("name", ["shape-shifting", "shape-shifting-no-memory", "bug2", "apf"])
+def test_travelling_override_honoured_for_every_catalogue_kind(kind, name):
+    cat = {"FootprintCatalogue": example_catalogue(),
+           "dict": {fp.name: fp for fp in EXAMPLE_FOOTPRINTS},
+           "list": list(EXAMPLE_FOOTPRINTS)}[kind]
+    pl = make_planner(name, cat, {"travelling_configuration": "d"})
+    assert pl.catalogue.travelling == "d"
+    assert pl.home == "d"
+
+
+def test_travelling_override_copies_the_catalogue():
+    cat = example_catalogue()
+    fixed = make_planner("fixed", cat, {"travelling_configuration": "d"})
+    assert fixed.catalogue.travelling == "d" and fixed.allowed == ["d"]
+    assert cat.travelling == "T"  # the caller's catalogue is untouched
+    copy = as_catalogue(cat, "d")
+    assert list(copy) == list(cat) and copy.narrow == cat.narrow
+    assert copy.sweeps == cat.sweeps
+    assert as_catalogue(cat, "T") is cat and as_catalogue(cat) is cat
+
+
+@pytest.mark.parametrize("kind", ["FootprintCatalogue", "dict"])
+def test_unknown_travelling_refused_for_every_catalogue_kind(kind):
+    cat = example_catalogue() if kind == "FootprintCatalogue" else dict(example_catalogue())
+    with pytest.raises(ValueError, match="travelling configuration 'Q' is not in the catalogue; "
+                                         "expected one of: T, d, pL") as err:
+        make_planner("shape-shifting", cat, {"travelling_configuration": "Q"})
+    one_line(err)
+
+
+@pytest.mark.parametrize("travelling", ["T", "b", 3])
+def test_catalogue_refuses_explicit_travelling_not_in_it(travelling):
+    with pytest.raises(ValueError, match=f"travelling configuration {travelling!r} is not in "
+                                         f"the catalogue; expected one of: a$") as err:
+        FootprintCatalogue([Footprint("a", "0", 1, 1)], travelling=travelling)
+    one_line(err)
+
+
+def test_catalogue_without_t_needs_a_travelling_name():
+    fps = [Footprint("a", "0", 1, 1), Footprint("b", "1", 1, 0.5)]
+    with pytest.raises(ValueError, match="travelling configuration 'T' is not in the catalogue; "
+                                         "expected one of: a, b"):
+        FootprintCatalogue(fps)
+    assert FootprintCatalogue(fps, travelling="b").travelling == "b"
+    with pytest.raises(ValueError, match="travelling configuration 'T'"):
+        make_planner("shape-shifting", FootprintCatalogue(fps, travelling="b"))
+    pl = make_planner("shape-shifting", FootprintCatalogue(fps, travelling="b"),
+                      {"travelling_configuration": "b"})
+    assert pl.catalogue.travelling == "b"
+
+
+@pytest.mark.parametrize("cat", [
+    FootprintCatalogue([Footprint("a", "0", 1, 1)]),
+    {"a": Footprint("a", "0", 1, 1)},
+    [Footprint("a", "0", 1, 1)],
+])
+def test_one_shape_catalogue_travels_in_its_shape_by_default(cat):
+    pl = make_planner("shape-shifting", cat)
+    assert pl.catalogue.travelling == "a"
+    with pytest.raises(ValueError, match="travelling configuration 'Q'.*expected one of: a"):
+        make_planner("shape-shifting", cat, {"travelling_configuration": "Q"})
+
+
+@pytest.mark.parametrize("cat", ["T", 5, None])
+def test_catalogue_of_the_wrong_type(cat):
+    with pytest.raises(ValueError, match="catalogue must be a FootprintCatalogue, a dict"):
+        make_planner("shape-shifting", cat)
