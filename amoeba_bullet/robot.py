@@ -119,6 +119,25 @@ class Robot:
         reconfig: ReconfigurationParams | None = None,
         catalogue: ConfigurationCatalogue | None = None,
     ) -> None:
+        def finite(v) -> bool:
+            return (
+                isinstance(v, (int, float, np.integer, np.floating))
+                and not isinstance(v, bool)
+                and math.isfinite(v)
+            )
+
+        if not (
+            isinstance(start_xy, (tuple, list, np.ndarray))
+            and len(start_xy) == 2
+            and all(finite(v) for v in start_xy)
+        ):
+            raise UserInputError(
+                f"robot start_xy: expected two finite numbers (x, y) in metres (got {start_xy!r})"
+            )
+        if not finite(start_yaw):
+            raise UserInputError(
+                f"robot start_yaw: expected a finite angle in radians (got {start_yaw!r})"
+            )
         self.world = world
         self.cid = world.client
         self.geometry = geometry

@@ -10,7 +10,9 @@ import pytest
 
 from amoeba_bullet.errors import UserInputError
 from amoeba_bullet.pointcloud import Cloud, read_cloud, voxel_downsample, write_cloud
+from amoeba_bullet.robot import Robot
 from amoeba_bullet.scanner import EXCLUSION_BITS, LaserScanner, ScannerParams
+from amoeba_bullet.world import World
 
 
 @pytest.fixture
@@ -371,3 +373,52 @@ def test_a_cloud_file_open3d_cannot_decode(tmp_path):
     path.write_bytes(path.read_bytes()[:-2])
     with pytest.raises(UserInputError, match=r"c.pcd': expected 12 data bytes .* \(got 10;"):
         read_cloud(path)
+
+
+# ----------------------------------------------------------------------------------- robot
+@pytest.fixture(scope="module")
+def world():
+    w = World()
+    yield w
+    w.close()
+
+
+BAD_STARTS = [
+    (
+        {"start_xy": (5,)},
+        r"start_xy: expected two finite numbers \(x, y\) in metres \(got \(5,\)\)",
+    ),
+    ({"start_xy": (1, 2, 3)}, r"start_xy: expected two finite numbers .* \(got \(1, 2, 3\)\)"),
+    ({"start_xy": (NAN, 1.0)}, r"start_xy: expected two finite numbers .* \(got \(nan, 1.0\)\)"),
+    ({"start_xy": ("1", 2)}, r"start_xy: expected two finite numbers .* \(got \('1', 2\)\)"),
+    ({"start_xy": 5.0}, r"start_xy: expected two finite numbers .* \(got 5.0\)"),
+    ({"start_xy": (True, 0)}, r"start_xy: expected two finite numbers .* \(got \(True, 0\)\)"),
+    ({"start_yaw": "T"}, r"start_yaw: expected a finite angle in radians \(got 'T'\)"),
+    ({"start_yaw": INF}, r"start_yaw: expected a finite angle in radians \(got inf\)"),
+    ({"start_yaw": None}, r"start_yaw: expected a finite angle in radians \(got None\)"),
+]
+
+
+@pytest.mark.parametrize("kw, message", BAD_STARTS, ids=[str(kw) for kw, _ in BAD_STARTS])
+def test_bad_robot_start(world, kw, message):
+    bodies = p.getNumBodies(physicsClientId=world.client)
+    with pytest.raises(UserInputError, match="^robot " + message):
+        Robot(world, **kw)
+    assert p.getNumBodies(physicsClientId=world.client) == bodies  # nothing was loaded
+
+
+def test_the_reported_robot_call():
+    w = World()
+    try:
+        with pytest.raises(UserInputError, match=r"^robot start_xy: .*\(got \(5,\)\)"):
+            Robot(w, (5,), 0.0, "T")
+    finally:
+        w.close()
+
+
+def test_robot_start_as_numpy_values(world):
+    robot = Robot(world, np.array([1.0, 2.0]), np.float64(0.5), "T")
+    pos, quat = p.getBasePositionAndOrientation(robot.body, physicsClientId=world.client)
+    assert pos[:2] == pytest.approx((1.0, 2.0))
+    assert p.getEulerFromQuaternion(quat)[2] == pytest.approx(0.5)
+    p.removeBody(robot.body, physicsClientId=world.client)
