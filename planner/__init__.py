@@ -7,6 +7,8 @@ Build planners by name with :func:`make_planner`.
 
 from __future__ import annotations
 
+import inspect
+
 from planner.base import Planner
 from planner.baselines import APFPlanner, Bug2Planner
 from planner.footprint import Footprint, FootprintCatalogue
@@ -17,6 +19,26 @@ from planner.shape_shifting import FixedShapePlanner, ShapeShiftingPlanner
 
 PLANNER_NAMES = ("shape-shifting", "shape-shifting-no-memory", "fixed", "bug2", "apf", "oracle")
 
+_FACTORIES = {
+    "shape-shifting": (ShapeShiftingPlanner, {"use_memory": True}),
+    "shape-shifting-no-memory": (ShapeShiftingPlanner, {"use_memory": False}),
+    "fixed": (FixedShapePlanner, {}),
+    "bug2": (Bug2Planner, {}),
+    "apf": (APFPlanner, {}),
+    "oracle": (OraclePlanner, {}),
+}
+"""Name -> (class, the keyword arguments the name itself sets)."""
+
+
+def planner_options(name: str) -> list[str]:
+    """The keyword options :func:`make_planner` passes on to planner ``name``."""
+    if not isinstance(name, str) or name not in _FACTORIES:
+        raise ValueError(f"unknown planner {name!r}; valid names: {', '.join(PLANNER_NAMES)}")
+    cls, fixed = _FACTORIES[name]
+    # the constructor's arguments after (self, catalogue, params, seed)
+    names = list(inspect.signature(cls.__init__).parameters)[4:]
+    return [n for n in names if n not in fixed]
+
 
 def make_planner(name: str, catalogue, params=None, seed: int = 0, **kw) -> Planner:
     """Build a planner by name.
@@ -25,27 +47,24 @@ def make_planner(name: str, catalogue, params=None, seed: int = 0, **kw) -> Plan
         name: one of :data:`PLANNER_NAMES`.
         catalogue: footprints (:class:`FootprintCatalogue` or dict name -> Footprint).
         params: :class:`PlannerParams`, a dict (field names or paper symbols) or None.
-        seed: seed of the planner's generator.
+        seed: seed of the planner's generator, an integer >= 0.
         **kw: ``configuration=`` for "fixed", "bug2" and "apf"; ``grid=``, ``origin_xy=``,
-            ``resolution_m=`` or ``world=`` for "oracle"; other planner options.
+            ``resolution_m=`` or ``world=`` for "oracle"; other planner options
+            (:func:`planner_options` lists them). An option the planner does not take
+            raises ``ValueError`` naming the ones it takes.
     """
-    if name == "shape-shifting":
-        return ShapeShiftingPlanner(catalogue, params, seed, use_memory=True, **kw)
-    if name == "shape-shifting-no-memory":
-        return ShapeShiftingPlanner(catalogue, params, seed, use_memory=False, **kw)
-    if name == "fixed":
-        return FixedShapePlanner(catalogue, params, seed, **kw)
-    if name == "bug2":
-        return Bug2Planner(catalogue, params, seed, **kw)
-    if name == "apf":
-        return APFPlanner(catalogue, params, seed, **kw)
-    if name == "oracle":
-        return OraclePlanner(catalogue, params, seed, **kw)
-    raise ValueError(f"unknown planner {name!r}; valid names: {', '.join(PLANNER_NAMES)}")
+    options = planner_options(name)
+    unknown = [k for k in kw if k not in options]
+    if unknown:
+        takes = ", ".join(options) if options else "none"
+        raise ValueError(f"planner {name!r} has no option {unknown[0]!r}; its options: {takes}")
+    cls, fixed = _FACTORIES[name]
+    return cls(catalogue, params, seed, **fixed, **kw)
 
 
 __all__ = [
     "APFPlanner", "Bug2Planner", "Decision", "FixedShapePlanner", "Footprint",
     "FootprintCatalogue", "Observation", "Oracle", "OraclePlanner", "PLANNER_NAMES", "Planner",
     "PlannerParams", "PlannerState", "ShapeShiftingPlanner", "Transition", "make_planner",
+    "planner_options",
 ]

@@ -101,6 +101,9 @@ class ShapeShiftingPlanner(Planner):
                  allowed_configurations=None) -> None:
         super().__init__(catalogue, params, seed)
         self.use_memory = bool(use_memory)
+        if isinstance(allowed_configurations, str):
+            raise ValueError(f"allowed_configurations must be a list of names, got "
+                             f"{allowed_configurations!r} (use [{allowed_configurations!r}])")
         allowed = list(self.catalogue) if allowed_configurations is None else list(
             allowed_configurations)
         if not allowed:
@@ -112,7 +115,10 @@ class ShapeShiftingPlanner(Planner):
         self.allowed = allowed
         self.home = self.catalogue.travelling if self.catalogue.travelling in allowed \
             else allowed[0]
+        # initialise the run state (memory, detector...) so it can be inspected before a
+        # run; the planner is not started: decide() asks for reset(start_pose, goal_xy) first
         self.reset((0.0, 0.0, 0.0), (0.0, 0.0), self.home)
+        self._started = False
 
     # ------------------------------------------------------------------------------------
     def reset(self, start_pose, goal_xy, configuration: str | None = None) -> None:

@@ -5,10 +5,11 @@ import math
 import numpy as np
 import pytest
 
-from planner import make_planner
+from planner import PLANNER_NAMES, make_planner, planner_options
 from planner.footprint import Footprint, FootprintCatalogue, as_catalogue
+from planner.observation import Observation
 from planner.params import PlannerParams
-from planner.scenarios import EXAMPLE_FOOTPRINTS, example_catalogue
+from planner.scenarios import EXAMPLE_FOOTPRINTS, example_catalogue, fig9_narrow_gap
 
 
 def one_line(err) -> None:
@@ -137,3 +138,131 @@ def test_one_shape_catalogue_travels_in_its_shape_by_default(cat):
 def test_catalogue_of_the_wrong_type(cat):
     with pytest.raises(ValueError, match="catalogue must be a FootprintCatalogue, a dict"):
         make_planner("shape-shifting", cat)
+
+
+# --- make_planner, reset, decide ---------------------------------------------------------
+def build(name, **kw):
+    if name == "oracle":
+        kw.setdefault("world", fig9_narrow_gap().world())
+    return make_planner(name, example_catalogue(), **kw)
+
+
+def observe(goal=(9.0, 0.0), pose=(0.0, 0.0, 0.0)):
+    return fig9_narrow_gap().world().observe(pose, "T", goal)
+
+
+@pytest.mark.parametrize("seed", [-1, 1.5, "0", True, None])
+def test_seed_must_be_a_non_negative_integer(seed):
+    with pytest.raises(ValueError, match=f"seed must be an integer >= 0, got {seed!r}$") as err:
+        make_planner("shape-shifting", example_catalogue(), seed=seed)
+    one_line(err)
+
+
+def test_numpy_integer_seed_same_as_int():
+    a, b = build("shape-shifting", seed=np.int64(3)), build("shape-shifting", seed=3)
+    for pl in (a, b):
+        pl.reset((0.0, 0.0, 0.0), (9.0, 0.0), "T")
+    assert a.decide(observe()).target_xy == b.decide(observe()).target_xy
+
+
+@pytest.mark.parametrize("name, takes", [
+    ("shape-shifting", "allowed_configurations"),
+    ("shape-shifting-no-memory", "allowed_configurations"),
+    ("fixed", "configuration"),
+    ("bug2", "configuration, step_m, heading_resolution_deg"),
+    ("apf", "configuration, step_m, heading_resolution_deg, influence_m, repulsion"),
+    ("oracle", "grid, origin_xy, resolution_m, world, step_m, reconfiguration_cost_m"),
+])
+def test_unknown_option_names_the_options_taken(name, takes):
+    assert ", ".join(planner_options(name)) == takes
+    with pytest.raises(ValueError, match=f"planner '{name}' has no option 'bogus'; its "
+                                         f"options: {takes}$") as err:
+        make_planner(name, example_catalogue(), bogus=1)
+    one_line(err)
+
+
+def test_use_memory_is_set_by_the_name():
+    with pytest.raises(ValueError, match="has no option 'use_memory'"):
+        make_planner("shape-shifting", example_catalogue(), use_memory=False)
+
+
+@pytest.mark.parametrize("name", [["fixed"], 3])
+def test_planner_name_of_the_wrong_type(name):
+    with pytest.raises(ValueError, match="unknown planner .*; valid names: shape-shifting"):
+        make_planner(name, example_catalogue())
+
+
+def test_allowed_configurations_string_refused():
+    with pytest.raises(ValueError, match=r"allowed_configurations must be a list of names, got "
+                                         r"'Tm' \(use \['Tm'\]\)"):
+        make_planner("shape-shifting", example_catalogue(), allowed_configurations="Tm")
+
+
+@pytest.mark.parametrize("name", PLANNER_NAMES)
+def test_decide_before_reset_refused(name):
+    pl = build(name)
+    with pytest.raises(ValueError, match=r"call reset\(start_pose, goal_xy\) before "
+                                         r"decide\(\)") as err:
+        pl.decide(Observation((0, 0, 0), "T", np.zeros((0, 2)), (0, 0)))
+    one_line(err)
+
+
+@pytest.mark.parametrize("name", PLANNER_NAMES)
+def test_observation_goal_must_be_the_reset_goal(name):
+    pl = build(name)
+    pl.reset((0.0, 0.0, 0.0), (9.0, 0.0), "T")
+    with pytest.raises(ValueError, match=r"observation goal \(9.0, 1.0\) differs from the goal "
+                                         r"\(9.0, 0.0\) given to reset\(\); call "
+                                         r"reset\(start_pose, goal_xy\) to change the "
+                                         r"goal") as err:
+        pl.decide(observe(goal=(9.0, 1.0)))
+    one_line(err)
+    pl.decide(observe(goal=(9.0, 1e-12)))  # within the 1e-9 m tolerance
+    pl.reset((0.0, 0.0, 0.0), (9.0, 1.0), "T")  # reset changes the goal
+    assert pl.decide(observe(goal=(9.0, 1.0))).target_goal == (9.0, 1.0)
+
+
+@pytest.mark.parametrize("name", PLANNER_NAMES)
+def test_decide_needs_an_observation(name):
+    pl = build(name)
+    pl.reset((0.0, 0.0, 0.0), (9.0, 0.0), "T")
+    with pytest.raises(ValueError, match="decide\\(\\) expects a planner.observation.Observation, "
+                                         "got dict"):
+        pl.decide({"pose": (0, 0, 0)})
+
+
+@pytest.mark.parametrize("start, goal, message", [
+    ((0.0, 0.0), (9.0, 0.0),
+     r"start_pose must be 3 finite numbers \(x, y, yaw\), got \(0.0, 0.0\)"),
+    ((0.0, 0.0, 0.0, 0.0), (9.0, 0.0), "start_pose must be 3 finite numbers"),
+    ((0.0, math.nan, 0.0), (9.0, 0.0), "start_pose must be 3 finite numbers"),
+    ((0.0, 0.0, math.inf), (9.0, 0.0), "start_pose must be 3 finite numbers"),
+    ("abc", (9.0, 0.0), "start_pose must be 3 finite numbers"),
+    ((0.0, "1", 0.0), (9.0, 0.0), "start_pose must be 3 finite numbers"),
+    (None, (9.0, 0.0), "start_pose must be 3 finite numbers"),
+    ((0.0, 0.0, 0.0), (math.nan, 0.0),
+     r"goal_xy must be 2 finite numbers \(x, y\), got \(nan, 0.0\)"),
+    ((0.0, 0.0, 0.0), (9.0,), "goal_xy must be 2 finite numbers"),
+    ((0.0, 0.0, 0.0), (9.0, 0.0, 0.0), "goal_xy must be 2 finite numbers"),
+    ((0.0, 0.0, 0.0), (True, False), "goal_xy must be 2 finite numbers"),
+    ((0.0, 0.0, 0.0), 9.0, "goal_xy must be 2 finite numbers"),
+])
+@pytest.mark.parametrize("name", PLANNER_NAMES)
+def test_reset_checks_start_pose_and_goal(name, start, goal, message):
+    pl = build(name)
+    with pytest.raises(ValueError, match=message) as err:
+        pl.reset(start, goal, "T")
+    one_line(err)
+
+
+@pytest.mark.parametrize("configuration", ["Q", ["T"]])
+def test_reset_unknown_configuration(configuration):
+    with pytest.raises(ValueError, match="unknown configuration .*; catalogue has T, d"):
+        build("shape-shifting").reset((0, 0, 0), (9, 0), configuration)
+
+
+def test_reset_takes_arrays_and_integers():
+    pl = build("shape-shifting")
+    pl.reset(np.array([0, 0, 0]), np.array([9.0, 0.0]), "T")
+    assert pl.start_pose == (0.0, 0.0, 0.0) and pl.goal.tolist() == [9.0, 0.0]
+    pl.decide(observe())
