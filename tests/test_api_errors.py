@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pybullet as p
@@ -12,6 +13,7 @@ from amoeba_bullet.errors import UserInputError
 from amoeba_bullet.pointcloud import Cloud, read_cloud, voxel_downsample, write_cloud
 from amoeba_bullet.robot import Robot
 from amoeba_bullet.scanner import EXCLUSION_BITS, LaserScanner, ScannerParams
+from amoeba_bullet.scene.model import Scene
 from amoeba_bullet.world import World
 
 
@@ -422,3 +424,46 @@ def test_robot_start_as_numpy_values(world):
     assert pos[:2] == pytest.approx((1.0, 2.0))
     assert p.getEulerFromQuaternion(quat)[2] == pytest.approx(0.5)
     p.removeBody(robot.body, physicsClientId=world.client)
+
+
+# ----------------------------------------------------------------------------------- scene
+BAD_GENERATORS = [
+    ({"rooms": "x"}, r"generator.rooms: expected a list of 2 integers \(got 'x'\)"),
+    ({"rooms": [2, "2"]}, r"generator.rooms: expected a list of 2 integers \(got \[2, '2'\]\)"),
+    ({"rooms": [2, 1.5]}, r"generator.rooms: expected a list of 2 integers \(got \[2, 1.5\]\)"),
+    ({"rooms": [2, 2, 2]}, r"generator.rooms: expected a list of 2 integers"),
+    ({"rooms": [1, 1]}, r"generator.rooms: expected \[cols, rows\] with at least 2 rooms"),
+    ({"extent": [NAN, 6]}, r"generator.extent\[0\]: expected a finite number \(got nan\)"),
+    ({"extent": 10}, r"generator.extent: expected a list of 2 numbers \(got 10\)"),
+    ({"n_slabs": "3"}, r"generator.n_slabs: expected an integer \(got '3'\)"),
+    ({"n_slabs": 1.5}, r"generator.n_slabs: expected an integer \(got 1.5\)"),
+    ({"n_slabs": True}, r"generator.n_slabs: expected an integer \(got True\)"),
+    ({"wall_height": "tall"}, r"generator.wall_height: expected a finite number \(got 'tall'\)"),
+    ({"rubble_density": INF}, r"generator.rubble_density: expected a finite number \(got inf\)"),
+    ({"rubble_density": -1}, r"generator.rubble_density: expected .* >= 0 \(got -1\)"),
+    ({"start_goal": 3}, r"generator.start_goal: expected a string \(got 3\)"),
+    ({"footprint_d_m": [2.56]}, r"generator.footprint_d_m: expected a list of 2 numbers"),
+    ({"footprint_d_m": [2.56, 1.5]}, r"generator: footprints: no d-only gap width exists"),
+    ({"seed": "7"}, r"generator.seed: expected an integer >= 0 \(got '7'\)"),
+    ({"kind": "castle"}, r"generator.kind: expected 'collapsed_building' \(got 'castle'\)"),
+]
+
+
+@pytest.mark.parametrize("gen, message", BAD_GENERATORS, ids=[str(g) for g, _ in BAD_GENERATORS])
+def test_bad_generator_parameters(gen, message):
+    data = {"name": "s", "size": [10, 6], "generator": {"seed": 7, **gen}}
+    with pytest.raises(UserInputError, match="^" + message):
+        Scene.from_dict(data, Path("."))
+
+
+def test_the_reported_generator_call():
+    data = dict(name="s", size=[10, 6], generator={"seed": 7, "rooms": "x"})
+    with pytest.raises(UserInputError, match=r"^generator.rooms: .*\(got 'x'\)$"):
+        Scene.from_dict(data, Path("."))
+
+
+def test_valid_generator_parameters_still_accepted():
+    gen = {"seed": 7, "rooms": [2, 1], "wall_height": 2, "n_slabs": 1, "start_goal": "rooms"}
+    scene = Scene.from_dict({"name": "s", "size": [10, 6], "generator": gen}, Path("."))
+    assert scene.generated is not None and scene.start is not None and scene.goal is not None
+    assert scene.generator == gen  # kept as given, for saving

@@ -434,6 +434,17 @@ class Scene:
 
     @classmethod
     def from_dict(cls, data: Any, base_dir: Path, where: str = "scene") -> Scene:
+        """Build and validate a scene from ``data``, the mapping of a parsed scene file
+        (keys as in the module docstring).
+
+        ``base_dir`` (a :class:`~pathlib.Path`) is the folder that relative mesh ``file``
+        paths are resolved against, and a relative ``base_dir`` against the working folder;
+        for a scene file it is the file's folder (:func:`load_scene_file` passes that).
+        Absolute mesh paths are used as they are. ``where`` names ``data`` in the message
+        about a non-mapping or an unknown top-level key. A generated building (``generator:``)
+        is expanded here. Raises :class:`UserInputError` naming the bad key and value, e.g.
+        ``generator.rooms``.
+        """
         d = _mapping(data, where, SCENE_KEYS, ("name", "size"))
         size = _vector(d["size"], "size", 2, positive=True)
         scene = cls(
@@ -480,10 +491,16 @@ class Scene:
         seed = params.pop("seed")
         if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
             raise _fail("generator.seed", "an integer >= 0", seed)
+        for key, value in params.items():
+            _generator_value(key, value)
         params.setdefault("extent", list(self.size))
         try:
             generated, meta = generate_building(seed, **params)
-        except TypeError as exc:
+        except UserInputError as exc:  # named by its parameter: "rooms: expected ..."
+            key, _, rest = str(exc).partition(": ")
+            named = key in _generator_keys() and rest
+            raise UserInputError(f"generator.{exc}" if named else f"generator: {exc}") from exc
+        except (TypeError, ValueError) as exc:
             raise UserInputError(f"generator: bad parameter: {exc}") from exc
         self.generated = generated
         if self.start is None:
@@ -623,6 +640,38 @@ def _generator_keys() -> tuple[str, ...]:
     from amoeba_bullet.scene.generator import BuildingParams
 
     return ("kind", "seed", *BuildingParams.__dataclass_fields__.keys())
+
+
+def _generator_value(key: str, value: Any) -> None:
+    """Check the type of generator parameter ``key`` against its default in
+    :class:`~amoeba_bullet.scene.generator.BuildingParams` (the generator checks ranges)."""
+    from amoeba_bullet.scene.generator import BuildingParams
+
+    if key not in BuildingParams.__dataclass_fields__:
+        return  # the generator reports unknown parameters
+    default = BuildingParams.__dataclass_fields__[key].default
+    where = f"generator.{key}"
+
+    def integer(v: Any) -> bool:
+        return isinstance(v, int) and not isinstance(v, bool)
+
+    if isinstance(default, tuple):
+        if all(integer(v) for v in default):
+            if not (
+                isinstance(value, (list, tuple))
+                and len(value) == len(default)
+                and all(integer(v) for v in value)
+            ):
+                raise _fail(where, f"a list of {len(default)} integers", value)
+        else:
+            _vector(value, where, len(default))
+    elif isinstance(default, str):
+        _text(value, where)
+    elif integer(default):
+        if not integer(value):
+            raise _fail(where, "an integer", value)
+    elif isinstance(default, float):
+        _number(value, where)
 
 
 def load_scene_file(path: str | os.PathLike) -> Scene:
