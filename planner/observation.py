@@ -49,7 +49,11 @@ class Observation:
         pose: robot reference point and heading in the world frame, (x m, y m, yaw rad).
         configuration: name of the configuration the robot is in.
         obstacle_points: detected obstacle points p_j in the world frame, shape (N, 2), m.
-        goal: the goal G in the world frame, (x, y) m.
+            Rows with a non-finite coordinate (NaN or inf, e.g. a beam without a return) are
+            dropped silently: the stored array holds only the finite points, so it can be
+            shorter than the one given.
+        goal: the goal G in the world frame, (x, y) m; it must be the goal given to the
+            planner's ``reset()`` (``decide()`` refuses another one).
         time_s: time of the scan, s.
         last_reconfiguration_ok: whether the last requested reconfiguration succeeded (None
             when none was requested).

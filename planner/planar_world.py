@@ -8,10 +8,12 @@ straight) and reports a collision instead of passing through an obstacle.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from planner.base import finite_numbers
 from planner.footprint import Footprint
 from planner.geometry import as_complex, box_excess, min_box_distance, placed, wrap_angle
 from planner.observation import Observation, PlannerState, Reason
@@ -490,12 +492,28 @@ def run_episode(world: PlanarWorld, planner, start_pose, goal, configuration: st
     Stops when the goal is within the planner's goal tolerance ("reached"), on a collision,
     when the robot has not moved 1 cm over ``stuck_decisions`` decisions ("stuck"), or after
     ``max_decisions`` ("timeout"). ``rng`` drives the scanner noise only.
+
+    Raises ``ValueError`` for a start or goal outside the world, a goal inside an obstacle
+    (it can never be reached), a start pose colliding in ``configuration``, and
+    ``max_decisions`` or ``stuck_decisions`` that is not an integer >= 1.
     """
+    for label, value in (("max_decisions", max_decisions), ("stuck_decisions", stuck_decisions)):
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
+            raise ValueError(f"{label} must be an integer >= 1, got {value!r}")
+    if goal_tolerance_m is not None and (isinstance(goal_tolerance_m, bool) or not isinstance(
+            goal_tolerance_m, numbers.Real) or not 0 < goal_tolerance_m < math.inf):
+        raise ValueError(f"goal_tolerance_m must be None or a finite number > 0, "
+                         f"got {goal_tolerance_m!r}")
+    finite_numbers(start_pose, 3, "start_pose", "(x, y, yaw)")
+    finite_numbers(goal, 2, "goal", "(x, y)")
     world.check_inside(goal, "goal")
     world.check_inside(start_pose[:2], "start")
+    if world.inside_obstacle(np.array([goal], dtype=float))[0]:
+        raise ValueError(f"goal {tuple(float(v) for v in goal)} lies inside an obstacle; "
+                         f"expected a goal in free space")
     catalogue = planner.catalogue
     configuration = configuration or getattr(planner, "home", catalogue.travelling)
-    if configuration not in catalogue:
+    if not isinstance(configuration, str) or configuration not in catalogue:
         raise ValueError(f"unknown configuration {configuration!r}; catalogue has "
                          f"{', '.join(catalogue)}")
     if world.clearance(start_pose[:2], catalogue[configuration], start_pose[2]) <= 0:

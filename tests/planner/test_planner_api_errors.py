@@ -9,7 +9,8 @@ from planner import PLANNER_NAMES, make_planner, planner_options
 from planner.footprint import Footprint, FootprintCatalogue, as_catalogue
 from planner.observation import Observation
 from planner.params import PlannerParams
-from planner.scenarios import EXAMPLE_FOOTPRINTS, example_catalogue, fig9_narrow_gap
+from planner.planar_world import PlanarWorld, run_episode
+from planner.scenarios import EXAMPLE_FOOTPRINTS, box, example_catalogue, fig9_narrow_gap
 
 
 def one_line(err) -> None:
@@ -266,3 +267,67 @@ def test_reset_takes_arrays_and_integers():
     pl.reset(np.array([0, 0, 0]), np.array([9.0, 0.0]), "T")
     assert pl.start_pose == (0.0, 0.0, 0.0) and pl.goal.tolist() == [9.0, 0.0]
     pl.decide(observe())
+
+
+# --- run_episode -------------------------------------------------------------------------
+def box_world():
+    return PlanarWorld([box(3.0, -1.0, 4.0, 1.0)], (-2.0, -3.0, 8.0, 3.0))
+
+
+@pytest.mark.parametrize("goal", [(3.5, 0.0), (3.01, 0.99)])
+def test_run_episode_goal_inside_an_obstacle(goal):
+    with pytest.raises(ValueError, match=rf"goal \({goal[0]}, {goal[1]}\) lies inside an "
+                                         r"obstacle; expected a goal in free space") as err:
+        run_episode(box_world(), build("fixed"), (0.0, 0.0, 0.0), goal)
+    one_line(err)
+
+
+def test_run_episode_goal_inside_an_occupied_grid_cell():
+    grid = np.zeros((20, 20), dtype=bool)
+    grid[8:12, 14:16] = True
+    world = PlanarWorld.from_grid(grid, (0.0, 0.0), 0.5)
+    with pytest.raises(ValueError, match="lies inside an obstacle"):
+        run_episode(world, build("fixed"), (2.0, 5.0, 0.0), (7.25, 5.0))
+
+
+@pytest.mark.parametrize("kw, message", [
+    ({"max_decisions": 0}, "max_decisions must be an integer >= 1, got 0$"),
+    ({"max_decisions": -5}, "max_decisions must be an integer >= 1, got -5$"),
+    ({"max_decisions": 10.5}, "max_decisions must be an integer >= 1, got 10.5$"),
+    ({"max_decisions": True}, "max_decisions must be an integer >= 1, got True$"),
+    ({"stuck_decisions": 0}, "stuck_decisions must be an integer >= 1, got 0$"),
+    ({"goal_tolerance_m": 0.0}, "goal_tolerance_m must be None or a finite number > 0"),
+    ({"goal_tolerance_m": math.nan}, "goal_tolerance_m must be None or a finite number > 0"),
+    ({"goal_tolerance_m": "0.2"}, "goal_tolerance_m must be None or a finite number > 0"),
+    ({"configuration": ["T"]}, r"unknown configuration \['T'\]; catalogue has T, d"),
+])
+def test_run_episode_bad_arguments(kw, message):
+    with pytest.raises(ValueError, match=message) as err:
+        run_episode(box_world(), build("fixed"), (0.0, 0.0, 0.0), (6.0, 0.0), **kw)
+    one_line(err)
+
+
+@pytest.mark.parametrize("start, goal, message", [
+    ((0.0, 0.0), (6.0, 0.0), "start_pose must be 3 finite numbers"),
+    ((0.0, 0.0, math.nan), (6.0, 0.0), "start_pose must be 3 finite numbers"),
+    ((0.0, 0.0, 0.0), (math.nan, 0.0), "goal must be 2 finite numbers"),
+    ((0.0, 0.0, 0.0), (6.0, 0.0, 1.0), "goal must be 2 finite numbers"),
+])
+def test_run_episode_bad_start_or_goal(start, goal, message):
+    with pytest.raises(ValueError, match=message):
+        run_episode(box_world(), build("fixed"), start, goal)
+
+
+def test_run_episode_one_decision_and_a_goal_beside_an_obstacle():
+    rec = run_episode(box_world(), build("fixed"), (0.0, 0.0, 0.0), (6.0, 0.0), max_decisions=1)
+    assert rec.status == "timeout" and rec.decisions == 1
+    rec = run_episode(box_world(), build("shape-shifting"), (0.0, 0.0, 0.0), (1.5, 0.0),
+                      max_decisions=40)
+    assert rec.status == "reached"
+
+
+def test_observation_drops_non_finite_points():
+    pts = np.array([[1.0, 0.0], [np.nan, 0.0], [2.0, np.inf], [3.0, 1.0]])
+    obs = Observation((0, 0, 0), "T", pts, (9, 0))
+    assert obs.obstacle_points.tolist() == [[1.0, 0.0], [3.0, 1.0]]
+    assert "dropped silently" in Observation.__doc__
