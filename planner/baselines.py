@@ -19,6 +19,14 @@ BF = PlannerState.BOUNDARY_FOLLOWING
 RG = PlannerState.REACHING_GOAL
 
 
+
+def _positive(name: str, value, upper: float = math.inf) -> None:
+    """Raise unless ``value`` is a finite number in (0, ``upper``]."""
+    if isinstance(value, bool) or not isinstance(value, int | float) or \
+            not math.isfinite(value) or not 0 < value <= upper:
+        bound = "" if upper == math.inf else f" and <= {upper:g}"
+        raise ValueError(f"{name} must be a finite number > 0{bound}, got {value!r}")
+
 class _SingleShape(Planner):
     def __init__(self, catalogue, params=None, seed: int = 0, configuration: str | None = None,
                  step_m: float = 0.3, heading_resolution_deg: float = 10.0) -> None:
@@ -27,8 +35,8 @@ class _SingleShape(Planner):
         if self.home not in self.catalogue:
             raise ValueError(f"unknown configuration {self.home!r}; catalogue has "
                              f"{', '.join(self.catalogue)}")
-        if not step_m > 0:
-            raise ValueError(f"step_m must be > 0, got {step_m!r}")
+        _positive("step_m", step_m)
+        _positive("heading_resolution_deg", heading_resolution_deg, 360.0)
         self.step_m = float(step_m)
         self.offsets = np.radians(np.arange(0.0, 360.0, heading_resolution_deg))
 
@@ -140,6 +148,10 @@ class APFPlanner(_SingleShape):
                  step_m: float = 0.3, heading_resolution_deg: float = 10.0,
                  influence_m: float = 1.0, repulsion: float = 0.05) -> None:
         super().__init__(catalogue, params, seed, configuration, step_m, heading_resolution_deg)
+        _positive("influence_m", influence_m)
+        if not (isinstance(repulsion, int | float) and math.isfinite(repulsion)
+                and repulsion >= 0):
+            raise ValueError(f"repulsion must be a finite number >= 0, got {repulsion!r}")
         self.influence_m = float(influence_m)
         self.repulsion = float(repulsion)
 

@@ -216,6 +216,9 @@ class OraclePlanner(Planner):
             grid, origin_xy, resolution_m = world.to_grid(resolution_m)
         self.oracle = Oracle(grid, origin_xy, resolution_m, self.catalogue,
                              self.params.safe_distance_m, reconfiguration_cost_m)
+        if isinstance(step_m, bool) or not isinstance(step_m, int | float) or \
+                not math.isfinite(step_m) or step_m <= 0:
+            raise ValueError(f"step_m must be a finite number > 0, got {step_m!r}")
         self.step_m = float(step_m)
         self.path: OraclePath | None = None
 

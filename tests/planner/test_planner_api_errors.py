@@ -331,3 +331,21 @@ def test_observation_drops_non_finite_points():
     obs = Observation((0, 0, 0), "T", pts, (9, 0))
     assert obs.obstacle_points.tolist() == [[1.0, 0.0], [3.0, 1.0]]
     assert "dropped silently" in Observation.__doc__
+
+
+@pytest.mark.parametrize("name, options, match", [
+    ("bug2", {"heading_resolution_deg": 0}, "heading_resolution_deg must be a finite number > 0"),
+    ("apf", {"heading_resolution_deg": -10}, "heading_resolution_deg"),
+    ("apf", {"heading_resolution_deg": 400}, "<= 360"),
+    ("apf", {"influence_m": 0}, "influence_m must be a finite number > 0"),
+    ("apf", {"repulsion": float("nan")}, "repulsion"),
+    ("bug2", {"step_m": "0.3"}, "step_m"),
+])
+def test_baseline_options_are_checked(name, options, match):
+    with pytest.raises(ValueError, match=match):
+        make_planner(name, example_catalogue(), **options)
+
+
+def test_oracle_step_is_checked():
+    with pytest.raises(ValueError, match="step_m must be a finite number > 0, got -1"):
+        make_planner("oracle", example_catalogue(), world=fig9_narrow_gap().world(), step_m=-1)
