@@ -7,6 +7,7 @@ to the scan points, and never decide a position closer than d_s.
 from __future__ import annotations
 
 import math
+import numbers
 
 import numpy as np
 
@@ -22,7 +23,7 @@ RG = PlannerState.REACHING_GOAL
 
 def _positive(name: str, value, upper: float = math.inf) -> None:
     """Raise unless ``value`` is a finite number in (0, ``upper``]."""
-    if isinstance(value, bool) or not isinstance(value, int | float) or \
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or \
             not math.isfinite(value) or not 0 < value <= upper:
         bound = "" if upper == math.inf else f" and <= {upper:g}"
         raise ValueError(f"{name} must be a finite number > 0{bound}, got {value!r}")
@@ -149,8 +150,8 @@ class APFPlanner(_SingleShape):
                  influence_m: float = 1.0, repulsion: float = 0.05) -> None:
         super().__init__(catalogue, params, seed, configuration, step_m, heading_resolution_deg)
         _positive("influence_m", influence_m)
-        if not (isinstance(repulsion, int | float) and math.isfinite(repulsion)
-                and repulsion >= 0):
+        if isinstance(repulsion, bool) or not (isinstance(repulsion, numbers.Real)
+                                                and math.isfinite(repulsion) and repulsion >= 0):
             raise ValueError(f"repulsion must be a finite number >= 0, got {repulsion!r}")
         self.influence_m = float(influence_m)
         self.repulsion = float(repulsion)

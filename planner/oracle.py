@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import heapq
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -216,7 +217,7 @@ class OraclePlanner(Planner):
             grid, origin_xy, resolution_m = world.to_grid(resolution_m)
         self.oracle = Oracle(grid, origin_xy, resolution_m, self.catalogue,
                              self.params.safe_distance_m, reconfiguration_cost_m)
-        if isinstance(step_m, bool) or not isinstance(step_m, int | float) or \
+        if isinstance(step_m, bool) or not isinstance(step_m, numbers.Real) or \
                 not math.isfinite(step_m) or step_m <= 0:
             raise ValueError(f"step_m must be a finite number > 0, got {step_m!r}")
         self.step_m = float(step_m)

@@ -81,8 +81,9 @@ class PlannerParams:
     literal d_s; a margin lets a slightly skewed approach to a gap count as narrow)."""
     change_back_margin_m: float = 0.05
     """Change back to the travelling shape once it has clearance >= d_s + this, m."""
-    travelling_configuration: str = "T"
-    """Name of the travelling configuration (preferred whenever it fits)."""
+    travelling_configuration: str | None = None
+    """Name of the travelling configuration (preferred whenever it fits); None keeps the
+    catalogue's own (``T`` for the robot's and the example catalogue)."""
     reconfiguration_search_m: float = 2.5
     """When a shape Y fits a gap ahead but the reconfiguration's sweep envelope has no room
     at the current pose, a reconfiguration position up to this far back along the line to
@@ -299,7 +300,9 @@ class PlannerParams:
                  f"got {self.clearance_metric!r}")
         if self.follow_side not in FOLLOW_SIDES:
             fail(f"follow_side must be one of {FOLLOW_SIDES}, got {self.follow_side!r}")
-        if not isinstance(self.travelling_configuration, str) or not self.travelling_configuration:
+        if self.travelling_configuration is not None and (
+                not isinstance(self.travelling_configuration, str)
+                or not self.travelling_configuration):
             fail(f"travelling_configuration must be a non-empty name, "
                  f"got {self.travelling_configuration!r}")
 

@@ -116,8 +116,12 @@ def test_catalogue_without_t_needs_a_travelling_name():
                                          "expected one of: a, b"):
         FootprintCatalogue(fps)
     assert FootprintCatalogue(fps, travelling="b").travelling == "b"
+    # default parameters keep the catalogue's own travelling shape; asking for "T" fails
+    assert make_planner("shape-shifting", FootprintCatalogue(fps, travelling="b")) \
+        .catalogue.travelling == "b"
     with pytest.raises(ValueError, match="travelling configuration 'T'"):
-        make_planner("shape-shifting", FootprintCatalogue(fps, travelling="b"))
+        make_planner("shape-shifting", FootprintCatalogue(fps, travelling="b"),
+                     {"travelling_configuration": "T"})
     pl = make_planner("shape-shifting", FootprintCatalogue(fps, travelling="b"),
                       {"travelling_configuration": "b"})
     assert pl.catalogue.travelling == "b"
@@ -349,3 +353,21 @@ def test_baseline_options_are_checked(name, options, match):
 def test_oracle_step_is_checked():
     with pytest.raises(ValueError, match="step_m must be a finite number > 0, got -1"):
         make_planner("oracle", example_catalogue(), world=fig9_narrow_gap().world(), step_m=-1)
+
+
+def test_numpy_scalars_are_numbers_for_the_baselines():
+    for name, options in (("bug2", {"step_m": np.float32(0.3),
+                                    "heading_resolution_deg": np.int64(10)}),
+                          ("apf", {"influence_m": np.float32(1.0), "repulsion": np.int64(0)})):
+        make_planner(name, example_catalogue(), **options)
+    with pytest.raises(ValueError, match="repulsion"):
+        make_planner("apf", example_catalogue(), repulsion=True)
+
+
+def test_a_catalogues_own_travelling_shape_is_kept_by_default():
+    t, d = EXAMPLE_FOOTPRINTS[0], EXAMPLE_FOOTPRINTS[1]
+    cat = FootprintCatalogue([t, d], travelling="d")
+    for name in ("shape-shifting", "fixed", "bug2"):
+        assert make_planner(name, cat).catalogue.travelling == "d"
+    assert make_planner("shape-shifting", cat, {"travelling_configuration": "T"}) \
+        .catalogue.travelling == "T"
