@@ -19,6 +19,7 @@ class BuildPyWithData(build_py):
         if getattr(self, "editable_mode", False):
             return
         target = Path(self.build_lib) / "amoeba_bullet" / "_data"
+        shutil.rmtree(target, ignore_errors=True)  # a reused build folder: no stale files
         for name in DATA_DIRS:
             shutil.copytree(ROOT / name, target / name, dirs_exist_ok=True,
                             ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))

@@ -11,11 +11,8 @@ PACKAGE_DIR = Path(__file__).resolve().parent
 
 
 def data_dir(name: str) -> Path:
-    """The folder ``name`` (``"urdf"`` or ``"assets"``): the source tree's if it exists,
-    else the installed package's copy (the source tree's path when neither exists, so
-    that a missing file is reported where a checkout has it)."""
-    checkout = PACKAGE_DIR.parent / name
-    if checkout.is_dir():
-        return checkout
+    """The folder ``name`` (``"urdf"`` or ``"assets"``): the installed package's copy if
+    there is one (so that an unrelated ``urdf`` or ``assets`` folder beside the installed
+    package cannot shadow it), else the source tree's."""
     installed = PACKAGE_DIR / "_data" / name
-    return installed if installed.is_dir() else checkout
+    return installed if installed.is_dir() else PACKAGE_DIR.parent / name

@@ -19,6 +19,7 @@ import errno
 import math
 import numbers
 import os
+import re
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -274,6 +275,9 @@ def read_cloud(path: str | os.PathLike) -> Cloud:
         )
     idx = pc.point.scan_index.numpy().reshape(-1) if "scan_index" in pc.point else np.zeros(n)
     t = pc.point.time.numpy().reshape(-1) if "time" in pc.point else np.zeros(n)
+    finite = np.isfinite(pts).all(axis=1)
+    if not finite.all():  # an organized or non-dense cloud marks missing points with NaN
+        pts, idx, t = pts[finite], idx[finite], t[finite]
     try:
         return Cloud(pts, idx, t)
     except UserInputError as exc:
@@ -336,7 +340,8 @@ def _declared_points(path: Path, ext: str) -> int:
 def _ply_header(head: bytes):
     """(vertex count, vertex property names, header length, 'ascii' or 'binary', values or
     bytes up to the last vertex, or None if not computable) of a PLY header; ValueError."""
-    end = head.find(b"end_header")
+    match = re.search(rb"(?m)^end_header[ \t\r]*$", head)  # a line of its own
+    end = match.start() if match else -1
     if not head.startswith(b"ply") or end < 0:
         raise ValueError("no 'ply' ... 'end_header'")
     newline = head.find(b"\n", end)

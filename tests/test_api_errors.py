@@ -467,3 +467,31 @@ def test_valid_generator_parameters_still_accepted():
     scene = Scene.from_dict({"name": "s", "size": [10, 6], "generator": gen}, Path("."))
     assert scene.generated is not None and scene.start is not None and scene.goal is not None
     assert scene.generator == gen  # kept as given, for saving
+
+
+def test_read_cloud_drops_the_nan_points_of_a_non_dense_cloud(tmp_path):
+    path = tmp_path / "nan.pcd"
+    path.write_text("# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
+                    "COUNT 1 1 1\nWIDTH 4\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\n"
+                    "DATA ascii\n0 0 0\nnan nan nan\n1 2 3\n4 5 6\n")
+    cloud = read_cloud(path)
+    assert len(cloud) == 3 and np.isfinite(cloud.points).all()
+
+
+def test_a_ply_comment_mentioning_end_header_is_a_comment(tmp_path):
+    path = tmp_path / "c.ply"
+    path.write_text("ply\nformat ascii 1.0\ncomment written before end_header marker\n"
+                    "element vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+                    "end_header\n0 0 0\n1 1 1\n")
+    assert len(read_cloud(path)) == 2
+
+
+def test_the_installed_data_copy_comes_first(tmp_path, monkeypatch):
+    from amoeba_bullet import paths
+
+    pkg = tmp_path / "site" / "amoeba_bullet"
+    (pkg / "_data" / "urdf").mkdir(parents=True)
+    (tmp_path / "site" / "urdf").mkdir()  # an unrelated folder beside the package
+    monkeypatch.setattr(paths, "PACKAGE_DIR", pkg)
+    assert paths.data_dir("urdf") == pkg / "_data" / "urdf"
+    assert paths.data_dir("assets") == tmp_path / "site" / "assets"  # no copy: the tree's
