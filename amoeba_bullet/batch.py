@@ -305,16 +305,20 @@ def _repair_tail(results_path: Path) -> None:
         results_path.write_bytes(data[: data.rfind(b"\n") + 1])
 
 
-def run_batch(spec: dict, out_dir: str | os.PathLike, workers: int = 2,
+def run_batch(spec: dict, out_dir: str | os.PathLike, workers: int | None = None,
               scheduler: str | None = None, progress: bool = True,
               connect_timeout_s: float = 20.0) -> dict:
     """Run every sweep entry not yet in ``out_dir/results.jsonl``; writes the summary table
-    at the end. Returns counts and the summary rows."""
+    at the end. ``workers``: local processes (default the sweep's ``workers``, else 2).
+    Returns counts (``other_lines``: lines of the file that belong to no run of this sweep,
+    such as another sweep's or ones written before a run's key held its budgets; they are
+    kept and not counted) and the summary rows."""
     from amoeba_bullet.progress import progress_bar
     from amoeba_bullet.run_output import prepare_out_dir
     from amoeba_bullet.summary import summarise, write_summary
 
     out = prepare_out_dir(out_dir)
+    workers = int(workers or spec.get("workers") or 2)
     results_path = out / "results.jsonl"
     _repair_tail(results_path)
     runs = expand(spec)
@@ -366,4 +370,5 @@ def run_batch(spec: dict, out_dir: str | os.PathLike, workers: int = 2,
                      by=("scene_label", "planner", "grid"))
     write_summary(rows, out)
     return {"runs": len(runs), "skipped": len(runs) - len(todo), "ran": finished,
+            "other_lines": sum(1 for k in done if k not in keys),
             "results": str(results_path), "summary": rows}

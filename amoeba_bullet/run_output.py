@@ -44,15 +44,16 @@ OPTIONAL_RUN_FILES = ("scans.npz", "path.png", "distance.png", "run.gif")
 
 def write_run(sim, out: str | os.PathLike, figures: bool = True) -> dict:
     """Write every file of a finished :class:`~amoeba_bullet.simulation.Simulation` into
-    ``out``; returns the result dict (with ``files``). Optional files an earlier run left
-    in ``out`` and this one does not write (its scans, figures, animation) are removed, so
-    the folder never mixes two runs (``export-cloud`` would take the old scans)."""
+    ``out``; returns the result dict (with ``files``). When ``out`` holds an earlier run
+    (its result.json), that run's optional files (scans, figures, animation) are removed
+    first, so the folder never mixes two runs (``export-cloud`` would take the old scans)."""
     from amoeba_bullet.figures import distance_figure, path_figure
     from amoeba_bullet.simulation import write_trajectory_csv
 
     out = prepare_out_dir(out)
-    for name in OPTIONAL_RUN_FILES:
-        (out / name).unlink(missing_ok=True)
+    if (out / "result.json").is_file():  # the folder holds an earlier run
+        for name in OPTIONAL_RUN_FILES:
+            (out / name).unlink(missing_ok=True)
     result = sim.result()
     files = {"result": "result.json", "trajectory": "trajectory.csv"}
     write_trajectory_csv(sim.trajectory, out / "trajectory.csv")

@@ -118,7 +118,14 @@ def _param_value(item: str, key: str, raw: str, kind: type | None):
         try:
             return int(raw)
         except ValueError:
+            pass
+        try:
+            value = float(raw)  # 12.0 is a whole number too, as PlannerParams takes it
+        except ValueError:
             raise bad("a whole number") from None
+        if not (math.isfinite(value) and value == int(value)):
+            raise bad("a whole number")
+        return int(value)
     if kind is float:
         try:
             value = float(raw)
@@ -332,7 +339,7 @@ class Simulation:
         except ValueError as exc:
             raise UserInputError(f"--param: {exc}") from None
         self.fp_catalogue = planner_catalogue(self.catalogue, self.shapes,
-                                              self.params.travelling_configuration)
+                                              self.params.travelling_configuration or "T")
         self.planner_name, self.seed, self.engine = planner, int(seed), engine
         self.max_time_s, self.max_decisions = float(max_time_s), int(max_decisions)
         self.stuck_decisions = int(stuck_decisions)

@@ -224,7 +224,7 @@ def test_sweep_workers_key_is_used(tmp_path, monkeypatch):
 
     def fake_run_batch(spec, out, workers, scheduler):
         seen["workers"] = workers
-        return {"summary": [], "runs": 0}
+        return {"summary": [], "runs": 0, "other_lines": 0}
 
     monkeypatch.setattr(batch, "run_batch", fake_run_batch)
     path = _write_spec(tmp_path, {**SPEC, "workers": 3})
@@ -237,3 +237,15 @@ def test_sweep_workers_key_is_used(tmp_path, monkeypatch):
 def test_check_spec_refuses_unknown_keys_too():
     with pytest.raises(UserInputError, match="unknown key 'colour'"):
         check_spec({**SPEC, "colour": 1})
+
+
+def test_lines_of_no_run_of_this_sweep_are_kept_and_reported(tmp_path):
+    spec = check_spec({**SPEC, "planners": ["fixed"], "seeds": 1, "params": {},
+                       "max_decisions": 5})
+    out = tmp_path / "out"
+    out.mkdir()
+    old = {"run_key": '{"old": "format"}', "status": "reached", "planner": "fixed"}
+    (out / "results.jsonl").write_text(json.dumps(old) + "\n")
+    info = run_batch(spec, out, workers=1, progress=False)
+    assert info["ran"] == 1 and info["other_lines"] == 1
+    assert old["run_key"] in read_done(out / "results.jsonl")

@@ -125,7 +125,8 @@ def test_nothing_written_is_lost_on_a_bad_second_command(tmp_path):
 def test_a_new_run_removes_an_earlier_runs_optional_files(tmp_path):
     out = tmp_path / "run"
     out.mkdir()
-    for name in ("scans.npz", "run.gif"):  # left by an earlier bullet run with --gif
+    (out / "result.json").write_text("{}")  # an earlier bullet run with --gif
+    for name in ("scans.npz", "run.gif"):
         (out / name).write_bytes(b"old")
     ok = cli("run", "--scene", "narrow-passage", "--engine", "planar", "--max-decisions", "5",
              "--out", str(out))
@@ -134,6 +135,12 @@ def test_a_new_run_removes_an_earlier_runs_optional_files(tmp_path):
     assert (out / "path.png").exists()
     stale = cli("export-cloud", "--run", str(out), "--out", str(tmp_path / "c.ply"))
     assert stale.returncode == 2 and "has no scans.npz" in stale.stderr
+    other = tmp_path / "mine"  # a folder that never held a run keeps its files
+    other.mkdir()
+    (other / "run.gif").write_bytes(b"mine")
+    assert cli("run", "--scene", "narrow-passage", "--engine", "planar", "--max-decisions",
+               "5", "--out", str(other)).returncode == 0
+    assert (other / "run.gif").read_bytes() == b"mine"
 
 
 @pytest.mark.slow

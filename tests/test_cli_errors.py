@@ -233,3 +233,31 @@ def test_help_texts():
     assert "--pose=-2,4,0" in " ".join(commands["scan"].format_help().split())
     for parser in [*commands.values(), *_subparsers(commands["scene"]).values()]:
         assert parser.allow_abbrev is False, parser.prog
+
+
+def test_a_whole_valued_count_is_a_count():
+    from amoeba_bullet.simulation import parse_params
+
+    assert parse_params(["c3=12.0"]) == {"c3": 12}
+    with pytest.raises(Exception, match="whole number"):
+        parse_params(["c3=12.5"])
+
+
+def test_export_cloud_of_mismatched_scans_is_one_line(tmp_path, capsys):
+    import numpy as np
+
+    run = tmp_path / "run"
+    run.mkdir()
+    np.savez(run / "scans.npz", points=np.zeros((2, 3)), scan_index=np.array([0, 5]),
+             time_s=np.zeros(1), origins=np.zeros((1, 3)))
+    assert main(["export-cloud", "--run", str(run), "--out", str(tmp_path / "c.ply")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "scans.npz is not a recorded run's scans" in err[0]
+
+
+def test_an_out_file_whose_folder_is_a_file_names_the_file(tmp_path, capsys):
+    (tmp_path / "a.yaml").write_text("x")
+    target = tmp_path / "a.yaml" / "x.ply"
+    code = main(["scan", "--scene", "narrow-passage", "--pose", "2,2,0", "--out", str(target)])
+    assert code == 2
+    assert str(target) in capsys.readouterr().err

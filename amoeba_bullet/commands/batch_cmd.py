@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import sys
 
 EPILOG = """examples:
   amoeba-bullet batch sweep.yaml --out out/sweep               # local worker processes
@@ -51,6 +52,11 @@ def run(args) -> int:
     spec = load_spec(args.spec)
     workers = args.workers or spec.get("workers") or min(2, os.cpu_count() or 1)
     info = run_batch(spec, args.out, workers=workers, scheduler=args.scheduler)
+    if info.get("other_lines"):
+        print(f"amoeba-bullet batch: note: {info['other_lines']} lines of "
+              f"{info['results']} belong to no run of this sweep (another sweep's, or "
+              "written by an older version whose run keys lacked the budgets and the scene "
+              "digest); they are kept and not counted", file=sys.stderr)
     print(markdown_table(info["summary"]))
     info.pop("summary")
     print(json.dumps(info))

@@ -89,6 +89,8 @@ def run(args) -> int:
                    title=f"{scene.name}: shape-shifting vs fixed T")
     if (out / "shape-shifting" / "scans.npz").exists():
         summary["cloud"] = export_run_cloud(out / "shape-shifting", out / "cloud.ply")
+    else:  # a planar demo has no scans: no cloud of an earlier demo stays beside it
+        (out / "cloud.ply").unlink(missing_ok=True)
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     print(json.dumps(summary, indent=2))
     print(f"results, figures and the point cloud are in {Path(out).resolve()}")

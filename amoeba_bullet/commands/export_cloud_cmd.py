@@ -49,10 +49,11 @@ def export_run_cloud(run_dir: str | Path, out: str | Path, voxel_m: float = 0.05
     try:
         data = np.load(scans)
         points, scan_index, time_s = data["points"], data["scan_index"], data["time_s"]
-    except (OSError, ValueError, KeyError, zipfile.BadZipFile) as exc:
+        point_times = time_s[scan_index]
+    except (OSError, ValueError, KeyError, IndexError, TypeError, zipfile.BadZipFile) as exc:
         raise UserInputError(f"--run {str(run_dir)!r}: scans.npz is not a recorded run's "
                              f"scans ({str(exc).splitlines()[0]})") from None
-    cloud = Cloud(points, scan_index, time_s[scan_index])
+    cloud = Cloud(points, scan_index, point_times)
     raw = len(cloud)
     if voxel_m > 0:
         cloud = voxel_downsample(cloud, voxel_m)

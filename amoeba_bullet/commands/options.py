@@ -81,7 +81,10 @@ def prepare_out_file(
         )
     if path.is_dir():
         raise UserInputError(f"{option} {str(path)!r}: is an existing folder, not a file")
-    prepare_out_dir(path.parent)
+    try:
+        prepare_out_dir(path.parent)
+    except UserInputError as exc:
+        raise UserInputError(f"{option} {str(path)!r}: its folder cannot be used ({exc})") from None
     existed = path.exists()
     try:
         with open(path, "ab"):
