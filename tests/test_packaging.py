@@ -1,5 +1,6 @@
 """A built wheel is complete: installed outside the source tree, it finds the robot
-description and the scene presets it carries, and the commands run."""
+description and the scene presets it carries, and the commands run. (Building it fetches
+setuptools from the package index, as any pip install of the project does.)"""
 
 import json
 import os
@@ -27,10 +28,25 @@ print("RESULT " + json.dumps(out))
 """
 
 
+def _source_copy(dest: Path) -> Path:
+    """The checkout's tracked files (as a clone has them) copied to ``dest``: the build
+    writes its build/ and egg-info folders there, not into the checkout."""
+    import shutil
+
+    listed = subprocess.run(["git", "-C", str(ROOT), "ls-files", "-z"], capture_output=True,
+                            check=True).stdout.decode().split("\0")
+    for name in filter(None, listed):
+        if (ROOT / name).is_file():
+            (dest / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / name, dest / name)
+    return dest
+
+
 def test_wheel_carries_its_data_and_runs_outside_the_tree(tmp_path):
     wheels = tmp_path / "wheels"
+    source = _source_copy(tmp_path / "source")
     build = subprocess.run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps",
-                            "-w", str(wheels), str(ROOT)], capture_output=True, text=True,
+                            "-w", str(wheels), str(source)], capture_output=True, text=True,
                            timeout=600)
     assert build.returncode == 0, build.stderr
     (wheel,) = wheels.glob("amoeba_bullet-*.whl")
