@@ -22,6 +22,7 @@ finished run, so a killed batch loses at most the runs in flight; running the sa
 again skips every ``run_key`` already in the file. The key holds everything that decides a
 run (a scene file by name and content digest, planner, seed, engine, grid values, start
 configuration, budgets), so changing any of them runs again instead of reusing old lines.
+A run that raises is appended to ``failed.jsonl`` instead, and the other runs go on.
 """
 
 from __future__ import annotations
@@ -310,9 +311,13 @@ def run_batch(spec: dict, out_dir: str | os.PathLike, workers: int | None = None
               connect_timeout_s: float = 20.0) -> dict:
     """Run every sweep entry not yet in ``out_dir/results.jsonl``; writes the summary table
     at the end. ``workers``: local processes (default the sweep's ``workers``, else 2).
+    A run that raises (a scene whose start the robot does not fit, a bug) does not stop the
+    others: it is appended to ``out_dir/failed.jsonl`` with its error, is not in
+    ``results.jsonl``, and so runs again when the batch is resumed.
+
     Returns counts (``other_lines``: lines of the file that belong to no run of this sweep,
     such as another sweep's or ones written before a run's key held its budgets; they are
-    kept and not counted) and the summary rows."""
+    kept and not counted; ``failed``: runs that raised) and the summary rows."""
     from amoeba_bullet.progress import progress_bar
     from amoeba_bullet.run_output import prepare_out_dir
     from amoeba_bullet.summary import summarise, write_summary
@@ -328,6 +333,8 @@ def run_batch(spec: dict, out_dir: str | os.PathLike, workers: int | None = None
     bar = progress_bar(None, total=len(todo), desc="batch", enabled=progress)
     bar = bar if hasattr(bar, "update") else None
     finished = 0
+    failed: list[dict] = []
+    failed_path = out / "failed.jsonl"
 
     def record(row):
         nonlocal finished
@@ -337,6 +344,22 @@ def run_batch(spec: dict, out_dir: str | os.PathLike, workers: int | None = None
         if bar is not None:
             bar.update(1)
 
+    def fail(run, exc: BaseException):
+        row = {k: run[k] for k in ("run_key", "scene_label", "planner", "seed", "grid")}
+        row["error"] = f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
+        _append(failed_path, row)
+        failed.append(row)
+        if bar is not None:
+            bar.update(1)
+
+    def collect(fut, run):
+        try:
+            row = fut.result()
+        except Exception as exc:  # noqa: BLE001 - one run's failure must not stop the rest
+            fail(run, exc)
+        else:
+            record(row)
+
     if todo and scheduler:
         from distributed import Client, as_completed
 
@@ -345,24 +368,29 @@ def run_batch(spec: dict, out_dir: str | os.PathLike, workers: int | None = None
         except (OSError, TimeoutError, ValueError) as exc:  # unreachable or malformed
             raise UserInputError(f"--scheduler {scheduler!r}: cannot connect ({exc})") from None
         try:
-            futures = [client.submit(execute_run, r, gen_dir, key=f"run-{i}-{os.getpid()}",
-                                     pure=False) for i, r in enumerate(todo)]
-            for fut in as_completed(futures):
-                record(fut.result())
+            futures = {client.submit(execute_run, r, gen_dir, key=f"run-{i}-{os.getpid()}",
+                                     pure=False): r for i, r in enumerate(todo)}
+            for fut in as_completed(list(futures)):
+                collect(fut, futures[fut])
         finally:
             client.close()
     elif todo and workers <= 1:
         for r in todo:
-            record(execute_run(r, gen_dir))
+            try:
+                row = execute_run(r, gen_dir)
+            except Exception as exc:  # noqa: BLE001 - one run's failure must not stop the rest
+                fail(r, exc)
+            else:
+                record(row)
     elif todo:
         import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor, as_completed
 
         ctx = mp.get_context("spawn")
         with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-            futures = [pool.submit(execute_run, r, gen_dir) for r in todo]
+            futures = {pool.submit(execute_run, r, gen_dir): r for r in todo}
             for fut in as_completed(futures):
-                record(fut.result())
+                collect(fut, futures[fut])
     if bar is not None:
         bar.close()
     keys = {r["run_key"] for r in runs}
@@ -370,5 +398,7 @@ def run_batch(spec: dict, out_dir: str | os.PathLike, workers: int | None = None
                      by=("scene_label", "planner", "grid"))
     write_summary(rows, out)
     return {"runs": len(runs), "skipped": len(runs) - len(todo), "ran": finished,
-            "other_lines": sum(1 for k in done if k not in keys),
+            "other_lines": sum(1 for k in done if k not in keys), "failed": len(failed),
+            "failures": str(failed_path) if failed else None,
+            "first_failure": failed[0]["error"] if failed else None,
             "results": str(results_path), "summary": rows}

@@ -249,3 +249,24 @@ def test_lines_of_no_run_of_this_sweep_are_kept_and_reported(tmp_path):
     info = run_batch(spec, out, workers=1, progress=False)
     assert info["ran"] == 1 and info["other_lines"] == 1
     assert old["run_key"] in read_done(out / "results.jsonl")
+
+
+def test_a_failing_run_does_not_stop_the_others_and_runs_again_on_resume(tmp_path):
+    import yaml
+
+    from amoeba_bullet.cli import main
+
+    good, bad = _two_scene_files(tmp_path)
+    scene = yaml.safe_load((tmp_path / bad).read_text())
+    scene["start"]["xy"] = [0.45, 2.0]  # the point is free, but "T" reaches into the wall
+    (tmp_path / bad).write_text(yaml.safe_dump(scene))
+    spec = _write_spec(tmp_path, {**SPEC, "scenes": [good, bad], "planners": ["fixed"],
+                                  "seeds": 2, "params": {}, "max_decisions": 5})
+    out = tmp_path / "out"
+    assert main(["batch", str(spec), "--out", str(out), "--workers", "1"]) == 1
+    assert len(read_done(out / "results.jsonl")) == 2  # the good scene's two seeds
+    failed = [json.loads(x) for x in (out / "failed.jsonl").read_text().splitlines()]
+    assert len(failed) == 2 and all("overlaps an obstacle" in f["error"] for f in failed)
+    assert {f["scene_label"] for f in failed} == {bad}
+    info = run_batch(load_spec(spec), out, workers=2, progress=False)  # resumed: retried
+    assert info["skipped"] == 2 and info["failed"] == 2 and info["ran"] == 0

@@ -60,4 +60,9 @@ def run(args) -> int:
     print(markdown_table(info["summary"]))
     info.pop("summary")
     print(json.dumps(info))
+    if info.get("failed"):
+        print(f"amoeba-bullet batch: error: {info['failed']} runs failed (the first: "
+              f"{info['first_failure']}); they are listed in {info['failures']} and run again "
+              "when the same command is repeated", file=sys.stderr)
+        return 1
     return 0
