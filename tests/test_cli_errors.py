@@ -261,3 +261,15 @@ def test_an_out_file_whose_folder_is_a_file_names_the_file(tmp_path, capsys):
     code = main(["scan", "--scene", "narrow-passage", "--pose", "2,2,0", "--out", str(target)])
     assert code == 2
     assert str(target) in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--d-gaps", "0"], "--d-gaps: 0 is fewer than --d-only-rooms 1"),
+    (["--rooms", "1,1"], "--rooms: expected [cols, rows]"),
+    (["--start-goal", "across_d_gap", "--d-gaps", "0", "--d-only-rooms", "0"],
+     "--start-goal: 'across_d_gap' needs --d-gaps >= 1"),
+])
+def test_generator_errors_name_the_options(tmp_path, capsys, args, needle):
+    assert main(["scene", "generate", "--seed", "1", *args, "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and needle in err[0]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import sys
 
 from amoeba_bullet.commands import options
@@ -32,6 +33,13 @@ def _pair(text: str, name: str, cast):
     return (a, b)
 
 
+#: The generator's parameters by the option that sets them.
+OPTION_OF = {"n_d_gaps": "--d-gaps", "n_narrow_gaps": "--narrow-gaps",
+             "d_only_rooms": "--d-only-rooms", "n_slabs": "--slabs",
+             "n_collapsed_walls": "--collapsed-walls", "rubble_density": "--rubble-density",
+             "start_goal": "--start-goal"}
+
+
 def run_generate(args: argparse.Namespace) -> int:
     from amoeba_bullet.run_output import prepare_out_dir
     from amoeba_bullet.scene.generator import generate_building, write_building
@@ -49,7 +57,13 @@ def run_generate(args: argparse.Namespace) -> int:
     }
     if args.name:
         params["name"] = args.name
-    scene, meta = generate_building(args.seed, **params)
+    try:
+        scene, meta = generate_building(args.seed, **params)
+    except UserInputError as exc:  # name the options, not the generator's parameters
+        text = re.sub(r"\b(" + "|".join(OPTION_OF) + r")\b(?=[: ])",
+                      lambda m: OPTION_OF[m.group(1)], str(exc))
+        text = re.sub(r"^(rooms|extent):", r"--\1:", text)
+        raise UserInputError(text) from None
     out = prepare_out_dir(args.out)
     files = write_building(scene, meta, out, png=not args.no_png)
     short = meta.shortfall()
