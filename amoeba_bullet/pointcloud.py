@@ -225,6 +225,7 @@ def write_cloud(cloud: Cloud, path: str | os.PathLike, binary: bool = True) -> P
         ) from None
     if path.is_dir():
         raise UserInputError(f"cloud file {str(path)!r}: is an existing folder, not a file")
+    o3d = import_open3d()  # before the probe below, so that a missing open3d leaves no file
     existed = path.exists()
     try:
         with open(path, "ab"):
@@ -233,7 +234,6 @@ def write_cloud(cloud: Cloud, path: str | os.PathLike, binary: bool = True) -> P
         raise UserInputError(
             f"cloud file {str(path)!r}: cannot write the file ({exc.strerror})"
         ) from None
-    o3d = import_open3d()
     pc = o3d.t.geometry.PointCloud()
     dtype = np.float32 if ext == ".pcd" else np.float64
     pc.point.positions = o3d.core.Tensor(np.ascontiguousarray(cloud.points, dtype=dtype))
