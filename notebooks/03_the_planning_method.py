@@ -41,7 +41,6 @@ from matplotlib.patches import Circle, Polygon
 from planner import Footprint, FootprintCatalogue, PlannerParams, make_planner
 from planner.boundary_following import DeadlockDetector, tracking_distance
 from planner.geometry import (
-    body_heading,
     footprint_clearance,
     rectangle_corners,
     side_clearances,
@@ -49,7 +48,7 @@ from planner.geometry import (
 from planner.narrow_space import gap_probes, narrow_space_options, region_size
 from planner.planar_world import run_episode
 from planner.reaching_goal import (
-    Candidates,
+    append_candidates,
     candidate_headings,
     generate_candidates,
     goal_cost,
@@ -236,26 +235,13 @@ plt.show()
 # not. From a point on the gap's centre line, 1.5 m before the wall:
 
 # %%
-def append_candidates(cand, q, heading, positions):
-    """The candidates with extra positions, each reached straight from q (drive forwards or
-    backwards, whichever needs the smaller turn)."""
-    theta = np.arctan2(positions[:, 1] - q[1], positions[:, 0] - q[0])
-    body, turns, directions = body_heading(theta, heading)
-    return Candidates(np.vstack([cand.positions, positions]),
-                      np.concatenate([cand.headings, theta]),
-                      np.concatenate([cand.body_headings, body]),
-                      np.concatenate([cand.turns, turns]),
-                      np.concatenate([cand.directions, directions]),
-                      cand.step_m, cand.nearest_m)
-
-
 pose_b = (2.5, 0.0, 0.0)
 obs_b = world.observe(pose_b, "T", scenario.goal)
 q_b, pts_b = obs_b.position, obs_b.obstacle_points
 cand_b = generate_candidates(pts_b, q_b, pose_b[2], goal, params, np.random.default_rng(3))
 n_eq1 = len(cand_b.positions)
 probes = gap_probes(pts_b, q_b, goal, T, D, params, range_m=params.max_step_m + 1.0)
-cand_b = append_candidates(cand_b, q_b, pose_b[2], probes)
+cand_b = append_candidates(cand_b, probes, pose_b[2])  # reached straight from q
 clear_b, ok_b = motion_admissible(pts_b, q_b, pose_b[2], cand_b.positions,
                                   cand_b.body_headings, cand_b.turns, T, params)
 left, right = side_clearances(pts_b, cand_b.positions, cand_b.body_headings, T)

@@ -105,6 +105,22 @@ def generate_candidates(points: np.ndarray, position: np.ndarray, heading: float
                       nearest)
 
 
+def append_candidates(cand: Candidates, positions: np.ndarray, heading: float) -> Candidates:
+    """The candidates with extra positions appended, each reached straight from q_{i-1}
+    (forwards or backwards, whichever needs the smaller turn from ``heading``), such as the
+    narrow-space gap probes."""
+    start = cand.positions[0] - cand.step_m * np.array([math.cos(cand.headings[0]),
+                                                         math.sin(cand.headings[0])])
+    theta = np.arctan2(positions[:, 1] - start[1], positions[:, 0] - start[0])
+    body, turns, direction = body_heading(theta, heading)
+    return Candidates(np.vstack([cand.positions, positions]),
+                      np.concatenate([cand.headings, theta]),
+                      np.concatenate([cand.body_headings, body]),
+                      np.concatenate([cand.turns, turns]),
+                      np.concatenate([cand.directions, direction]), cand.step_m,
+                      cand.nearest_m)
+
+
 def turns_in_first(current: Footprint, new: Footprint) -> bool:
     """Order of a reconfiguration and an in-place turn: the turn is made in the more compact
     shape (smaller bounding radius), so True means "turn in the current shape, then

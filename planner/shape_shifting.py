@@ -45,7 +45,7 @@ from planner.memory import MemoryEntry, MemoryTable
 from planner.narrow_space import can_change_back, gap_probes, narrow_space_options
 from planner.observation import Decision, Observation, PlannerState, Reason
 from planner.reaching_goal import (
-    Candidates,
+    append_candidates,
     generate_candidates,
     goal_cost,
     motion_admissible,
@@ -67,20 +67,6 @@ surfaces), m."""
 PROBE_MARGIN_M = 0.03
 """Clearance a gap probe keeps on top of d_s (its gap edges are farther and more sparsely
 sampled by the scan than a step's surroundings), m."""
-
-
-def _append_candidates(cand: Candidates, positions: np.ndarray, heading: float) -> Candidates:
-    """The candidates with extra positions appended (motion straight from q_{i-1})."""
-    start = cand.positions[0] - cand.step_m * np.array([math.cos(cand.headings[0]),
-                                                         math.sin(cand.headings[0])])
-    theta = np.arctan2(positions[:, 1] - start[1], positions[:, 0] - start[0])
-    body, turns, direction = body_heading(theta, heading)
-    return Candidates(np.vstack([cand.positions, positions]),
-                      np.concatenate([cand.headings, theta]),
-                      np.concatenate([cand.body_headings, body]),
-                      np.concatenate([cand.turns, turns]),
-                      np.concatenate([cand.directions, direction]), cand.step_m,
-                      cand.nearest_m)
 
 
 class ShapeShiftingPlanner(Planner):
@@ -258,12 +244,12 @@ class ShapeShiftingPlanner(Planner):
                                 self.catalogue[self._narrow], p,
                                 range_m=p.max_step_m + 1.0)
             if len(probes):
-                cand = _append_candidates(cand, probes, h)
+                cand = append_candidates(cand, probes, h)
         if config != self.home:
             # in a narrow-space shape, also straight on along the axis both ways: in a gap
             # the c4 disturbance alone rarely lines a candidate up with it
             axis = np.array([math.cos(h), math.sin(h)])
-            cand = _append_candidates(cand, q[None, :] + np.array([[1.0], [-1.0]])
+            cand = append_candidates(cand, q[None, :] + np.array([[1.0], [-1.0]])
                                       * cand.step_m * axis[None, :], h)
 
         # 3. shape for the candidates: change back to the travelling one when it fits
