@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from amoeba_bullet.errors import UserInputError
+from amoeba_bullet.run_output import prepare_out_file
 
 CLOUD_FORMATS = (".ply", ".pcd")
 _OPEN3D = None
@@ -216,24 +217,10 @@ def write_cloud(cloud: Cloud, path: str | os.PathLike, binary: bool = True) -> P
     ext = _format(path)
     if len(cloud) == 0:
         raise UserInputError(f"cloud file {str(path)!r}: the cloud has no points, nothing to write")
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UserInputError(
-            f"cloud file {str(path)!r}: cannot create the folder "
-            f"{str(path.parent)!r} ({exc.strerror})"
-        ) from None
-    if path.is_dir():
-        raise UserInputError(f"cloud file {str(path)!r}: is an existing folder, not a file")
-    o3d = import_open3d()  # before the probe below, so that a missing open3d leaves no file
+    o3d = import_open3d()
     existed = path.exists()
-    try:
-        with open(path, "ab"):
-            pass  # open3d only says yes or no; this says why not
-    except OSError as exc:
-        raise UserInputError(
-            f"cloud file {str(path)!r}: cannot write the file ({exc.strerror})"
-        ) from None
+    # open3d only says yes or no; the probe says why not (and leaves no file behind)
+    prepare_out_file(path, CLOUD_FORMATS, "cloud file")
     pc = o3d.t.geometry.PointCloud()
     dtype = np.float32 if ext == ".pcd" else np.float64
     pc.point.positions = o3d.core.Tensor(np.ascontiguousarray(cloud.points, dtype=dtype))

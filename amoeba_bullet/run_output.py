@@ -11,23 +11,54 @@ import numpy as np
 from amoeba_bullet.errors import UserInputError
 
 
-def prepare_out_dir(out: str | os.PathLike) -> Path:
-    """Create ``out`` (and parents) or raise a one-line error if it cannot be written."""
+def prepare_out_dir(out: str | os.PathLike, label: str = "--out") -> Path:
+    """Create ``out`` (and parents) or raise a one-line error, starting with ``label``, if
+    it cannot be written."""
     path = Path(out)
     if path.exists() and not path.is_dir():
-        raise UserInputError(f"--out {str(path)!r}: is an existing file, not a folder")
+        raise UserInputError(f"{label} {str(path)!r}: is an existing file, not a folder")
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         # Name the culprit when a parent is a file ("--out notes.txt/run1").
         blocker = next((p for p in path.parents if p.exists()), None)
         if blocker is not None and not blocker.is_dir():
-            raise UserInputError(f"--out {str(path)!r}: cannot create the folder "
+            raise UserInputError(f"{label} {str(path)!r}: cannot create the folder "
                                  f"({str(blocker)!r} is a file, not a folder)") from None
         raise UserInputError(
-            f"--out {str(path)!r}: cannot create the folder ({exc.strerror})") from None
+            f"{label} {str(path)!r}: cannot create the folder ({exc.strerror})") from None
     if not path.is_dir() or not os.access(path, os.W_OK):
-        raise UserInputError(f"--out {str(path)!r}: is not a writable folder")
+        raise UserInputError(f"{label} {str(path)!r}: is not a writable folder")
+    return path
+
+
+def prepare_out_file(out: str | os.PathLike, suffixes: tuple[str, ...],
+                     label: str = "--out") -> Path:
+    """Check that the file ``out`` can be written before the work that produces it: the
+    name ends in one of ``suffixes``, it is not a folder, its folder exists or is created
+    (:func:`prepare_out_dir`) and a file can be opened there. Raises
+    :class:`UserInputError` starting with ``label`` and the path; leaves no file behind."""
+    path = Path(out)
+    if path.suffix.lower() not in suffixes:
+        raise UserInputError(
+            f"{label} {str(path)!r}: expected a file name ending in {' or '.join(suffixes)}"
+        )
+    if path.is_dir():
+        raise UserInputError(f"{label} {str(path)!r}: is an existing folder, not a file")
+    try:
+        prepare_out_dir(path.parent, label)
+    except UserInputError as exc:
+        raise UserInputError(f"{label} {str(path)!r}: its folder cannot be used ({exc})") from None
+    existed = path.exists()
+    try:
+        with open(path, "ab"):
+            pass
+    except OSError as exc:
+        raise UserInputError(
+            f"{label} {str(path)!r}: cannot write the file ({exc.strerror})"
+        ) from None
+    if not existed:
+        path.unlink()
     return path
 
 

@@ -62,8 +62,6 @@ def run(args) -> int:
         if n in names[:i]:
             raise UserInputError(f"--planners {args.planners!r}: planner {n!r} is listed "
                                  "twice; expected each planner once")
-    if args.seeds < 1:
-        raise UserInputError(f"--seeds {args.seeds}: expected at least 1")
     seeds = range(args.seed, args.seed + args.seeds)
     parse_params(args.param)
     scene = load_scene(args.scene)

@@ -35,6 +35,7 @@ def export_run_cloud(run_dir: str | Path, out: str | Path, voxel_m: float = 0.05
     import numpy as np
 
     from amoeba_bullet.pointcloud import CLOUD_FORMATS, Cloud, voxel_downsample, write_cloud
+    from amoeba_bullet.run_output import prepare_out_file
 
     run_dir, out = Path(run_dir), Path(out)
     scans = run_dir / "scans.npz"
@@ -45,7 +46,7 @@ def export_run_cloud(run_dir: str | Path, out: str | Path, voxel_m: float = 0.05
                              "--engine bullet first)")
     if voxel_m < 0:
         raise UserInputError(f"--voxel {voxel_m}: expected a size >= 0 m")
-    options.prepare_out_file(out, CLOUD_FORMATS)
+    prepare_out_file(out, CLOUD_FORMATS)
     try:
         data = np.load(scans)
         points, scan_index, time_s = data["points"], data["scan_index"], data["time_s"]

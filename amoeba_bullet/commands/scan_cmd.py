@@ -45,6 +45,7 @@ def run_scan(args: argparse.Namespace) -> int:
         voxel_downsample,
         write_cloud,
     )
+    from amoeba_bullet.run_output import prepare_out_file
     from amoeba_bullet.scanner import LaserScanner, ScannerParams
     from amoeba_bullet.scene import load_into_bullet, load_scene_file, resolve_scene
 
@@ -57,7 +58,7 @@ def run_scan(args: argparse.Namespace) -> int:
     if scene.point_blocked((x, y)):
         raise UserInputError(f"--pose: ({x}, {y}) lies inside an obstacle of the scene")
     if args.out:  # before the scan: a bad --out costs nothing
-        options.prepare_out_file(args.out, CLOUD_FORMATS)
+        prepare_out_file(args.out, CLOUD_FORMATS)
     params = ScannerParams(
         beams=args.beams,
         layers=args.layers,
