@@ -1,12 +1,18 @@
-"""Build hook: the robot description (urdf/) and the scene presets (assets/) live at the top
-of the source tree; a built wheel carries a copy of both inside the package, under
-amoeba_bullet/_data/, where amoeba_bullet.paths finds them once installed. An editable
-install reads them from the source tree instead."""
+"""Build hooks.
+
+- The robot description (urdf/) and the scene presets (assets/) live at the top of the
+  source tree; a built wheel carries a copy of both inside the package, under
+  amoeba_bullet/_data/, where amoeba_bullet.paths finds them once installed. An editable
+  install reads them from the source tree instead.
+- amoeba_bullet._raycast, the scanner's per-scan work in C, is optional: without a C
+  compiler the build goes on without it and the scanner does the same work in numpy.
+"""
 
 import shutil
+import sys
 from pathlib import Path
 
-from setuptools import setup
+from setuptools import Extension, setup
 from setuptools.command.build_py import build_py
 
 ROOT = Path(__file__).resolve().parent
@@ -25,4 +31,17 @@ class BuildPyWithData(build_py):
                             ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
 
 
-setup(cmdclass={"build_py": BuildPyWithData})
+# no contraction of a * b + c into one fused operation, so the C code rounds as numpy does
+FLAGS = [] if sys.platform == "win32" else ["-ffp-contract=off"]
+
+setup(
+    cmdclass={"build_py": BuildPyWithData},
+    ext_modules=[
+        Extension(
+            "amoeba_bullet._raycast",
+            ["amoeba_bullet/_raycast.c"],
+            extra_compile_args=FLAGS,
+            optional=True,
+        )
+    ],
+)

@@ -33,6 +33,11 @@ import pybullet as p
 
 from amoeba_bullet.errors import UserInputError
 
+try:  # the per-scan work in one C pass each (setup.py builds it where a C compiler is)
+    from amoeba_bullet import _raycast
+except ImportError:  # built without a C compiler: the same steps in numpy
+    _raycast = None
+
 #: Largest rayTestBatch chunk that is safe (16384 itself returns nothing).
 MAX_RAYS_PER_BATCH = 16383
 #: How far past an excluded (self) hit the ray is cast again, metres.
@@ -369,6 +374,9 @@ class LaserScanner:
             self._cast_kw["collisionFilterMask"] = self.ray_mask
         self._level = not self._dirs[:, 2].any()  # every beam in the sensor's xy plane
         self._dirs_t = np.ascontiguousarray(self._dirs.T)  # (3, rays)
+        self._dirs = np.ascontiguousarray(self._dirs, dtype=np.float64)
+        self._span_m = prm.range_max_m - prm.range_min_m
+        self._compiled = _raycast is not None  # False: every scan takes the numpy steps
 
     def _body(self, body, name: str, given) -> int:
         """``body`` if it is the id of a body in this physics client, else UserInputError
@@ -496,6 +504,8 @@ class LaserScanner:
         start, end = ends[:n], ends[n:]
         want_links = bool(len(self._pair_keys))
         check_self = want_links or bool(len(self._exclude_array))
+        if self._compiled and not check_self and n <= MAX_RAYS_PER_BATCH:
+            return self._scan_compiled(frame, start, end, rng, time_s)
         want_bodies = check_self or prm.hit_bodies
         if n <= MAX_RAYS_PER_BATCH and not (want_bodies or want_links):
             # one batch, fractions only: cast_rays' steps without its call overhead
@@ -537,7 +547,11 @@ class LaserScanner:
             ranges[idx] = r
             pts_s = self._dirs_t.take(idx, axis=1)
             pts_s *= r
-        pts_w = rot @ pts_s
+        # R s + o summed term by term in the order _raycast uses (a matrix product may
+        # fuse or reorder them): both ways give the same bits
+        pts_w = np.multiply.outer(frame[0], pts_s[0])
+        pts_w += np.multiply.outer(frame[1], pts_s[1])
+        pts_w += np.multiply.outer(frame[2], pts_s[2])
         pts_w += frame[3:].T  # the origin as a column
         z0, z1 = prm.z_band_m
         if self._level and frame[0, 2] == 0.0 and frame[1, 2] == 0.0:
@@ -565,6 +579,44 @@ class LaserScanner:
             points_sensor=pts_s.T,
             points_world=pts_w.T,
             planar_points=planar,
+            z_band_m=(float(z0), float(z1)),
+        )
+
+    def _scan_compiled(self, frame, start, end, rng, time_s) -> Scan:
+        """:meth:`scan` for one batch without self-hit checks, its steps in ``_raycast``:
+        the same ranges, mask and points, from one pass over pybullet's result tuples and
+        one over the hits."""
+        prm = self.params
+        n = len(start)
+        res = p.rayTestBatch(start, end, **self._cast_kw)
+        dist = np.empty(n)
+        hit = np.empty(n, dtype=bool)
+        bodies = np.empty(n, dtype=np.int64) if prm.hit_bodies else None
+        n_hit = _raycast.read(res, dist, hit, bodies, self._span_m, prm.range_min_m)
+        del res
+        noise = None
+        if rng is not None and prm.noise_std_m > 0 and n_hit:
+            noise = rng.normal(0.0, prm.noise_std_m, size=n_hit)
+        ranges = np.empty(n)
+        pts_s = np.empty((n_hit, 3))
+        pts_w = np.empty((n_hit, 3))
+        planar = np.empty((n_hit, 2))
+        z0, z1 = prm.z_band_m
+        m = _raycast.points(dist, hit, self._dirs, frame, noise, prm.range_min_m,
+                            prm.range_max_m, z0, z1, ranges, pts_s, pts_w, planar)
+        shape = self._shape
+        return Scan(
+            time_s=float(time_s),
+            origin_world=frame[3],
+            rotation_world=frame[:3].T,
+            azimuth_deg=self._az,
+            elevation_deg=self._el,
+            ranges=ranges.reshape(shape),
+            hit=hit.reshape(shape),
+            hit_body=bodies.reshape(shape) if bodies is not None else None,  # -1: no hit
+            points_sensor=pts_s,
+            points_world=pts_w,
+            planar_points=planar if m == n_hit else planar[:m].copy(),
             z_band_m=(float(z0), float(z1)),
         )
 

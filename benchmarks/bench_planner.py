@@ -115,10 +115,17 @@ def main() -> None:
     rate, n, cpu_rate = world_throughput()
     print(f"planar world: {rate:.0f} decisions/s ({n} decisions, one core; "
           f"{cpu_rate:.0f} per CPU second)")
-    print("\nper planner, Fig. 9, 10 seeds (the world: its scan, step and clearance calls)")
-    print(f"{'planner':>26} {'decisions':>9} {'decisions/s':>11} {'world ms/decision':>17}")
-    for name, n, rate, world_ms in per_planner():
-        print(f"{name:>26} {n:>9} {rate:>11.0f} {world_ms:>17.3f}")
+    print("\nper planner, Fig. 9, 10 seeds: the whole loop, and the world's own share (its "
+          "scan, step and clearance calls)")
+    print(f"{'planner':>26} {'decisions':>9} {'decisions/s':>11} {'world ms/decision':>17} "
+          f"{'world alone, decisions/s':>24}")
+    rows = per_planner()
+    for name, n, rate, world_ms in rows:
+        print(f"{name:>26} {n:>9} {rate:>11.0f} {world_ms:>17.3f} {1e3 / world_ms:>24.0f}")
+    total_n = sum(n for _, n, _, _ in rows)
+    world_s = sum(n * world_ms for _, n, _, world_ms in rows) / 1e3
+    print(f"the planar world alone: {total_n / world_s:.0f} decisions/s over these "
+          f"{total_n} decisions (one core); the rest of each loop is the planner's decide()")
     if args.no_claims:
         return
     seeds = range(args.seeds)

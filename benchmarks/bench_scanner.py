@@ -3,11 +3,13 @@
 1. Scan time of LaserScanner.scan against raw rayTestBatch on the same rays, for a 360-beam
    planar scan and a 16 x 360 3-D scan in the building-s7 preset: medians of interleaved
    repeats, the overhead as their ratio and as the median difference of each pair (what the
-   wrapper adds: the sensor pose, ray ends, reading the result tuples, ranges, points in
-   both frames and the planar points). The raw call's result is dropped unread. Then the
-   same 360 rays in an empty world: pybullet's own cost per call, part of every raw figure.
-   Then the simulation's scanner on the robot in "d", which looks through the robot by its
-   collision filter group in one cast, and the same scanner re-casting past the robot.
+   wrapper adds: the sensor pose and the ray ends, then, in amoeba_bullet._raycast's C,
+   reading the result tuples, the ranges, the points in both frames and the planar points;
+   two more planar rows make those steps in numpy, as where that module is not built). The
+   raw call's result is dropped unread. Then the same 360 rays in an empty world:
+   pybullet's own cost per call, part of every raw figure. Then the simulation's scanner
+   on the robot in "d", which looks through the robot by its collision filter group in one
+   cast, and the same scanner re-casting past the robot.
 2. Physics step time of a robot-like body (a 0.9 x 0.6 m chassis on 6 wheels) driving over
    a rubble field whose concrete chunks are convex pieces vs concave triangle meshes.
 
@@ -88,6 +90,12 @@ def bench_scans(repeats: int) -> None:
         for threads in (0, 1):
             scanner = LaserScanner(cid, ScannerParams(beams=360, layers=layers, threads=threads))
             compare_row(label, cid, scanner, repeats, pose)
+    # the same scan with the per-scan work in numpy, as where amoeba_bullet._raycast is not
+    # built (no C compiler)
+    for threads in (0, 1):
+        scanner = LaserScanner(cid, ScannerParams(beams=360, threads=threads))
+        scanner._compiled = False
+        compare_row("360 planar, numpy steps", cid, scanner, repeats, pose)
     p.disconnect(cid)
     # pybullet's own cost per call (parsing the rays, building the result tuples), with no
     # body to hit: part of every raw figure above

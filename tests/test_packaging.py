@@ -15,12 +15,14 @@ CHECK = """
 import json, sys
 from pathlib import Path
 import amoeba_bullet
+import amoeba_bullet.scanner
 from amoeba_bullet.robot_model import URDF_PATH
 from amoeba_bullet.scene import preset_names
 from amoeba_bullet.cli import main
 site = Path(sys.argv[1]).resolve()
 out = {"package": str(Path(amoeba_bullet.__file__).resolve()), "urdf": str(URDF_PATH),
        "urdf_exists": URDF_PATH.is_file(), "presets": preset_names(),
+       "compiled": getattr(amoeba_bullet.scanner._raycast, "__file__", None),
        "configs": main(["configs", "--json"]),
        "run": main(["run", "--scene", "narrow-passage", "--engine", "planar",
                     "--max-decisions", "3", "--out", sys.argv[2]])}
@@ -56,6 +58,8 @@ def test_wheel_carries_its_data_and_runs_outside_the_tree(tmp_path):
         assert f"amoeba_bullet/_data/assets/scenes/{preset}/{preset}.yaml" in names
     assert "amoeba_bullet/_data/assets/scenes/narrow-passage/rocks.obj" in names
     assert any(n.endswith("licenses/LICENSE") for n in names)
+    assert any(n.startswith("amoeba_bullet/_raycast.") and n.endswith((".so", ".pyd"))
+               for n in names), "the scanner's C steps were not built into the wheel"
     site = tmp_path / "site"
     zipfile.ZipFile(wheel).extractall(site)
     env = dict(os.environ, PYTHONPATH=str(site), MPLBACKEND="Agg")
@@ -67,5 +71,6 @@ def test_wheel_carries_its_data_and_runs_outside_the_tree(tmp_path):
     assert out["package"].startswith(str(site.resolve())), out["package"]
     assert out["urdf"].startswith(str(site.resolve())) and out["urdf_exists"]
     assert {"narrow-passage", "building-s7", "building-small"} <= set(out["presets"])
+    assert out["compiled"] and out["compiled"].startswith(str(site.resolve()))
     assert out["configs"] == 0 and out["run"] == 0
     assert json.loads((tmp_path / "out" / "result.json").read_text())["decisions"] == 3

@@ -9,6 +9,7 @@ import numpy as np
 import pybullet as p
 import pytest
 
+import amoeba_bullet.scanner as scanner_module
 from amoeba_bullet.errors import UserInputError
 from amoeba_bullet.scanner import (
     MAX_RAYS_PER_BATCH,
@@ -155,6 +156,79 @@ def test_hit_mask_without_body_ids_matches_the_body_ids(client):
     assert set(np.unique(full.hit_body[full.hit])) <= {floor, wall}
     assert np.array_equal(plain.ranges, full.ranges)
     assert np.array_equal(plain.points_world, full.points_world)
+
+
+SCAN_FIELDS = ("ranges", "hit", "hit_body", "points_sensor", "points_world", "planar_points")
+
+
+def test_compiled_scan_steps_are_built():
+    # setup.py builds them wherever a C compiler is (the README's install): a failed build
+    # would leave every scan on the numpy steps without a word
+    assert scanner_module._raycast is not None, (
+        "amoeba_bullet._raycast is not built: reinstall with a C compiler (pip install -e .)"
+    )
+
+
+@pytest.mark.parametrize(
+    "params, pose, seed",
+    [
+        (ScannerParams(beams=360), (0.3, -0.2, 20.0), None),  # planar, misses behind
+        (ScannerParams(beams=360, noise_std_m=0.03), (0.3, -0.2, 20.0), 5),
+        (ScannerParams(beams=240, layers=16, vertical_fov_deg=(-30, 15), hit_bodies=True),
+         (0.0, 0.0, -35.0), None),  # floor, slab and block: the band picks some
+        (ScannerParams(beams=200, layers=8, noise_std_m=0.01, range_max_m=2.5),
+         ([0.1, 0.2, 0.35], p.getQuaternionFromEuler([0.2, -0.15, 1.0])), 9),  # tilted
+    ],
+)
+def test_compiled_and_numpy_steps_give_the_same_scan(client, params, pose, seed):
+    assert scanner_module._raycast is not None
+    add_floor(client)
+    add_box(client, [2.0, 0.0, 0.6], [0.5, 0.5, 0.05])
+    add_box(client, [-2.0, 0.5, 0.2], [0.1, 0.5, 0.2], yaw_deg=25)
+    add_box(client, [0.5, 2.2, 0.5], [1.5, 0.1, 0.5])
+    scanner = LaserScanner(client, params)
+    rng = None if seed is None else np.random.default_rng(seed)
+    fast = scanner.scan(rng=rng, pose=pose)
+    scanner._compiled = False
+    rng = None if seed is None else np.random.default_rng(seed)
+    slow = scanner.scan(rng=rng, pose=pose)
+    assert 0 < fast.hit.sum() < fast.hit.size
+    assert 0 < len(fast.planar_points) <= fast.n_points
+    for name in SCAN_FIELDS:
+        a, b = getattr(fast, name), getattr(slow, name)
+        if b is None:
+            assert a is None, name
+            continue
+        # the same bits: a run does not depend on whether the C steps were built
+        assert a.shape == b.shape and a.dtype == b.dtype and np.array_equal(a, b), name
+    assert np.array_equal(fast.origin_world, slow.origin_world)
+    assert np.array_equal(fast.rotation_world, slow.rotation_world)
+
+
+def test_compiled_steps_check_their_inputs():
+    rc = scanner_module._raycast
+    assert rc is not None
+    result = [(3, -1, 0.5, (0, 0, 0), (0, 0, 1)), (-1, -1, 1.0, (0, 0, 0), (0, 0, 0))]
+    dist, hit = np.empty(2), np.empty(2, dtype=bool)
+    assert rc.read(result, dist, hit, None, 10.0, 0.1) == 1
+    assert np.array_equal(dist, [5.1, 10.1]) and np.array_equal(hit, [True, False])
+    with pytest.raises(RuntimeError, match="returned 2 results for 3 rays"):
+        rc.read(result, np.empty(3), np.empty(3, dtype=bool), None, 1.0, 0.0)
+    with pytest.raises(RuntimeError, match="result 1 is not a"):
+        rc.read([result[0], 0.5], dist, hit, None, 1.0, 0.0)
+    with pytest.raises(ValueError, match="read: hit"):
+        rc.read(result, dist, np.empty(2), None, 1.0, 0.0)
+    assert rc.read(result, dist, hit, None, 10.0, 0.1) == 1  # the failed calls wrote on
+    frame = np.array([[1.0, 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 0]])
+    dirs = np.array([[1.0, 0, 0], [0, 1, 0]])
+    out = [np.empty(2), np.empty((1, 3)), np.empty((1, 3)), np.empty((1, 2))]
+    assert rc.points(dist, hit, dirs, frame, None, 0.1, 10.1, -1.0, 1.0, *out) == 1
+    assert np.array_equal(out[0], [5.1, np.inf]) and np.array_equal(out[2], [[5.1, 0, 0]])
+    with pytest.raises(ValueError, match="1 hits in the hit mask, 2 expected"):
+        rc.points(dist, hit, dirs, frame, None, 0.1, 10.1, -1.0, 1.0, np.empty(2),
+                  np.empty((2, 3)), np.empty((2, 3)), np.empty((2, 2)))
+    with pytest.raises(ValueError, match="points: frame"):
+        rc.points(dist, hit, dirs, frame[:3], None, 0.1, 10.1, -1.0, 1.0, *out)
 
 
 def test_exclude_link_pairs_only(client):

@@ -1,0 +1,265 @@
+/* The laser scanner's per-scan work after rayTestBatch, each step one pass in C.
+ *
+ * amoeba_bullet.scanner falls back to the same steps in numpy when this module is not built.
+ * Both functions write into arrays the caller allocates (any object exporting a C-contiguous
+ * buffer of the stated item size) and check every size against the number of rays, so a
+ * wrong call raises instead of touching memory it does not own.
+ *
+ * read(results, dist, hit, bodies, scale, offset) -> number of hits
+ *     results: rayTestBatch's sequence of (body, link, fraction, position, normal) tuples,
+ *     one per ray. Writes dist[i] = fraction * scale + offset (float64), hit[i] (bool: the
+ *     body id is >= 0 when ``bodies`` is given, else the fraction is below 1) and, unless
+ *     ``bodies`` is None, bodies[i] (int64, -1 for a miss).
+ *
+ * points(dist, hit, dirs, frame, noise, range_min, range_max, z_min, z_max,
+ *        ranges, points_sensor, points_world, planar) -> number of planar points
+ *     For the N hits in ray order: the range r = dist (plus noise[j], clipped to the
+ *     range limits, when ``noise`` is not None), the sensor-frame point dirs[i] * r, the
+ *     world point R s + o with frame = (4, 3) rows R^T then o, and the world point's (x, y)
+ *     appended to ``planar`` when its z lies in [z_min, z_max]. ranges[i] is inf for a miss.
+ */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <math.h>
+
+/* Get a C-contiguous buffer of exactly ``count`` items of ``itemsize`` bytes. */
+static int
+get_buffer(PyObject *obj, Py_buffer *view, int writable, Py_ssize_t itemsize,
+           Py_ssize_t count, const char *name)
+{
+    int flags = PyBUF_C_CONTIGUOUS | (writable ? PyBUF_WRITABLE : 0);
+    if (PyObject_GetBuffer(obj, view, flags) < 0) {
+        return -1;
+    }
+    if (view->itemsize != itemsize || view->len != count * itemsize) {
+        PyErr_Format(PyExc_ValueError,
+                     "%s: expected %zd items of %zd bytes, got %zd bytes of %zd-byte items",
+                     name, count, itemsize, view->len, view->itemsize);
+        PyBuffer_Release(view);
+        return -1;
+    }
+    return 0;
+}
+
+static PyObject *
+read_results(PyObject *module, PyObject *args)
+{
+    PyObject *results, *dist_obj, *hit_obj, *bodies_obj;
+    double scale, offset;
+    if (!PyArg_ParseTuple(args, "OOOOdd:read", &results, &dist_obj, &hit_obj, &bodies_obj,
+                          &scale, &offset)) {
+        return NULL;
+    }
+    PyObject *seq = PySequence_Fast(results, "read: results must be a sequence");
+    if (seq == NULL) {
+        return NULL;
+    }
+    Py_ssize_t n = PySequence_Fast_GET_SIZE(seq);
+    Py_buffer dist_view, hit_view, bodies_view;
+    int with_bodies = bodies_obj != Py_None;
+    Py_ssize_t n_rays;
+    if (PyObject_GetBuffer(dist_obj, &dist_view, PyBUF_C_CONTIGUOUS | PyBUF_WRITABLE) < 0) {
+        Py_DECREF(seq);
+        return NULL;
+    }
+    n_rays = dist_view.len / (Py_ssize_t)sizeof(double);
+    PyBuffer_Release(&dist_view);
+    if (n != n_rays) {
+        PyErr_Format(PyExc_RuntimeError, "rayTestBatch returned %zd results for %zd rays", n,
+                     n_rays);
+        Py_DECREF(seq);
+        return NULL;
+    }
+    if (get_buffer(dist_obj, &dist_view, 1, sizeof(double), n, "read: dist") < 0) {
+        Py_DECREF(seq);
+        return NULL;
+    }
+    if (get_buffer(hit_obj, &hit_view, 1, 1, n, "read: hit") < 0) {
+        PyBuffer_Release(&dist_view);
+        Py_DECREF(seq);
+        return NULL;
+    }
+    if (with_bodies
+        && get_buffer(bodies_obj, &bodies_view, 1, sizeof(long long), n, "read: bodies") < 0) {
+        PyBuffer_Release(&hit_view);
+        PyBuffer_Release(&dist_view);
+        Py_DECREF(seq);
+        return NULL;
+    }
+    double *dist = (double *)dist_view.buf;
+    unsigned char *hit = (unsigned char *)hit_view.buf;
+    long long *bodies = with_bodies ? (long long *)bodies_view.buf : NULL;
+    PyObject **items = PySequence_Fast_ITEMS(seq);
+    Py_ssize_t n_hit = 0;
+    int failed = 0;
+    for (Py_ssize_t i = 0; i < n; i++) {
+        PyObject *item = items[i];
+        if (!PyTuple_Check(item) || PyTuple_GET_SIZE(item) < 3) {
+            PyErr_Format(PyExc_RuntimeError,
+                         "rayTestBatch result %zd is not a (body, link, fraction, ...) tuple", i);
+            failed = 1;
+            break;
+        }
+        double fraction = PyFloat_AsDouble(PyTuple_GET_ITEM(item, 2));
+        if (fraction == -1.0 && PyErr_Occurred()) {
+            failed = 1;
+            break;
+        }
+        int is_hit;
+        if (with_bodies) {
+            long long body = PyLong_AsLongLong(PyTuple_GET_ITEM(item, 0));
+            if (body == -1 && PyErr_Occurred()) {
+                failed = 1;
+                break;
+            }
+            bodies[i] = body;
+            is_hit = body >= 0;
+        } else {
+            is_hit = fraction < 1.0;  /* a hit's fraction is below 1, a miss's exactly 1 */
+        }
+        double d = fraction * scale;
+        d += offset;
+        dist[i] = d;
+        hit[i] = (unsigned char)is_hit;
+        n_hit += is_hit;
+    }
+    if (with_bodies) {
+        PyBuffer_Release(&bodies_view);
+    }
+    PyBuffer_Release(&hit_view);
+    PyBuffer_Release(&dist_view);
+    Py_DECREF(seq);
+    if (failed) {
+        return NULL;
+    }
+    return PyLong_FromSsize_t(n_hit);
+}
+
+static PyObject *
+scan_points(PyObject *module, PyObject *args)
+{
+    PyObject *dist_obj, *hit_obj, *dirs_obj, *frame_obj, *noise_obj;
+    PyObject *ranges_obj, *sensor_obj, *world_obj, *planar_obj;
+    double range_min, range_max, z_min, z_max;
+    if (!PyArg_ParseTuple(args, "OOOOOddddOOOO:points", &dist_obj, &hit_obj, &dirs_obj,
+                          &frame_obj, &noise_obj, &range_min, &range_max, &z_min, &z_max,
+                          &ranges_obj, &sensor_obj, &world_obj, &planar_obj)) {
+        return NULL;
+    }
+    Py_buffer views[9];
+    int got = 0;
+    PyObject *result = NULL;
+    Py_buffer *dist_v = &views[0], *hit_v = &views[1], *dirs_v = &views[2],
+              *frame_v = &views[3], *ranges_v = &views[4], *sensor_v = &views[5],
+              *world_v = &views[6], *planar_v = &views[7], *noise_v = &views[8];
+    /* the number of rays from ``ranges``, the number of hits from ``points_sensor`` */
+    if (PyObject_GetBuffer(ranges_obj, ranges_v, PyBUF_C_CONTIGUOUS | PyBUF_WRITABLE) < 0) {
+        return NULL;
+    }
+    Py_ssize_t n = ranges_v->len / (Py_ssize_t)sizeof(double);
+    PyBuffer_Release(ranges_v);
+    if (PyObject_GetBuffer(sensor_obj, sensor_v, PyBUF_C_CONTIGUOUS | PyBUF_WRITABLE) < 0) {
+        return NULL;
+    }
+    Py_ssize_t n_hit = sensor_v->len / (Py_ssize_t)(3 * sizeof(double));
+    PyBuffer_Release(sensor_v);
+    int with_noise = noise_obj != Py_None;
+    if (get_buffer(dist_obj, dist_v, 0, sizeof(double), n, "points: dist") < 0) goto done;
+    got = 1;
+    if (get_buffer(hit_obj, hit_v, 0, 1, n, "points: hit") < 0) goto done;
+    got = 2;
+    if (get_buffer(dirs_obj, dirs_v, 0, sizeof(double), 3 * n, "points: dirs") < 0) goto done;
+    got = 3;
+    if (get_buffer(frame_obj, frame_v, 0, sizeof(double), 12, "points: frame") < 0) goto done;
+    got = 4;
+    if (get_buffer(ranges_obj, ranges_v, 1, sizeof(double), n, "points: ranges") < 0) goto done;
+    got = 5;
+    if (get_buffer(sensor_obj, sensor_v, 1, sizeof(double), 3 * n_hit, "points: sensor") < 0)
+        goto done;
+    got = 6;
+    if (get_buffer(world_obj, world_v, 1, sizeof(double), 3 * n_hit, "points: world") < 0)
+        goto done;
+    got = 7;
+    if (get_buffer(planar_obj, planar_v, 1, sizeof(double), 2 * n_hit, "points: planar") < 0)
+        goto done;
+    got = 8;
+    if (with_noise) {
+        if (get_buffer(noise_obj, noise_v, 0, sizeof(double), n_hit, "points: noise") < 0)
+            goto done;
+        got = 9;
+    }
+    const double *dist = (const double *)dist_v->buf;
+    const unsigned char *hit = (const unsigned char *)hit_v->buf;
+    const double *dirs = (const double *)dirs_v->buf;
+    const double *f = (const double *)frame_v->buf;
+    const double *noise = with_noise ? (const double *)noise_v->buf : NULL;
+    double *ranges = (double *)ranges_v->buf;
+    double *sensor = (double *)sensor_v->buf;
+    double *world = (double *)world_v->buf;
+    double *planar = (double *)planar_v->buf;
+    Py_ssize_t j = 0, m = 0;
+    for (Py_ssize_t i = 0; i < n; i++) {
+        if (!hit[i]) {
+            ranges[i] = INFINITY;
+            continue;
+        }
+        if (j == n_hit) {
+            PyErr_Format(PyExc_ValueError, "points: more than %zd hits in the hit mask", n_hit);
+            goto done;
+        }
+        double r = dist[i];
+        if (with_noise) {
+            r += noise[j];
+            r = r < range_min ? range_min : r;
+            r = r > range_max ? range_max : r;
+        }
+        ranges[i] = r;
+        double sx = dirs[3 * i] * r, sy = dirs[3 * i + 1] * r, sz = dirs[3 * i + 2] * r;
+        double *s = sensor + 3 * j, *w = world + 3 * j;
+        s[0] = sx;
+        s[1] = sy;
+        s[2] = sz;
+        /* frame rows 0-2 are the sensor axes in the world, row 3 the origin */
+        w[0] = f[0] * sx + f[3] * sy + f[6] * sz + f[9];
+        w[1] = f[1] * sx + f[4] * sy + f[7] * sz + f[10];
+        w[2] = f[2] * sx + f[5] * sy + f[8] * sz + f[11];
+        if (w[2] >= z_min && w[2] <= z_max) {
+            planar[2 * m] = w[0];
+            planar[2 * m + 1] = w[1];
+            m++;
+        }
+        j++;
+    }
+    if (j != n_hit) {
+        PyErr_Format(PyExc_ValueError, "points: %zd hits in the hit mask, %zd expected", j,
+                     n_hit);
+        goto done;
+    }
+    result = PyLong_FromSsize_t(m);
+done:
+    for (int k = 0; k < got; k++) {
+        PyBuffer_Release(&views[k]);
+    }
+    return result;
+}
+
+static PyMethodDef methods[] = {
+    {"read", read_results, METH_VARARGS,
+     "read(results, dist, hit, bodies, scale, offset) -> number of hits"},
+    {"points", scan_points, METH_VARARGS,
+     "points(dist, hit, dirs, frame, noise, range_min, range_max, z_min, z_max, ranges, "
+     "points_sensor, points_world, planar) -> number of planar points"},
+    {NULL, NULL, 0, NULL},
+};
+
+static struct PyModuleDef module_def = {
+    PyModuleDef_HEAD_INIT, "_raycast",
+    "The laser scanner's per-scan work after rayTestBatch, in C (see _raycast.c).", -1,
+    methods,
+};
+
+PyMODINIT_FUNC
+PyInit__raycast(void)
+{
+    return PyModule_Create(&module_def);
+}
