@@ -5,6 +5,10 @@
  * buffer of the stated item size) and check every size against the number of rays, so a
  * wrong call raises instead of touching memory it does not own.
  *
+ * ends(points, frame, out)
+ *     Sensor-frame points (M, 3) into the world: out = R p + o, frame = (4, 3) rows R^T then
+ *     o, summed term by term in that order (the ray starts and ends).
+ *
  * read(results, dist, hit, bodies, scale, offset) -> number of hits
  *     results: rayTestBatch's sequence of (body, link, fraction, position, normal) tuples,
  *     one per ray. Writes dist[i] = fraction * scale + offset (float64), hit[i] (bool: the
@@ -39,6 +43,44 @@ get_buffer(PyObject *obj, Py_buffer *view, int writable, Py_ssize_t itemsize,
         return -1;
     }
     return 0;
+}
+
+static PyObject *
+to_world(PyObject *module, PyObject *args)
+{
+    PyObject *points_obj, *frame_obj, *out_obj;
+    if (!PyArg_ParseTuple(args, "OOO:ends", &points_obj, &frame_obj, &out_obj)) {
+        return NULL;
+    }
+    Py_buffer points_v, frame_v, out_v;
+    if (PyObject_GetBuffer(points_obj, &points_v, PyBUF_C_CONTIGUOUS) < 0) {
+        return NULL;
+    }
+    Py_ssize_t m = points_v.len / (Py_ssize_t)(3 * sizeof(double));
+    PyBuffer_Release(&points_v);
+    if (get_buffer(points_obj, &points_v, 0, sizeof(double), 3 * m, "ends: points") < 0) {
+        return NULL;
+    }
+    if (get_buffer(frame_obj, &frame_v, 0, sizeof(double), 12, "ends: frame") < 0) {
+        PyBuffer_Release(&points_v);
+        return NULL;
+    }
+    if (get_buffer(out_obj, &out_v, 1, sizeof(double), 3 * m, "ends: out") < 0) {
+        PyBuffer_Release(&frame_v);
+        PyBuffer_Release(&points_v);
+        return NULL;
+    }
+    const double *e = (const double *)points_v.buf, *f = (const double *)frame_v.buf;
+    double *w = (double *)out_v.buf;
+    for (Py_ssize_t k = 0; k < m; k++, e += 3, w += 3) {
+        w[0] = f[0] * e[0] + f[3] * e[1] + f[6] * e[2] + f[9];
+        w[1] = f[1] * e[0] + f[4] * e[1] + f[7] * e[2] + f[10];
+        w[2] = f[2] * e[0] + f[5] * e[1] + f[8] * e[2] + f[11];
+    }
+    PyBuffer_Release(&out_v);
+    PyBuffer_Release(&frame_v);
+    PyBuffer_Release(&points_v);
+    Py_RETURN_NONE;
 }
 
 static PyObject *
@@ -244,6 +286,7 @@ done:
 }
 
 static PyMethodDef methods[] = {
+    {"ends", to_world, METH_VARARGS, "ends(points, frame, out): out = R p + o"},
     {"read", read_results, METH_VARARGS,
      "read(results, dist, hit, bodies, scale, offset) -> number of hits"},
     {"points", scan_points, METH_VARARGS,

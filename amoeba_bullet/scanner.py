@@ -236,6 +236,17 @@ def frame_matrix(position, q) -> np.ndarray:
     )
 
 
+def to_world(points: np.ndarray, frame: np.ndarray) -> np.ndarray:
+    """Sensor-frame points (M, 3) in the world, (M, 3): R p + o for the (4, 3) ``frame`` of
+    :func:`frame_matrix`, summed term by term in the order ``_raycast`` uses (a matrix
+    product may fuse or reorder the terms), so both give the same bits."""
+    out = np.multiply.outer(points[:, 0], frame[0])
+    out += np.multiply.outer(points[:, 1], frame[1])
+    out += np.multiply.outer(points[:, 2], frame[2])
+    out += frame[3]
+    return out
+
+
 _BODY, _LINK, _FRACTION = itemgetter(0), itemgetter(1), itemgetter(2)
 
 
@@ -361,12 +372,11 @@ class LaserScanner:
             recast.discard(body)
         self._exclude_array = np.array(sorted(recast), dtype=np.int64)
         self._pair_keys = np.array(sorted(b * 100003 + (l + 1) for b, l in pairs), dtype=np.int64)
-        # ray starts then ray ends in homogeneous sensor coordinates (2 * rays, 4): one
-        # product with the sensor frame's matrix moves them all into the world
+        # ray starts then ray ends in sensor coordinates (2 * rays, 3), moved into the world
+        # together at each scan
         prm = self.params
-        self._ends_sensor = np.ones((2 * len(self._dirs), 4))
-        self._ends_sensor[:, :3] = np.concatenate(
-            [self._dirs * prm.range_min_m, self._dirs * prm.range_max_m]
+        self._ends_sensor = np.ascontiguousarray(
+            np.concatenate([self._dirs * prm.range_min_m, self._dirs * prm.range_max_m])
         )
         self._shape = (prm.layers, prm.beams)
         self._cast_kw = {"numThreads": prm.threads, "physicsClientId": self.client_id}
@@ -429,9 +439,10 @@ class LaserScanner:
                 yaw = math.radians(yaw)
                 c, s = math.cos(yaw), math.sin(yaw)
                 h = self.params.sensor_height_m
+                # from a flat tuple: cheaper to convert than nested lists
                 return np.array(
-                    [[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0], [x, y, h]], dtype=np.float64
-                )
+                    (c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0, x, y, h), dtype=np.float64
+                ).reshape(4, 3)
             pos, quat = pose
             return frame_matrix(pos, quat)
         if self.mount is None:
@@ -500,7 +511,11 @@ class LaserScanner:
         frame = self.sensor_frame(pose)
         origin, rot = frame[3], frame[:3].T
         n = len(self._dirs)
-        ends = self._ends_sensor @ frame
+        if self._compiled:
+            ends = np.empty((2 * n, 3))
+            _raycast.ends(self._ends_sensor, frame, ends)
+        else:
+            ends = to_world(self._ends_sensor, frame)
         start, end = ends[:n], ends[n:]
         want_links = bool(len(self._pair_keys))
         check_self = want_links or bool(len(self._exclude_array))
@@ -589,31 +604,31 @@ class LaserScanner:
         prm = self.params
         n = len(start)
         res = p.rayTestBatch(start, end, **self._cast_kw)
+        shape = self._shape  # the C code fills the (layers, beams) arrays in ray order
         dist = np.empty(n)
-        hit = np.empty(n, dtype=bool)
-        bodies = np.empty(n, dtype=np.int64) if prm.hit_bodies else None
+        hit = np.empty(shape, dtype=bool)
+        bodies = np.empty(shape, dtype=np.int64) if prm.hit_bodies else None
         n_hit = _raycast.read(res, dist, hit, bodies, self._span_m, prm.range_min_m)
         del res
         noise = None
         if rng is not None and prm.noise_std_m > 0 and n_hit:
             noise = rng.normal(0.0, prm.noise_std_m, size=n_hit)
-        ranges = np.empty(n)
+        ranges = np.empty(shape)
         pts_s = np.empty((n_hit, 3))
         pts_w = np.empty((n_hit, 3))
         planar = np.empty((n_hit, 2))
         z0, z1 = prm.z_band_m
         m = _raycast.points(dist, hit, self._dirs, frame, noise, prm.range_min_m,
                             prm.range_max_m, z0, z1, ranges, pts_s, pts_w, planar)
-        shape = self._shape
         return Scan(
             time_s=float(time_s),
             origin_world=frame[3],
             rotation_world=frame[:3].T,
             azimuth_deg=self._az,
             elevation_deg=self._el,
-            ranges=ranges.reshape(shape),
-            hit=hit.reshape(shape),
-            hit_body=bodies.reshape(shape) if bodies is not None else None,  # -1: no hit
+            ranges=ranges,
+            hit=hit,
+            hit_body=bodies,  # -1: no hit; None unless hit_bodies
             points_sensor=pts_s,
             points_world=pts_w,
             planar_points=planar if m == n_hit else planar[:m].copy(),

@@ -229,6 +229,16 @@ def test_compiled_steps_check_their_inputs():
                   np.empty((2, 3)), np.empty((2, 3)), np.empty((2, 2)))
     with pytest.raises(ValueError, match="points: frame"):
         rc.points(dist, hit, dirs, frame[:3], None, 0.1, 10.1, -1.0, 1.0, *out)
+    # the ray ends in the world: the same bits as the numpy sum, for any frame
+    rng = np.random.default_rng(4)
+    pts = rng.normal(size=(50, 3)) * 7.0
+    tilted = frame_matrix(rng.normal(size=3), p.getQuaternionFromEuler(rng.normal(size=3)))
+    ends = np.empty((50, 3))
+    rc.ends(pts, tilted, ends)
+    assert np.array_equal(ends, scanner_module.to_world(pts, tilted))
+    assert np.allclose(ends, pts @ tilted[:3] + tilted[3], rtol=0, atol=1e-12)
+    with pytest.raises(ValueError, match="ends: out"):
+        rc.ends(pts, tilted, np.empty((49, 3)))
 
 
 def test_exclude_link_pairs_only(client):
