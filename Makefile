@@ -9,7 +9,7 @@ PYTEST_ARGS ?=
 .PHONY: demo test test-quick lint bench notebooks clean-venv
 
 $(STAMP): pyproject.toml setup.py amoeba_bullet/_raycast.c
-	bash scripts/system-deps.sh
+	PYTHON=$(PYTHON) bash scripts/system-deps.sh
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e ".[dev]"
