@@ -142,14 +142,26 @@ read_results(PyObject *module, PyObject *args)
             failed = 1;
             break;
         }
-        double fraction = PyFloat_AsDouble(PyTuple_GET_ITEM(item, 2));
-        if (fraction == -1.0 && PyErr_Occurred()) {
+        /* exact types only: no conversion method of another type can run (and change a
+         * list of results under this loop) */
+        PyObject *fraction_obj = PyTuple_GET_ITEM(item, 2);
+        if (!PyFloat_CheckExact(fraction_obj)) {
+            PyErr_Format(PyExc_RuntimeError, "rayTestBatch result %zd: the hit fraction is "
+                         "not a float", i);
             failed = 1;
             break;
         }
+        double fraction = PyFloat_AS_DOUBLE(fraction_obj);
         int is_hit;
         if (with_bodies) {
-            long long body = PyLong_AsLongLong(PyTuple_GET_ITEM(item, 0));
+            PyObject *body_obj = PyTuple_GET_ITEM(item, 0);
+            if (!PyLong_CheckExact(body_obj)) {
+                PyErr_Format(PyExc_RuntimeError, "rayTestBatch result %zd: the body id is "
+                             "not an int", i);
+                failed = 1;
+                break;
+            }
+            long long body = PyLong_AsLongLong(body_obj);
             if (body == -1 && PyErr_Occurred()) {
                 failed = 1;
                 break;

@@ -216,6 +216,10 @@ def test_compiled_steps_check_their_inputs():
         rc.read(result, np.empty(3), np.empty(3, dtype=bool), None, 1.0, 0.0)
     with pytest.raises(RuntimeError, match="result 1 is not a"):
         rc.read([result[0], 0.5], dist, hit, None, 1.0, 0.0)
+    with pytest.raises(RuntimeError, match="result 0: the hit fraction is not a float"):
+        rc.read([(3, -1, 1, (0, 0, 0), (0, 0, 1))] * 2, dist, hit, None, 1.0, 0.0)
+    with pytest.raises(RuntimeError, match="result 1: the body id is not an int"):
+        rc.read([result[0], (None, -1, 1.0, 0, 0)], dist, hit, np.empty(2, np.int64), 1.0, 0.0)
     with pytest.raises(ValueError, match="read: hit"):
         rc.read(result, dist, np.empty(2), None, 1.0, 0.0)
     assert rc.read(result, dist, hit, None, 10.0, 0.1) == 1  # the failed calls wrote on
