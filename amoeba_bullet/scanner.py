@@ -18,6 +18,12 @@ times.
 The planar obstacle points ``p_j`` of the planner are the world-frame hit points whose
 height lies in the robot body's band ``z_band_m`` (metres above the floor, z = 0), projected
 to the floor: a slab the robot fits under is not an obstacle, nor is the floor itself.
+
+The steps around the cast (the ray ends in the world, reading pybullet's result tuples, the
+ranges, the points and the planar points) run in ``amoeba_bullet._raycast``, a small C
+module setup.py builds where a C compiler is. Without it, and for scans that re-cast
+self-hits or need more than one batch, numpy makes the same steps; both sum every
+R p + o term by term in the same order, so a scan gives the same bits either way.
 """
 
 from __future__ import annotations
