@@ -1,9 +1,9 @@
 /* The laser scanner's per-scan work after rayTestBatch, each step one pass in C.
  *
  * amoeba_bullet.scanner falls back to the same steps in numpy when this module is not built.
- * Both functions write into arrays the caller allocates (any object exporting a C-contiguous
- * buffer of the stated item size) and check every size against the number of rays, so a
- * wrong call raises instead of touching memory it does not own.
+ * The functions write into arrays the caller allocates (C-contiguous numpy arrays, or any
+ * object exporting such a buffer, of the stated types: float64, bool, int64) and check
+ * every type and size, so a wrong call raises instead of touching memory it does not own.
  *
  * ends(points, frame, out)
  *     Sensor-frame points (M, 3) into the world: out = R p + o, frame = (4, 3) rows R^T then
@@ -26,19 +26,63 @@
 #include <Python.h>
 #include <math.h>
 
-/* Get a C-contiguous buffer of exactly ``count`` items of ``itemsize`` bytes. */
+/* Whether a buffer's struct format is one native item of ``kind``: 'd' float64, '?' bool,
+ * 'q' int64. */
 static int
-get_buffer(PyObject *obj, Py_buffer *view, int writable, Py_ssize_t itemsize,
-           Py_ssize_t count, const char *name)
+format_matches(const char *format, Py_ssize_t itemsize, char kind)
 {
-    int flags = PyBUF_C_CONTIGUOUS | (writable ? PyBUF_WRITABLE : 0);
+    if (format == NULL) {
+        return 0;
+    }
+    if (format[0] == '@' || format[0] == '=') {
+        format++;
+    }
+#if PY_LITTLE_ENDIAN
+    else if (format[0] == '<') {
+        format++;
+    }
+#else
+    else if (format[0] == '>' || format[0] == '!') {
+        format++;
+    }
+#endif
+    if (format[0] == '\0' || format[1] != '\0') {
+        return 0;
+    }
+    switch (kind) {
+    case 'd':
+        return format[0] == 'd' && itemsize == 8;
+    case '?':
+        return format[0] == '?' && itemsize == 1;
+    case 'q':
+        return (format[0] == 'q' || format[0] == 'l') && itemsize == 8;
+    }
+    return 0;
+}
+
+/* Get a C-contiguous buffer of items of ``kind`` (see format_matches): exactly ``count``
+ * of them, or any number when ``count`` < 0 (the caller reads view->len). */
+static int
+get_buffer(PyObject *obj, Py_buffer *view, int writable, char kind, Py_ssize_t count,
+           const char *name)
+{
+    const char *type = kind == 'd' ? "float64" : kind == '?' ? "bool" : "int64";
+    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
     if (PyObject_GetBuffer(obj, view, flags) < 0) {
+        PyErr_Clear();
+        PyErr_Format(PyExc_ValueError, "%s: expected a C-contiguous%s array of %s", name,
+                     writable ? ", writable" : "", type);
         return -1;
     }
-    if (view->itemsize != itemsize || view->len != count * itemsize) {
-        PyErr_Format(PyExc_ValueError,
-                     "%s: expected %zd items of %zd bytes, got %zd bytes of %zd-byte items",
-                     name, count, itemsize, view->len, view->itemsize);
+    if (!format_matches(view->format, view->itemsize, kind)) {
+        PyErr_Format(PyExc_ValueError, "%s: expected %s items, got items of format '%s'",
+                     name, type, view->format ? view->format : "B");
+        PyBuffer_Release(view);
+        return -1;
+    }
+    if (count >= 0 && view->len != count * view->itemsize) {
+        PyErr_Format(PyExc_ValueError, "%s: expected %zd %s items, got %zd", name, count, type,
+                     view->len / view->itemsize);
         PyBuffer_Release(view);
         return -1;
     }
@@ -53,19 +97,21 @@ to_world(PyObject *module, PyObject *args)
         return NULL;
     }
     Py_buffer points_v, frame_v, out_v;
-    if (PyObject_GetBuffer(points_obj, &points_v, PyBUF_C_CONTIGUOUS) < 0) {
+    if (get_buffer(points_obj, &points_v, 0, 'd', -1, "ends: points") < 0) {
         return NULL;
     }
     Py_ssize_t m = points_v.len / (Py_ssize_t)(3 * sizeof(double));
-    PyBuffer_Release(&points_v);
-    if (get_buffer(points_obj, &points_v, 0, sizeof(double), 3 * m, "ends: points") < 0) {
-        return NULL;
-    }
-    if (get_buffer(frame_obj, &frame_v, 0, sizeof(double), 12, "ends: frame") < 0) {
+    if (points_v.len != m * (Py_ssize_t)(3 * sizeof(double))) {
+        PyErr_Format(PyExc_ValueError, "ends: points: expected (M, 3) values, got %zd",
+                     points_v.len / (Py_ssize_t)sizeof(double));
         PyBuffer_Release(&points_v);
         return NULL;
     }
-    if (get_buffer(out_obj, &out_v, 1, sizeof(double), 3 * m, "ends: out") < 0) {
+    if (get_buffer(frame_obj, &frame_v, 0, 'd', 12, "ends: frame") < 0) {
+        PyBuffer_Release(&points_v);
+        return NULL;
+    }
+    if (get_buffer(out_obj, &out_v, 1, 'd', 3 * m, "ends: out") < 0) {
         PyBuffer_Release(&frame_v);
         PyBuffer_Release(&points_v);
         return NULL;
@@ -99,30 +145,25 @@ read_results(PyObject *module, PyObject *args)
     Py_ssize_t n = PySequence_Fast_GET_SIZE(seq);
     Py_buffer dist_view, hit_view, bodies_view;
     int with_bodies = bodies_obj != Py_None;
-    Py_ssize_t n_rays;
-    if (PyObject_GetBuffer(dist_obj, &dist_view, PyBUF_C_CONTIGUOUS | PyBUF_WRITABLE) < 0) {
+    if (get_buffer(dist_obj, &dist_view, 1, 'd', -1, "read: dist") < 0) {
         Py_DECREF(seq);
         return NULL;
     }
-    n_rays = dist_view.len / (Py_ssize_t)sizeof(double);
-    PyBuffer_Release(&dist_view);
+    Py_ssize_t n_rays = dist_view.len / (Py_ssize_t)sizeof(double);
     if (n != n_rays) {
         PyErr_Format(PyExc_RuntimeError, "rayTestBatch returned %zd results for %zd rays", n,
                      n_rays);
+        PyBuffer_Release(&dist_view);
         Py_DECREF(seq);
         return NULL;
     }
-    if (get_buffer(dist_obj, &dist_view, 1, sizeof(double), n, "read: dist") < 0) {
-        Py_DECREF(seq);
-        return NULL;
-    }
-    if (get_buffer(hit_obj, &hit_view, 1, 1, n, "read: hit") < 0) {
+    if (get_buffer(hit_obj, &hit_view, 1, '?', n, "read: hit") < 0) {
         PyBuffer_Release(&dist_view);
         Py_DECREF(seq);
         return NULL;
     }
     if (with_bodies
-        && get_buffer(bodies_obj, &bodies_view, 1, sizeof(long long), n, "read: bodies") < 0) {
+        && get_buffer(bodies_obj, &bodies_view, 1, 'q', n, "read: bodies") < 0) {
         PyBuffer_Release(&hit_view);
         PyBuffer_Release(&dist_view);
         Py_DECREF(seq);
@@ -203,43 +244,36 @@ scan_points(PyObject *module, PyObject *args)
     Py_buffer views[9];
     int got = 0;
     PyObject *result = NULL;
-    Py_buffer *dist_v = &views[0], *hit_v = &views[1], *dirs_v = &views[2],
-              *frame_v = &views[3], *ranges_v = &views[4], *sensor_v = &views[5],
+    Py_buffer *ranges_v = &views[0], *sensor_v = &views[1], *dist_v = &views[2],
+              *hit_v = &views[3], *dirs_v = &views[4], *frame_v = &views[5],
               *world_v = &views[6], *planar_v = &views[7], *noise_v = &views[8];
-    /* the number of rays from ``ranges``, the number of hits from ``points_sensor`` */
-    if (PyObject_GetBuffer(ranges_obj, ranges_v, PyBUF_C_CONTIGUOUS | PyBUF_WRITABLE) < 0) {
-        return NULL;
-    }
-    Py_ssize_t n = ranges_v->len / (Py_ssize_t)sizeof(double);
-    PyBuffer_Release(ranges_v);
-    if (PyObject_GetBuffer(sensor_obj, sensor_v, PyBUF_C_CONTIGUOUS | PyBUF_WRITABLE) < 0) {
-        return NULL;
-    }
-    Py_ssize_t n_hit = sensor_v->len / (Py_ssize_t)(3 * sizeof(double));
-    PyBuffer_Release(sensor_v);
     int with_noise = noise_obj != Py_None;
-    if (get_buffer(dist_obj, dist_v, 0, sizeof(double), n, "points: dist") < 0) goto done;
+    /* the number of rays from ``ranges``, the number of hits from ``points_sensor`` */
+    if (get_buffer(ranges_obj, ranges_v, 1, 'd', -1, "points: ranges") < 0) goto done;
     got = 1;
-    if (get_buffer(hit_obj, hit_v, 0, 1, n, "points: hit") < 0) goto done;
+    Py_ssize_t n = ranges_v->len / (Py_ssize_t)sizeof(double);
+    if (get_buffer(sensor_obj, sensor_v, 1, 'd', -1, "points: sensor") < 0) goto done;
     got = 2;
-    if (get_buffer(dirs_obj, dirs_v, 0, sizeof(double), 3 * n, "points: dirs") < 0) goto done;
+    Py_ssize_t n_hit = sensor_v->len / (Py_ssize_t)(3 * sizeof(double));
+    if (sensor_v->len != n_hit * (Py_ssize_t)(3 * sizeof(double))) {
+        PyErr_Format(PyExc_ValueError, "points: sensor: expected (N, 3) values, got %zd",
+                     sensor_v->len / (Py_ssize_t)sizeof(double));
+        goto done;
+    }
+    if (get_buffer(dist_obj, dist_v, 0, 'd', n, "points: dist") < 0) goto done;
     got = 3;
-    if (get_buffer(frame_obj, frame_v, 0, sizeof(double), 12, "points: frame") < 0) goto done;
+    if (get_buffer(hit_obj, hit_v, 0, '?', n, "points: hit") < 0) goto done;
     got = 4;
-    if (get_buffer(ranges_obj, ranges_v, 1, sizeof(double), n, "points: ranges") < 0) goto done;
+    if (get_buffer(dirs_obj, dirs_v, 0, 'd', 3 * n, "points: dirs") < 0) goto done;
     got = 5;
-    if (get_buffer(sensor_obj, sensor_v, 1, sizeof(double), 3 * n_hit, "points: sensor") < 0)
-        goto done;
+    if (get_buffer(frame_obj, frame_v, 0, 'd', 12, "points: frame") < 0) goto done;
     got = 6;
-    if (get_buffer(world_obj, world_v, 1, sizeof(double), 3 * n_hit, "points: world") < 0)
-        goto done;
+    if (get_buffer(world_obj, world_v, 1, 'd', 3 * n_hit, "points: world") < 0) goto done;
     got = 7;
-    if (get_buffer(planar_obj, planar_v, 1, sizeof(double), 2 * n_hit, "points: planar") < 0)
-        goto done;
+    if (get_buffer(planar_obj, planar_v, 1, 'd', 2 * n_hit, "points: planar") < 0) goto done;
     got = 8;
     if (with_noise) {
-        if (get_buffer(noise_obj, noise_v, 0, sizeof(double), n_hit, "points: noise") < 0)
-            goto done;
+        if (get_buffer(noise_obj, noise_v, 0, 'd', n_hit, "points: noise") < 0) goto done;
         got = 9;
     }
     const double *dist = (const double *)dist_v->buf;

@@ -1,28 +1,47 @@
 #!/usr/bin/env bash
-# System packages: a C compiler and the Python headers (the scanner's C module; without them
-# the install goes on and the scanner uses numpy), urdfdom's check_urdf, PCL's point-cloud
-# tools, CloudCompare (its command line reads the exported PLY) and libusb (open3d links it;
-# the pip package libusb-package is the fallback). Installed with apt-get when missing and
-# running as root (without recommended extras); otherwise a note says what to install.
+# System packages, installed with apt-get when missing and running as root (without
+# recommended extras); otherwise a note says what to install.
+# - build: a C compiler and the headers of the Python that builds the project ($PYTHON,
+#   default python3), for the scanner's C module (without them the install goes on and the
+#   scanner makes the same steps in numpy; one test then fails, naming the module);
+# - checks: urdfdom's check_urdf, PCL's point-cloud tools, CloudCompare (its command line
+#   reads the exported PLY) and libusb (open3d links it; the pip package libusb-package is
+#   the fallback); the tests that use them are skipped without them.
+# Each group is its own apt-get call, so a package one machine lacks does not keep the other.
 set -u
-need=()
-command -v cc >/dev/null 2>&1 || command -v gcc >/dev/null 2>&1 || need+=(gcc libc6-dev)
-"${PYTHON:-python3}" -c 'import os, sysconfig, sys; sys.exit(not os.path.exists(
-    os.path.join(sysconfig.get_paths()["include"], "Python.h")))' 2>/dev/null \
-  || need+=(python3-dev)
-command -v check_urdf >/dev/null 2>&1 || need+=(liburdfdom-tools)
-command -v pcl_pcd2ply >/dev/null 2>&1 || need+=(pcl-tools)
-command -v CloudCompare >/dev/null 2>&1 || need+=(cloudcompare)
-ldconfig -p 2>/dev/null | grep -q 'libusb-1.0.so.0' || need+=(libusb-1.0-0)
-[ ${#need[@]} -eq 0 ] && exit 0
-if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
-  echo "installing system packages: ${need[*]}"
-  export DEBIAN_FRONTEND=noninteractive
-  apt-get update -qq >/dev/null \
-    && apt-get install -y -qq --no-install-recommends "${need[@]}" >/dev/null \
-    || echo "warning: could not install ${need[*]}; the tests that use them will be skipped"
-else
-  echo "note: install ${need[*]} (e.g. sudo apt-get install ${need[*]}) for the scanner's C"
-  echo "      module and the URDF and point-cloud interoperability checks"
+py="${PYTHON:-python3}"
+build=()
+command -v cc >/dev/null 2>&1 || command -v gcc >/dev/null 2>&1 || build+=(gcc libc6-dev)
+if ! "$py" -c 'import os, sysconfig, sys; sys.exit(not os.path.exists(
+    os.path.join(sysconfig.get_paths()["include"], "Python.h")))' 2>/dev/null; then
+  # the headers of this interpreter's version (python3-dev is the distribution default's)
+  ver=$("$py" -c 'import sys; print("%d.%d" % sys.version_info[:2])' 2>/dev/null) || ver=
+  [ -n "$ver" ] && build+=("python$ver-dev")
 fi
+checks=()
+command -v check_urdf >/dev/null 2>&1 || checks+=(liburdfdom-tools)
+command -v pcl_pcd2ply >/dev/null 2>&1 || checks+=(pcl-tools)
+command -v CloudCompare >/dev/null 2>&1 || checks+=(cloudcompare)
+ldconfig -p 2>/dev/null | grep -q 'libusb-1.0.so.0' || checks+=(libusb-1.0-0)
+[ ${#build[@]} -eq 0 ] && [ ${#checks[@]} -eq 0 ] && exit 0
+
+install() {  # install GROUP-NAME "what it is for" PACKAGES...
+  local group=$1 why=$2
+  shift 2
+  [ $# -eq 0 ] && return 0
+  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+    echo "installing system packages ($group): $*"
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "$@" \
+      >/dev/null || echo "warning: could not install $*; $why"
+  else
+    echo "note: install $* (e.g. sudo apt-get install $*); $why"
+  fi
+}
+
+if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+  apt-get update -qq >/dev/null || echo "warning: apt-get update failed"
+fi
+install build "without them the scanner's C module is not built" "${build[@]}"
+install checks "without them the URDF and point-cloud interoperability tests are skipped" \
+  "${checks[@]}"
 exit 0

@@ -159,6 +159,9 @@ def test_hit_mask_without_body_ids_matches_the_body_ids(client):
 
 
 SCAN_FIELDS = ("ranges", "hit", "hit_body", "points_sensor", "points_world", "planar_points")
+# without the C module the next test fails, naming it; these compare it with numpy
+needs_c = pytest.mark.skipif(scanner_module._raycast is None,
+                             reason="amoeba_bullet._raycast is not built")
 
 
 def test_compiled_scan_steps_are_built():
@@ -169,6 +172,7 @@ def test_compiled_scan_steps_are_built():
     )
 
 
+@needs_c
 @pytest.mark.parametrize(
     "params, pose, seed",
     [
@@ -181,7 +185,6 @@ def test_compiled_scan_steps_are_built():
     ],
 )
 def test_compiled_and_numpy_steps_give_the_same_scan(client, params, pose, seed):
-    assert scanner_module._raycast is not None
     add_floor(client)
     add_box(client, [2.0, 0.0, 0.6], [0.5, 0.5, 0.05])
     add_box(client, [-2.0, 0.5, 0.2], [0.1, 0.5, 0.2], yaw_deg=25)
@@ -205,9 +208,9 @@ def test_compiled_and_numpy_steps_give_the_same_scan(client, params, pose, seed)
     assert np.array_equal(fast.rotation_world, slow.rotation_world)
 
 
+@needs_c
 def test_compiled_steps_check_their_inputs():
     rc = scanner_module._raycast
-    assert rc is not None
     result = [(3, -1, 0.5, (0, 0, 0), (0, 0, 1)), (-1, -1, 1.0, (0, 0, 0), (0, 0, 0))]
     dist, hit = np.empty(2), np.empty(2, dtype=bool)
     assert rc.read(result, dist, hit, None, 10.0, 0.1) == 1
@@ -243,6 +246,19 @@ def test_compiled_steps_check_their_inputs():
     assert np.allclose(ends, pts @ tilted[:3] + tilted[3], rtol=0, atol=1e-12)
     with pytest.raises(ValueError, match="ends: out"):
         rc.ends(pts, tilted, np.empty((49, 3)))
+    # types, layouts and writability are checked, not only sizes
+    with pytest.raises(ValueError, match="ends: points: expected float64 items, got .*'l'"):
+        rc.ends(np.ones((2, 3), np.int64), tilted, np.empty((2, 3)))
+    with pytest.raises(ValueError, match="read: dist: expected float64 items, got .*'f'"):
+        rc.read(result, np.empty(2, np.float32), hit, None, 1.0, 0.0)
+    with pytest.raises(ValueError, match="read: bodies: expected int64 items"):
+        rc.read(result, dist, hit, np.empty(2), 1.0, 0.0)
+    with pytest.raises(ValueError, match="ends: out: expected a C-contiguous, writable array"):
+        rc.ends(pts, tilted, np.empty((3, 50)).T)
+    frozen = np.empty((50, 3))
+    frozen.flags.writeable = False
+    with pytest.raises(ValueError, match="ends: out: expected a C-contiguous, writable array"):
+        rc.ends(pts, tilted, frozen)
 
 
 def test_exclude_link_pairs_only(client):
