@@ -348,7 +348,7 @@ class LaserScanner:
             mount = self._body_link(mount, "mount")
         self.params = params or ScannerParams()
         self.mount = mount
-        self._dirs = self.params.directions()
+        self._dirs = np.ascontiguousarray(self.params.directions(), dtype=np.float64)
         self._az = self.params.azimuths_deg()
         self._el = self.params.elevations_deg()
         if isinstance(exclude_bodies, (str, bytes)) or not isinstance(exclude_bodies, Iterable):
@@ -390,7 +390,6 @@ class LaserScanner:
             self._cast_kw["collisionFilterMask"] = self.ray_mask
         self._level = not self._dirs[:, 2].any()  # every beam in the sensor's xy plane
         self._dirs_t = np.ascontiguousarray(self._dirs.T)  # (3, rays)
-        self._dirs = np.ascontiguousarray(self._dirs, dtype=np.float64)
         self._span_m = prm.range_max_m - prm.range_min_m
         self._compiled = _raycast is not None  # False: every scan takes the numpy steps
 
@@ -515,7 +514,6 @@ class LaserScanner:
         """
         prm = self.params
         frame = self.sensor_frame(pose)
-        origin, rot = frame[3], frame[:3].T
         n = len(self._dirs)
         if self._compiled:
             ends = np.empty((2 * n, 3))
@@ -527,6 +525,7 @@ class LaserScanner:
         check_self = want_links or bool(len(self._exclude_array))
         if self._compiled and not check_self and n <= MAX_RAYS_PER_BATCH:
             return self._scan_compiled(frame, start, end, rng, time_s)
+        origin, rot = frame[3], frame[:3].T
         want_bodies = check_self or prm.hit_bodies
         if n <= MAX_RAYS_PER_BATCH and not (want_bodies or want_links):
             # one batch, fractions only: cast_rays' steps without its call overhead
@@ -540,7 +539,7 @@ class LaserScanner:
         # a hit's fraction is below 1, a miss's exactly 1: the hit mask needs no body ids
         hit = frac < 1.0 if bodies is None else None
         dist = frac  # the fractions become ranges in place
-        dist *= prm.range_max_m - prm.range_min_m
+        dist *= self._span_m
         dist += prm.range_min_m
         if check_self:
             again = self._excluded(bodies, links)
@@ -568,12 +567,7 @@ class LaserScanner:
             ranges[idx] = r
             pts_s = self._dirs_t.take(idx, axis=1)
             pts_s *= r
-        # R s + o summed term by term in the order _raycast uses (a matrix product may
-        # fuse or reorder them): both ways give the same bits
-        pts_w = np.multiply.outer(frame[0], pts_s[0])
-        pts_w += np.multiply.outer(frame[1], pts_s[1])
-        pts_w += np.multiply.outer(frame[2], pts_s[2])
-        pts_w += frame[3:].T  # the origin as a column
+        pts_w = to_world(pts_s.T, frame).T  # (3, N) rows like pts_s
         z0, z1 = prm.z_band_m
         if self._level and frame[0, 2] == 0.0 and frame[1, 2] == 0.0:
             # level beams in a frame whose x and y axes are level: every point lies
