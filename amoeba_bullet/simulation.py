@@ -31,7 +31,7 @@ from amoeba_bullet.configurations import (
 from amoeba_bullet.errors import UserInputError
 
 ENGINES = ("bullet", "planar")
-STATUSES = ("reached", "timeout", "stuck", "tipped_over")
+STATUSES = ("reached", "timeout", "stuck", "tipped_over", "unreachable")
 
 
 def planner_catalogue(cat: ConfigurationCatalogue | None = None,
@@ -372,6 +372,7 @@ class Simulation:
         self.contacts_with_scene = 0
         self.min_clearance_m = math.inf
         self.status: str | None = None
+        self.unreachable_reason: str | None = None
         self._last_ok: bool | None = None
         self._still = 0
         self._wall0 = time.perf_counter()
@@ -500,6 +501,11 @@ class Simulation:
                          clearance_m=float(dec.clearance_m), candidates=dec.candidates,
                          decided_configuration=dec.configuration)
         self.decisions.append(rec)
+        if dec.unreachable:
+            self.status, self.unreachable_reason = "unreachable", str(dec.unreachable)
+            rec.distance_to_goal_m = math.dist(pose[:2], self.goal)
+            self._record_row()
+            return rec
         if math.dist(dec.target_xy, pose[:2]) > 1e-6 and math.isfinite(dec.clearance_m):
             self.min_clearance_m = min(self.min_clearance_m, float(dec.clearance_m))
         if self.engine == "bullet":
@@ -657,6 +663,7 @@ class Simulation:
             "final_distance_m": round(math.dist((x, y), self.goal), 4),
             "state_counts": states,
             "final_configuration": self.configuration,
+            "unreachable_reason": self.unreachable_reason,
         }
 
     _oracle_cache: dict = {}

@@ -39,6 +39,8 @@ class Reason(str, enum.Enum):  # noqa: UP042
     GOAL_REACHED = "goal_reached"
     RECONFIGURATION_FAILED = "reconfiguration_failed"
     """The executor reported the requested reconfiguration failed (the robot kept its shape)."""
+    UNREACHABLE = "unreachable"
+    """The planner concluded that no route to the goal exists (see Decision.unreachable)."""
 
 
 @dataclass(frozen=True)
@@ -108,6 +110,10 @@ class Decision:
         clearance_m: clearance D_k of the decided position in the decided configuration, m.
         target_goal: the goal the planner steered to (G, or a memory position P_mi).
         index: decision number since reset, starting at 0.
+        unreachable: set (to a one-line reason) when the planner concludes that the goal
+            cannot be reached, e.g. the followed boundary closed on itself; the loop then
+            ends the run with status ``unreachable`` and this reason, and does not execute
+            the decision's motion.
     """
 
     target_xy: tuple[float, float]
@@ -121,6 +127,7 @@ class Decision:
     target_goal: tuple[float, float] | None = None
     index: int = 0
     info: dict = field(default_factory=dict)
+    unreachable: str | None = None
 
     @property
     def reconfigures_from(self) -> str | None:

@@ -448,7 +448,8 @@ class EpisodeRecord:
     """What happened in one planar run.
 
     Attributes:
-        status: "reached", "timeout", "stuck" or "collision".
+        status: "reached", "timeout", "stuck", "collision" or "unreachable" (the planner
+            said so; ``unreachable_reason`` holds its reason).
         path: reference point after each step, starting at the start, (M, 2) m.
         headings: heading after each step, (M,) rad. configurations: one per pose.
         states: planner state of each decision (string values).
@@ -480,6 +481,7 @@ class EpisodeRecord:
     memory: list = field(default_factory=list)
     goal_distance: np.ndarray | None = None
     targets: list = field(default_factory=list)
+    unreachable_reason: str | None = None
 
 
 def run_episode(world: PlanarWorld, planner, start_pose, goal, configuration: str | None = None,
@@ -527,6 +529,7 @@ def run_episode(world: PlanarWorld, planner, start_pose, goal, configuration: st
     min_true = math.inf
     min_planner = math.inf
     status = "timeout"
+    unreachable_reason = None
     last_ok = None
     still = 0
     decisions = []
@@ -540,6 +543,9 @@ def run_episode(world: PlanarWorld, planner, start_pose, goal, configuration: st
             decisions.append(dec)
         states.append(dec.state.value if isinstance(dec.state, PlannerState) else str(dec.state))
         targets.append(dec.target_goal)
+        if dec.unreachable:
+            status, unreachable_reason = "unreachable", str(dec.unreachable)
+            break
         moved = math.dist(dec.target_xy, pose[:2]) > 1e-9
         if moved:
             min_planner = min(min_planner, dec.clearance_m)
@@ -586,6 +592,7 @@ def run_episode(world: PlanarWorld, planner, start_pose, goal, configuration: st
         memory=memory,
         goal_distance=np.hypot(path_arr[:, 0] - goal[0], path_arr[:, 1] - goal[1]),
         targets=targets,
+        unreachable_reason=unreachable_reason,
     )
     if record_decisions:
         record.decision_list = decisions
