@@ -304,6 +304,18 @@ class Robot:
     def stop(self) -> None:
         self.set_twist(0.0, 0.0)
 
+    def reset_commands(self, configuration: str) -> None:
+        """After the physics state was restored (``restoreState``) to a moment when the robot
+        stood in ``configuration``: drop the control callbacks, hold the arms there with their
+        motors, recompute the track map of that shape and stop the wheels. Motor commands are
+        not part of a saved state, so they are issued again here."""
+        cfg = self.catalogue[configuration]
+        self.on_control.clear()
+        self.configuration = cfg.name
+        self._hold_arms(cfg.joint_vector())
+        self._track_map = self._compute_track_map(cfg.joint_vector())
+        self.stop()
+
     def _control_steps(self) -> int:
         return max(1, round(1.0 / (self.drive_params.control_rate_hz * self.world.dt)))
 

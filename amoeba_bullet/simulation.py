@@ -264,13 +264,7 @@ class BulletContext:
         import pybullet as p
 
         p.restoreState(stateId=self.state_id, physicsClientId=self.world.client)
-        robot = self.robot
-        robot.on_control.clear()
-        robot.configuration = self.configuration
-        robot._hold_arms(robot.catalogue[self.configuration].joint_vector())
-        robot._track_map = robot._compute_track_map(
-            robot.catalogue[self.configuration].joint_vector())
-        robot.stop()
+        self.robot.reset_commands(self.configuration)
         self.world.sim_time_s = 0.0
 
     def close(self) -> None:
