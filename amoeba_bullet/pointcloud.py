@@ -16,8 +16,6 @@ libusb, loaded from the ``libusb-package`` wheel first).
 from __future__ import annotations
 
 import errno
-import math
-import numbers
 import os
 import re
 from collections.abc import Iterable
@@ -28,6 +26,7 @@ import numpy as np
 
 from amoeba_bullet.errors import UserInputError
 from amoeba_bullet.run_output import prepare_out_file
+from planner.checks import is_number
 
 CLOUD_FORMATS = (".ply", ".pcd")
 _OPEN3D = None
@@ -170,12 +169,7 @@ def voxel_downsample(cloud: Cloud, voxel_m: float) -> Cloud:
     deterministic."""
     if not isinstance(cloud, Cloud):
         raise UserInputError(f"voxel_downsample: expected a Cloud (got {cloud!r:.60})")
-    if (
-        isinstance(voxel_m, bool)
-        or not isinstance(voxel_m, numbers.Real)
-        or not math.isfinite(voxel_m)
-        or voxel_m <= 0
-    ):
+    if not is_number(voxel_m) or voxel_m <= 0:
         raise UserInputError(f"voxel size: expected a finite length > 0 m (got {voxel_m!r})")
     if len(cloud) == 0:
         return Cloud.empty()

@@ -29,7 +29,6 @@ R p + o term by term in the same order, so a scan gives the same bits either way
 from __future__ import annotations
 
 import math
-import numbers
 from collections.abc import Iterable
 from dataclasses import dataclass
 from operator import itemgetter
@@ -38,6 +37,7 @@ import numpy as np
 import pybullet as p
 
 from amoeba_bullet.errors import UserInputError
+from planner.checks import is_int, is_number
 
 try:  # the per-scan work in one C pass each (setup.py builds it where a C compiler is)
     from amoeba_bullet import _raycast
@@ -67,19 +67,9 @@ def _exclusion_bit(client_id: int, body: int) -> int | None:
     return owned[body]
 
 
-def _is_real(v) -> bool:
-    """A finite real number (int or float, numpy's too), not a bool or a string."""
-    return isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v)
-
-
-def _is_int(v) -> bool:
-    """An integer (numpy's too), not a bool."""
-    return isinstance(v, numbers.Integral) and not isinstance(v, bool)
-
-
 def _is_pair(v) -> bool:
     """A tuple, list or array of exactly two finite real numbers."""
-    return isinstance(v, (tuple, list, np.ndarray)) and len(v) == 2 and all(_is_real(x) for x in v)
+    return isinstance(v, (tuple, list, np.ndarray)) and len(v) == 2 and all(is_number(x) for x in v)
 
 
 @dataclass
@@ -120,28 +110,28 @@ class ScannerParams:
             )
 
         for name, low in (("beams", 1), ("layers", 1), ("threads", 0), ("max_self_passes", 0)):
-            if not _is_int(getattr(self, name)) or getattr(self, name) < low:
+            if not is_int(getattr(self, name)) or getattr(self, name) < low:
                 extra = " (0 = all cores)" if name == "threads" else ""
                 raise bad(name, f"an integer >= {low}{extra}")
-        if not _is_real(self.fov_deg) or not 0 < self.fov_deg <= 360:
+        if not is_number(self.fov_deg) or not 0 < self.fov_deg <= 360:
             raise bad("fov_deg", "a field of view in (0, 360] degrees")
         if not _is_pair(self.vertical_fov_deg) or not (
             -90 <= self.vertical_fov_deg[0] <= self.vertical_fov_deg[1] <= 90
         ):
             raise bad("vertical_fov_deg", "(lowest, highest) elevations within [-90, 90] degrees")
-        if not _is_real(self.range_min_m) or self.range_min_m < 0:
+        if not is_number(self.range_min_m) or self.range_min_m < 0:
             raise bad("range_min_m", "a finite distance >= 0 m")
-        if not _is_real(self.range_max_m) or not self.range_min_m < self.range_max_m:
+        if not is_number(self.range_max_m) or not self.range_min_m < self.range_max_m:
             raise bad("range_max_m", f"a finite distance > range_min_m = {self.range_min_m!r} m")
-        if not _is_real(self.rate_hz) or self.rate_hz <= 0:
+        if not is_number(self.rate_hz) or self.rate_hz <= 0:
             raise bad("rate_hz", "a finite rate > 0 Hz")
-        if not _is_real(self.noise_std_m) or self.noise_std_m < 0:
+        if not is_number(self.noise_std_m) or self.noise_std_m < 0:
             raise bad("noise_std_m", "a finite standard deviation >= 0 m")
         if not isinstance(self.hit_bodies, bool):
             raise bad("hit_bodies", "True or False")
         if not _is_pair(self.z_band_m) or not self.z_band_m[0] < self.z_band_m[1]:
             raise bad("z_band_m", "(low, high) finite heights with low < high")
-        if not _is_real(self.sensor_height_m) or self.sensor_height_m <= 0:
+        if not is_number(self.sensor_height_m) or self.sensor_height_m <= 0:
             raise bad("sensor_height_m", "a finite height > 0 m")
 
     @property
@@ -330,7 +320,7 @@ class LaserScanner:
         exclude_mount_body: bool = True,
         filter_excluded: bool = True,
     ) -> None:
-        if not _is_int(client_id) or not p.isConnected(physicsClientId=int(client_id)):
+        if not is_int(client_id) or not p.isConnected(physicsClientId=int(client_id)):
             raise UserInputError(
                 f"scanner client_id: expected the id of a connected PyBullet physics client "
                 f"(got {client_id!r})"
@@ -396,13 +386,13 @@ class LaserScanner:
     def _body(self, body, name: str, given) -> int:
         """``body`` if it is the id of a body in this physics client, else UserInputError
         naming ``name`` and the ``given`` value."""
-        if _is_int(body):
+        if is_int(body):
             try:
                 p.getBodyInfo(int(body), physicsClientId=self.client_id)
                 return int(body)
             except p.error:
                 pass
-        missing = ", no such body" if _is_int(body) else ""
+        missing = ", no such body" if is_int(body) else ""
         raise UserInputError(
             f"scanner {name}: expected the id of a body in physics client {self.client_id} "
             f"(got {given!r}{missing})"
@@ -418,7 +408,7 @@ class LaserScanner:
         body = self._body(pair[0], name, pair)
         link = pair[1]
         n = p.getNumJoints(body, physicsClientId=self.client_id)
-        if not _is_int(link) or not -1 <= link < n:
+        if not is_int(link) or not -1 <= link < n:
             links = f"-1 (base) or 0..{n - 1}" if n else "-1 (base, it has no other links)"
             raise UserInputError(
                 f"scanner {name}: expected link_index {links} of body {body} (got {pair!r})"
@@ -512,7 +502,6 @@ class LaserScanner:
 
         Noise ``params.noise_std_m`` is added to hit ranges only when ``rng`` is given.
         """
-        prm = self.params
         frame = self.sensor_frame(pose)
         n = len(self._dirs)
         if self._compiled:
@@ -525,7 +514,15 @@ class LaserScanner:
         check_self = want_links or bool(len(self._exclude_array))
         if self._compiled and not check_self and n <= MAX_RAYS_PER_BATCH:
             return self._scan_compiled(frame, start, end, rng, time_s)
-        origin, rot = frame[3], frame[:3].T
+        bodies, hit, dist = self._cast_ranges(frame, start, end, check_self, want_links)
+        return self._scan_from_ranges(frame, bodies, hit, dist, rng, time_s)
+
+    def _cast_ranges(self, frame, start, end, check_self: bool, want_links: bool):
+        """The numpy steps' cast: (body ids or None, hit mask or None, ranges), each (n,);
+        beams that hit the robot's own excluded links are cast again past them."""
+        prm = self.params
+        n = len(start)
+        origin = frame[3]
         want_bodies = check_self or prm.hit_bodies
         if n <= MAX_RAYS_PER_BATCH and not (want_bodies or want_links):
             # one batch, fractions only: cast_rays' steps without its call overhead
@@ -548,6 +545,13 @@ class LaserScanner:
                     links = np.full(n, -1, dtype=np.int64)
                 dirs_w = self._dirs @ frame[:3]
                 self._recast_self_hits(origin, dirs_w, end, bodies, links, dist, again)
+        return bodies, hit, dist
+
+    def _scan_from_ranges(self, frame, bodies, hit, dist, rng, time_s) -> Scan:
+        """The numpy steps after the cast: noise, the points in both frames, the band."""
+        prm = self.params
+        n = len(dist)
+        origin, rot = frame[3], frame[:3].T
         if hit is None:
             hit = bodies >= 0
         # every beam returning (walls all round, the usual indoor case) needs no indexing

@@ -4,31 +4,16 @@ from __future__ import annotations
 
 import functools
 import math
-import numbers
 
 import numpy as np
 
+from planner.checks import finite_numbers, is_int
 from planner.footprint import FootprintCatalogue, as_catalogue
 from planner.observation import Decision, Observation, PlannerState, Transition
 from planner.params import PlannerParams
 
 GOAL_MATCH_M = 1e-9
 """An observation's goal farther than this from the goal given to reset() is another goal, m."""
-
-
-def finite_numbers(value, count: int, what: str, layout: str) -> tuple[float, ...]:
-    """``value`` as ``count`` finite floats, else a one-line ``ValueError`` naming ``what``
-    and the expected ``layout`` (e.g. ``"(x, y, yaw)"``)."""
-    arr = None
-    if not isinstance(value, str | bytes):
-        try:
-            arr = np.asarray(value)
-        except (TypeError, ValueError):  # ragged nesting
-            arr = None
-    if arr is None or arr.shape != (count,) or arr.dtype.kind not in "iuf" \
-            or not np.isfinite(arr).all():
-        raise ValueError(f"{what} must be {count} finite numbers {layout}, got {value!r}")
-    return tuple(float(v) for v in arr)
 
 
 class Planner:
@@ -65,7 +50,7 @@ class Planner:
         cls.decide = checked_decide
 
     def __init__(self, catalogue, params=None, seed: int = 0) -> None:
-        if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
+        if not is_int(seed) or seed < 0:
             raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
         self.params = PlannerParams.from_mapping(params)
         self.catalogue: FootprintCatalogue = as_catalogue(
