@@ -34,7 +34,7 @@ class GifRecorder:
         self.size = size
         self.frames: list[tuple[np.ndarray | None, int]] = []
         self._next_t = 0.0
-        if sim.engine == "bullet":
+        if sim.engine_name == "bullet":
             sim.robot.on_control.append(self._on_control)
 
     def _on_control(self, robot) -> None:

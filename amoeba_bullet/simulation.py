@@ -1,24 +1,20 @@
-"""The sense-plan-act loop: Scene -> World -> Scanner -> Observation -> Planner -> Decision
--> Robot -> physics -> trajectory record -> result.
+"""One run of one planner in one scene: Scene -> World -> Scanner -> Observation -> Planner
+-> Decision -> Robot -> physics -> trajectory record -> result.
 
-:class:`Simulation` ties one scene, one robot, one scanner and one planner together.
-:meth:`Simulation.step` is one cycle (returns a :class:`StepRecord` a notebook can print or
-plot) and :meth:`Simulation.run` runs to the end and returns the result as a dict with the
-fields of ``result.json``.
-
-Two engines run the same loop from the same scene file and the same planner object:
-
-* ``bullet``: PyBullet physics; the tracks drive the robot to each ``q_i`` under closed-loop
-  control and a change of configuration is actuated with the joint motors;
-* ``planar``: the planner package's kinematic 2-D world, for fast experiments.
+:class:`Simulation` assembles the parts: it loads the scene, builds the planner (a built-in
+name, ``module:Class``, ``path/to/file.py:Class``, a class or an object with ``reset`` and
+``decide``) and the engine (``bullet``: PyBullet physics, ``planar``: the kinematic 2-D world;
+:mod:`amoeba_bullet.engines`), and hands them to the one loop, :class:`planner.episode.Episode`.
+:meth:`Simulation.step` is one cycle (a :class:`StepRecord` a notebook can print or plot);
+:meth:`Simulation.run` runs to the end and returns the fields of ``result.json``.
 """
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import math
 import os
-import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -28,10 +24,21 @@ from amoeba_bullet.configurations import (
     ConfigurationCatalogue,
     default_catalogue,
 )
+from amoeba_bullet.engines import ENGINES, BulletContext, make_engine
 from amoeba_bullet.errors import UserInputError
+from amoeba_bullet.planner_spec import build_planner
+from planner.checks import is_int, is_number
+from planner.episode import STUCK_DECISIONS, Episode, StepRecord, StopRules
 
-ENGINES = ("bullet", "planar")
-STATUSES = ("reached", "timeout", "stuck", "tipped_over", "unreachable")
+NOISE_SEED_OFFSET = 7919
+"""The scanner noise Generator is seeded with the run's seed plus this prime, so that the
+noise and the planner's own draws (seeded with the seed itself) are independent streams."""
+
+ORACLE_RESOLUTION_M = 0.1
+"""Cell size of the occupancy grid the oracle plans on, m."""
+
+ORACLE_CACHE_SIZE = 64
+"""Oracle lengths kept per process (batch workers run one scene with many seeds)."""
 
 
 def planner_catalogue(cat: ConfigurationCatalogue | None = None,
@@ -76,123 +83,12 @@ def load_scene(scene) -> object:
     return Scene.load(resolve_scene(str(scene)))
 
 
-#: Text accepted for a boolean planner parameter (``--param gap_probes=false``).
-BOOL_WORDS = {"true": True, "yes": True, "1": True, "false": False, "no": False, "0": False}
-
-
-def planner_param_types() -> dict[str, type]:
-    """The type :class:`~planner.params.PlannerParams` declares for each parameter (bool,
-    int, float or str), keyed by field name and by paper symbol."""
-    import dataclasses
-    import typing
-
-    from planner.params import PlannerParams
-
-    hints = typing.get_type_hints(PlannerParams)
-    types = {f.name: hints[f.name] for f in dataclasses.fields(PlannerParams)}
-    types.update({alias: types[name] for alias, name in PlannerParams.ALIASES.items()})
-    return types
-
-
-def _param_label(key: str) -> str:
-    from planner.params import PlannerParams
-
-    name = PlannerParams.ALIASES.get(key)
-    return f"{key} ({name})" if name else key
-
-
-def _param_value(item: str, key: str, raw: str, kind: type | None):
-    """``raw`` as the type ``kind`` of parameter ``key`` (None: not a planner parameter,
-    typed by its look so that PlannerParams can name it with the list of valid keys)."""
-    low = raw.lower()
-
-    def bad(expected: str) -> UserInputError:
-        return UserInputError(f"--param {item!r}: expected {expected} for "
-                              f"{_param_label(key)}, got {raw!r}")
-
-    if kind is bool:
-        if low not in BOOL_WORDS:
-            raise bad("true or false (or yes/no, 1/0)")
-        return BOOL_WORDS[low]
-    if kind is int:
-        try:
-            return int(raw)
-        except ValueError:
-            pass
-        try:
-            value = float(raw)  # 12.0 is a whole number too, as PlannerParams takes it
-        except ValueError:
-            raise bad("a whole number") from None
-        if not (math.isfinite(value) and value == int(value)):
-            raise bad("a whole number")
-        return int(value)
-    if kind is float:
-        try:
-            value = float(raw)
-        except ValueError:
-            raise bad("a number") from None
-        if not math.isfinite(value):
-            raise bad("a finite number")
-        return value
-    if kind is str:
-        return raw
-    if low in ("true", "false"):
-        return low == "true"
-    for cast in (int, float):
-        try:
-            return cast(raw)
-        except ValueError:
-            pass
-    return raw
-
-
-def parse_params(items: list[str] | None) -> dict:
-    """``KEY=VALUE`` strings (``--param``) to a dict of planner parameters.
-
-    Each value takes the type :class:`~planner.params.PlannerParams` declares for its key:
-    booleans from true/false, yes/no or 1/0; whole numbers for int fields; finite numbers for
-    float fields; text as given for str fields (``follow_side=left``). The known values are
-    then checked together by PlannerParams' own validation (choices such as follow_side's,
-    ranges, relations between parameters). A key that is no planner parameter is kept, typed
-    by its look, for PlannerParams to refuse with the list of valid keys. Every bad item
-    raises :class:`UserInputError` naming it.
-    """
-    from planner.params import PlannerParams
-
-    types = planner_param_types()
-    out: dict = {}
-    for item in items or []:
-        if "=" not in item:
-            raise UserInputError(f"--param {item!r}: expected KEY=VALUE, e.g. c3=16")
-        key, _, raw = item.partition("=")
-        key, raw = key.strip(), raw.strip()
-        if not key or not raw:
-            raise UserInputError(f"--param {item!r}: expected KEY=VALUE, e.g. c3=16")
-        if key in out:
-            raise UserInputError(f"--param {item!r}: {key} is given twice; give each "
-                                 "parameter once")
-        out[key] = _param_value(item, key, raw, types.get(key))
-    try:
-        PlannerParams.from_mapping({k: v for k, v in out.items() if k in types})
-    except ValueError as exc:
-        raise UserInputError(f"--param: {exc}") from None
-    return out
-
-
 def check_run_settings(seed, noise_std_m, max_time_s, max_decisions,
                        stuck_decisions=1) -> None:
     """Raise :class:`UserInputError` naming the first unusable setting of a run (the
     command-line option in brackets): ``seed`` an integer >= 0 (numpy seeds), ``noise_std_m``
     a finite standard deviation >= 0 m, ``max_time_s`` a finite time > 0 s, ``max_decisions``
     and ``stuck_decisions`` integers >= 1. Both engines check the same way."""
-
-    def is_int(v) -> bool:
-        return isinstance(v, int | np.integer) and not isinstance(v, bool)
-
-    def is_number(v) -> bool:
-        return isinstance(v, int | float | np.integer | np.floating) and \
-            not isinstance(v, bool) and math.isfinite(v)
-
     if not is_int(seed) or seed < 0:
         raise UserInputError(f"seed (--seed) {seed!r}: expected an integer >= 0")
     if not is_number(noise_std_m) or noise_std_m < 0:
@@ -208,67 +104,30 @@ def check_run_settings(seed, noise_std_m, max_time_s, max_decisions,
         raise UserInputError(f"stuck_decisions {stuck_decisions!r}: expected an integer >= 1")
 
 
-@dataclass
-class StepRecord:
-    """One sense-plan-act cycle."""
+@functools.lru_cache(maxsize=ORACLE_CACHE_SIZE)
+def _oracle_length(grid_key: str, scene, start_xy, goal_xy, safe_distance_m, fp_catalogue,
+                   travelling: str) -> float | None:
+    """The oracle's path length for a scene's map (keyed by the map's digest: scenes of the
+    same name may differ, as generated buildings do), None when it finds no path."""
+    from planner.oracle import Oracle
 
-    index: int
-    time_s: float
-    pose: tuple[float, float, float]
-    configuration: str
-    state: str
-    target_xy: tuple[float, float]
-    reason: str | None
-    n_points: int
-    reconfiguration: dict | None = None
-    moved_m: float = 0.0
-    clearance_m: float = math.inf
-    distance_to_goal_m: float = math.nan
-    candidates: np.ndarray | None = None
-    decided_configuration: str | None = None
+    grid, origin, res = scene.value.occupancy_grid(ORACLE_RESOLUTION_M)
+    oracle = Oracle(grid, origin, res, fp_catalogue.value, safe_distance_m)
+    path = oracle.plan(start_xy, goal_xy, travelling)
+    return None if path is None else round(float(path.length_m), 4)
 
 
-class BulletContext:
-    """A PyBullet world with a scene and the robot loaded once.
+class _Hashed:
+    """An unhashable value made a cache key by a digest of its own (the map, the catalogue)."""
 
-    :meth:`reset` puts everything back to the state saved right after loading (PyBullet's
-    saveState/restoreState) and re-issues the motor commands, so that many runs reuse one
-    client without reloading (which is slow and leaks memory over many episodes). Every
-    run, the first included, starts from :meth:`reset`, so a reused context and a new one
-    give identical runs.
-    """
+    def __init__(self, value, key: str) -> None:
+        self.value, self.key = value, key
 
-    def __init__(self, scene, configuration: str = "T",
-                 catalogue: ConfigurationCatalogue | None = None, gui: bool = False) -> None:
-        import pybullet as p
+    def __hash__(self) -> int:
+        return hash(self.key)
 
-        from amoeba_bullet.robot import Robot
-        from amoeba_bullet.scene import load_into_bullet
-        from amoeba_bullet.world import World
-
-        self.scene = scene
-        self.configuration = configuration
-        start = (*scene.start.xy, math.radians(scene.start.yaw_deg))
-        self.world = World(gui=gui, floor=False)
-        self.handle = load_into_bullet(self.world.client, scene)
-        self.world.floor_id = self.handle.floor_id
-        p.changeDynamics(self.handle.floor_id, -1,
-                         lateralFriction=self.world.params.floor_friction,
-                         physicsClientId=self.world.client)
-        self.robot = Robot(self.world, start[:2], start[2], configuration,
-                           catalogue=catalogue or default_catalogue())
-        self.world.step(48)  # let the robot settle on its tracks
-        self.state_id = p.saveState(physicsClientId=self.world.client)
-
-    def reset(self) -> None:
-        import pybullet as p
-
-        p.restoreState(stateId=self.state_id, physicsClientId=self.world.client)
-        self.robot.reset_commands(self.configuration)
-        self.world.sim_time_s = 0.0
-
-    def close(self) -> None:
-        self.world.close()
+    def __eq__(self, other) -> bool:
+        return isinstance(other, _Hashed) and other.key == self.key
 
 
 class Simulation:
@@ -276,10 +135,13 @@ class Simulation:
 
     Args:
         scene: a Scene, a scene file path or a preset name.
-        planner: planner name (``planner.PLANNER_NAMES``).
+        planner: a built-in planner name (``planner.PLANNER_NAMES``), ``package.module:Class``
+            or ``path/to/file.py:Class``, a planner class, or a planner object (anything
+            with ``reset(start_pose, goal_xy, configuration)`` and ``decide(observation)``).
+            A class is built as ``Class(catalogue, params, seed)``.
         seed: seeds the planner's Generator and the scanner noise.
         engine: ``bullet`` or ``planar``.
-        configuration: the shape to start in (default: travelling, or the fixed planner's).
+        configuration: the shape to start in (default T; the fixed planner's shape).
         params: planner parameters (field names or the paper's symbols).
         max_time_s: simulated time budget; max_decisions: decision budget.
         stuck_decisions: decisions without 1 cm of progress before giving up ("stuck").
@@ -290,31 +152,17 @@ class Simulation:
             reset it with a saved state for every run); made anew when not given.
     """
 
-    def __init__(
-        self,
-        scene,
-        planner: str = "shape-shifting",
-        seed: int = 0,
-        engine: str = "bullet",
-        configuration: str | None = None,
-        params: dict | None = None,
-        max_time_s: float = 900.0,
-        max_decisions: int = 600,
-        stuck_decisions: int = 40,
-        noise_std_m: float = 0.0,
-        gui: bool = False,
-        record_points: bool = False,
-        context: BulletContext | None = None,
-    ) -> None:
-        import planner as planner_pkg
+    def __init__(self, scene, planner="shape-shifting", seed: int = 0, engine: str = "bullet",
+                 configuration: str | None = None, params: dict | None = None,
+                 max_time_s: float = 900.0, max_decisions: int = 600,
+                 stuck_decisions: int = STUCK_DECISIONS, noise_std_m: float = 0.0,
+                 gui: bool = False, record_points: bool = False,
+                 context: BulletContext | None = None) -> None:
         from planner.params import PlannerParams
 
         if engine not in ENGINES:
             raise UserInputError(f"unknown engine {engine!r}; valid engines are "
                                  f"{', '.join(ENGINES)}")
-        if planner not in planner_pkg.PLANNER_NAMES:
-            raise UserInputError(f"unknown planner {planner!r}; valid planners are "
-                                 f"{', '.join(planner_pkg.PLANNER_NAMES)}")
         check_run_settings(seed, noise_std_m, max_time_s, max_decisions, stuck_decisions)
         self.scene = load_scene(scene)
         if self.scene.start is None or self.scene.goal is None:
@@ -334,75 +182,27 @@ class Simulation:
             raise UserInputError(f"--param: {exc}") from None
         self.fp_catalogue = planner_catalogue(self.catalogue, self.shapes,
                                               self.params.travelling_configuration or "T")
-        self.planner_name, self.seed, self.engine = planner, int(seed), engine
-        self.max_time_s, self.max_decisions = float(max_time_s), int(max_decisions)
-        self.stuck_decisions = int(stuck_decisions)
-        self.rng = np.random.default_rng(self.seed + 7919)
-        self.noise_std_m = float(noise_std_m)
-        self.record_points = record_points
+        self.seed, self.engine_name = int(seed), engine
         self.start = (*self.scene.start.xy, math.radians(self.scene.start.yaw_deg))
         self.goal = tuple(self.scene.goal.xy)
+        self.configuration0 = cfg
         self._check_start(cfg)
-        kw = {}
-        if planner == "fixed":
-            kw["configuration"] = cfg
-        if planner == "oracle":
-            grid, origin, res = self.scene.occupancy_grid(0.1)
-            kw.update(grid=grid, origin_xy=origin, resolution_m=res)
-        try:
-            self.planner = planner_pkg.make_planner(planner, self.fp_catalogue, self.params,
-                                                    seed=self.seed, **kw)
-        except ValueError as exc:
-            raise UserInputError(str(exc)) from None
-        self.planner.reset(self.start, self.goal, cfg)
-        self.configuration = cfg
-        self.sim_time_s = 0.0
-        self.decisions: list[StepRecord] = []
-        self.reconfigurations: list[dict] = []
-        self.trajectory: list[dict] = []
-        self.points: list[np.ndarray] = []
-        self.point_times: list[float] = []
-        self.sensor_origins: list[np.ndarray] = []
-        self.contacts_with_scene = 0
-        self.min_clearance_m = math.inf
-        self.status: str | None = None
-        self.unreachable_reason: str | None = None
-        self._last_ok: bool | None = None
-        self._still = 0
-        self._wall0 = time.perf_counter()
-        self._own_context = False
-        if engine == "bullet":
-            self._init_bullet(gui, context)
-        else:
-            self._init_planar()
-        self._record_row()
-
-    # -- engines ---------------------------------------------------------------------------
-    def _init_bullet(self, gui: bool, context: BulletContext | None) -> None:
-        from amoeba_bullet.scanner import LaserScanner
-
-        if context is None:
-            context = BulletContext(self.scene, self.configuration, self.catalogue, gui=gui)
-            self._own_context = True
-        elif context.configuration != self.configuration or context.scene is not self.scene:
-            raise ValueError("the BulletContext was made for another scene or configuration")
-        context.reset()
-        self.context = context
-        self.world, self.handle, self.robot = context.world, context.handle, context.robot
-        self.scanner = LaserScanner(self.world.client, self.scanner_params(),
-                                    mount=(self.robot.body, self.robot.laser_link))
-        self._scene_ids = set(self.handle.body_ids)
-        self._ctrl_count = 0
-        self.robot.on_control.append(self._on_control)
-
-    def scanner_params(self):
-        """The scanner of the bullet engine: 360 beams in 8 layers from 20 degrees down to
-        level, so that rubble lower than the sensor (0.42 m) is seen too; hits in the body
-        band become the planner's p_j."""
-        from amoeba_bullet.scanner import ScannerParams
-
-        return ScannerParams(beams=360, layers=8, vertical_fov_deg=(-20.0, 0.0),
-                             noise_std_m=self.noise_std_m)
+        self.planner, self.planner_name = build_planner(
+            planner, self.fp_catalogue, self.params, self.seed, cfg,
+            lambda: self.scene.occupancy_grid(ORACLE_RESOLUTION_M))
+        self.engine = make_engine(
+            engine, scene=self.scene, configuration=cfg, catalogue=self.catalogue,
+            fp_catalogue=self.fp_catalogue, planar_world=self._planar_world, start=self.start,
+            noise_std_m=float(noise_std_m), sweep_tolerance_m=self.params.sweep_tolerance_m,
+            gui=gui, record_points=record_points, context=context)
+        rules = StopRules(goal_tolerance_m=self.params.goal_tolerance_m,
+                          max_decisions=int(max_decisions), max_time_s=float(max_time_s),
+                          stuck_decisions=int(stuck_decisions))
+        self.episode = Episode(
+            self.engine, self.planner, self.start, self.goal, cfg, rules,
+            noise_rng=np.random.default_rng(self.seed + NOISE_SEED_OFFSET),
+            labels={"planner": self.planner_name, "engine": engine, "seed": self.seed,
+                    "scene": self.scene.name, "params": self.params.to_dict()})
 
     def _check_start(self, cfg: str) -> None:
         """Refuse a start pose where the robot's footprint in its start shape overlaps an
@@ -421,178 +221,13 @@ class Simulation:
                 f"({fp.length_m:.2f} x {fp.width_m:.2f} m) overlaps an obstacle there; "
                 "expected a start where the whole robot is in free space")
 
-    def _init_planar(self) -> None:
-        from planner.planar_world import ScannerLayout
-
-        self.planar = self._planar_world
-        self.layout = ScannerLayout(noise_sigma_m=self.noise_std_m) if self.noise_std_m else None
-        self.pose = tuple(float(v) for v in self.start)
-
-    def _on_control(self, robot) -> None:
-        self._ctrl_count += 1
-        if self._ctrl_count % 6 == 0:  # 10 Hz trajectory rows
-            self._record_row()
-        if self._ctrl_count % 3 == 0:
-            import pybullet as p
-
-            for c in p.getContactPoints(bodyA=robot.body, physicsClientId=self.world.client):
-                if c[2] in self._scene_ids:
-                    self.contacts_with_scene += 1
-                    break
-
-    def current_pose(self) -> tuple[float, float, float]:
-        if self.engine == "bullet":
-            return self.robot.pose()
-        return self.pose
-
-    def current_time(self) -> float:
-        return self.world.sim_time_s if self.engine == "bullet" else self.sim_time_s
-
-    def arm_angles(self) -> np.ndarray:
-        if self.engine == "bullet":
-            return self.robot.arm_angles()
-        return self.catalogue[self.configuration].joint_vector()
-
-    def _record_row(self) -> None:
-        x, y, yaw = self.current_pose()
-        q = self.arm_angles()
-        state = self.decisions[-1].state if self.decisions else "reaching_goal"
-        self.trajectory.append({
-            "time_s": round(self.current_time(), 4), "x": round(x, 5), "y": round(y, 5),
-            "yaw": round(yaw, 5), "configuration": self.configuration, "state": state,
-            **{f"q_{i}": round(float(v), 5) for i, v in enumerate(q)},
-        })
-
-    def _sense(self) -> np.ndarray:
-        if self.engine == "bullet":
-            scan = self.scanner.scan(rng=self.rng if self.noise_std_m else None,
-                                     time_s=self.current_time())
-            if self.record_points:
-                self.points.append(scan.points_world.astype(np.float32))
-                self.point_times.append(self.current_time())
-                self.sensor_origins.append(np.asarray(scan.origin_world))
-            return scan.planar_points
-        return self.planar.scan(self.pose, self.layout, self.rng if self.noise_std_m else None)
-
-    # -- the loop --------------------------------------------------------------------------
-    def done(self) -> bool:
-        return self.status is not None
-
+    # -- the loop (the episode's) ----------------------------------------------------------
     def step(self) -> StepRecord:
         """One sense-plan-act cycle; sets :attr:`status` when the run ends."""
-        from planner.observation import Observation
+        return self.episode.step()
 
-        if self.status is not None:
-            raise RuntimeError(f"the run has ended ({self.status})")
-        pose = self.current_pose()
-        pts = self._sense()
-        obs = Observation(pose, self.configuration, pts, self.goal, self.current_time(),
-                          self._last_ok)
-        dec = self.planner.decide(obs)
-        state = getattr(dec.state, "value", str(dec.state))
-        rec = StepRecord(len(self.decisions), self.current_time(), pose, self.configuration,
-                         state, tuple(map(float, dec.target_xy)), dec.reason, len(pts),
-                         clearance_m=float(dec.clearance_m), candidates=dec.candidates,
-                         decided_configuration=dec.configuration)
-        self.decisions.append(rec)
-        if dec.unreachable:
-            self.status, self.unreachable_reason = "unreachable", str(dec.unreachable)
-            rec.distance_to_goal_m = math.dist(pose[:2], self.goal)
-            self._record_row()
-            return rec
-        if math.dist(dec.target_xy, pose[:2]) > 1e-6 and math.isfinite(dec.clearance_m):
-            self.min_clearance_m = min(self.min_clearance_m, float(dec.clearance_m))
-        if self.engine == "bullet":
-            self._act_bullet(dec, rec)
-        else:
-            self._act_planar(dec, rec)
-        new_pose = self.current_pose()
-        if self.engine == "bullet" and self.world.gui:
-            self._draw_gui(pose, new_pose, dec)
-        rec.moved_m = math.dist(new_pose[:2], pose[:2])
-        rec.distance_to_goal_m = math.dist(new_pose[:2], self.goal)
-        self._record_row()
-        self._still = self._still + 1 if rec.moved_m < 0.01 else 0
-        self._check_end(rec)
-        return rec
-
-    def _draw_gui(self, before, after, dec) -> None:
-        """In the PyBullet window: the camera follows the robot, the driven path stays drawn
-        (coloured by state) and the latest candidates are shown (admissible green, abolished
-        red)."""
-        import pybullet as p
-
-        from amoeba_bullet.figures import STATE_COLOURS
-
-        cid = self.world.client
-        p.resetDebugVisualizerCamera(4.5, math.degrees(after[2]) - 90, -40,
-                                     [after[0], after[1], 0.2], physicsClientId=cid)
-        hexcol = STATE_COLOURS.get(getattr(dec.state, "value", str(dec.state)), "#000000")
-        rgb = [int(hexcol[i:i + 2], 16) / 255 for i in (1, 3, 5)]
-        p.addUserDebugLine([before[0], before[1], 0.05], [after[0], after[1], 0.05], rgb, 3,
-                           physicsClientId=cid)
-        for item in getattr(self, "_gui_items", []):
-            p.removeUserDebugItem(item, physicsClientId=cid)
-        self._gui_items = []
-        if dec.candidates is not None:
-            ok = dec.admissible if dec.admissible is not None else [True] * len(dec.candidates)
-            for c, good in zip(dec.candidates, ok, strict=False):
-                self._gui_items.append(p.addUserDebugLine(
-                    [before[0], before[1], 0.1], [float(c[0]), float(c[1]), 0.1],
-                    [0.1, 0.8, 0.1] if good else [0.9, 0.1, 0.1], 1, physicsClientId=cid))
-
-    def _act_bullet(self, dec, rec: StepRecord) -> None:
-        robot = self.robot
-        self._last_ok = None
-        if dec.configuration != self.configuration:
-            xy = self.current_pose()[:2]
-            res = robot.reconfigure(dec.configuration)
-            self._last_ok = res.reached
-            entry = {"decision": rec.index, "xy": [round(xy[0], 4), round(xy[1], 4)],
-                     **res.as_dict(), "ok": res.reached}
-            entry["from"] = self.configuration
-            self.reconfigurations.append(entry)
-            rec.reconfiguration = entry
-            if not res.reached:
-                # Report to the planner and do not move on with a half-changed shape.
-                back = robot.reconfigure(self.configuration)
-                if not back.reached:
-                    self.configuration = robot.catalogue.match(robot.arm_angles()) or \
-                        self.configuration
-                return
-            self.configuration = dec.configuration
-        dist = math.dist(dec.target_xy, self.current_pose()[:2])
-        timeout = 10.0 + 4.0 * dist / robot.drive_params.max_speed_m_s
-        robot.drive_segment(dec.target_xy, timeout_s=timeout, line_start=rec.pose[:2])
-
-    def _act_planar(self, dec, rec: StepRecord) -> None:
-        res = self.planar.step(self.pose, self.configuration, dec, self.fp_catalogue,
-                               self.params.sweep_tolerance_m)
-        if res.reconfiguration_ok is not None:
-            entry = {"decision": rec.index,
-                     "xy": [round(self.pose[0], 4), round(self.pose[1], 4)],
-                     "from": self.configuration, "to": dec.configuration,
-                     "reached": bool(res.reconfiguration_ok), "duration_s": 0.0,
-                     "max_joint_error_rad": 0.0, "reason": None if res.reconfiguration_ok
-                     else "blocked", "ok": bool(res.reconfiguration_ok)}
-            self.reconfigurations.append(entry)
-            rec.reconfiguration = entry
-        self._last_ok = res.reconfiguration_ok
-        if res.collided:
-            self.contacts_with_scene += 1
-        # Time in the planar world: travel at the robot's top speed, 3 s per reconfiguration.
-        self.sim_time_s += res.travelled_m / 0.5 + (3.0 if res.reconfiguration_ok else 0.0)
-        self.pose, self.configuration = res.pose, res.configuration
-
-    def _check_end(self, rec: StepRecord) -> None:
-        if rec.distance_to_goal_m <= self.params.goal_tolerance_m + 0.05:
-            self.status = "reached"
-        elif self.engine == "bullet" and self.robot.tipped_over():
-            self.status = "tipped_over"
-        elif self.current_time() >= self.max_time_s or len(self.decisions) >= self.max_decisions:
-            self.status = "timeout"
-        elif self._still >= self.stuck_decisions:
-            self.status = "stuck"
+    def done(self) -> bool:
+        return self.episode.done()
 
     def run(self, progress: bool = False) -> dict:
         """Step until the run ends; returns :meth:`result`."""
@@ -600,91 +235,61 @@ class Simulation:
         if progress:
             from amoeba_bullet.progress import progress_bar
 
-            bar = progress_bar(None, total=self.max_decisions, desc=self.planner_name)
+            bar = progress_bar(None, total=self.episode.rules.max_decisions,
+                               desc=self.planner_name)
             bar = bar if hasattr(bar, "update") else None
-        while not self.done():
-            rec = self.step()
-            if bar is not None:
-                bar.update(1)
-                bar.set_postfix(d=f"{rec.distance_to_goal_m:.1f}m", s=rec.state[:8])
+
+        def tick(rec: StepRecord) -> None:
+            bar.update(1)
+            bar.set_postfix(d=f"{rec.distance_to_goal_m:.1f}m", s=rec.state[:8])
+
+        self.episode.run(tick if bar is not None else None)
         if bar is not None:
             bar.close()
         return self.result()
 
-    # -- results ---------------------------------------------------------------------------
+    # -- what the loop recorded ------------------------------------------------------------
+    status = property(lambda self: self.episode.status)
+    configuration = property(lambda self: self.episode.configuration)
+    decisions = property(lambda self: self.episode.decisions)
+    trajectory = property(lambda self: self.episode.trajectory)
+    reconfigurations = property(lambda self: self.episode.reconfigurations)
+    robot = property(lambda self: getattr(self.engine, "robot", None))
+    world = property(lambda self: getattr(self.engine, "world", None))
+    scanner = property(lambda self: getattr(self.engine, "scanner", None))
+    points = property(lambda self: getattr(self.engine, "points", []))
+    point_times = property(lambda self: getattr(self.engine, "point_times", []))
+    sensor_origins = property(lambda self: getattr(self.engine, "sensor_origins", []))
+
+    def current_pose(self) -> tuple[float, float, float]:
+        return self.engine.pose()
+
+    def current_time(self) -> float:
+        return self.engine.time_s()
+
     def path_xy(self) -> np.ndarray:
-        return np.array([[r["x"], r["y"]] for r in self.trajectory])
+        return self.episode.path_xy()
+
+    def episode_result(self):
+        """The run's :class:`planner.episode.EpisodeResult` (arrays included)."""
+        return self.episode.result(self.oracle_length())
 
     def result(self) -> dict:
-        from planner.observation import Reason
-
-        xy = self.path_xy()
-        length = float(np.hypot(*np.diff(xy, axis=0).T).sum()) if len(xy) > 1 else 0.0
-        transitions = list(getattr(self.planner, "transitions", []))
-        deadlocks = [
-            {"decision": t.decision_index, "xy": [round(t.position[0], 4),
-                                                  round(t.position[1], 4)],
-             "D_block": round(math.dist(t.position, self.goal), 4)}
-            for t in transitions if t.reason == Reason.DEADLOCK.value
-        ]
-        states: dict[str, int] = {}
-        for r in self.decisions:
-            states[r.state] = states.get(r.state, 0) + 1
-        x, y, _ = self.current_pose()
-        return {
-            "status": self.status or "running",
-            "planner": self.planner_name,
-            "engine": self.engine,
-            "seed": self.seed,
-            "scene": self.scene.name,
-            "params": self.params.to_dict(),
-            "start": [round(v, 4) for v in self.start],
-            "goal": [round(v, 4) for v in self.goal],
-            "path_length_m": round(length, 4),
-            "straight_line_m": round(math.dist(self.start[:2], self.goal), 4),
-            "oracle_length_m": self.oracle_length(),
-            "decisions": len(self.decisions),
-            "sim_time_s": round(self.current_time(), 3),
-            "wall_time_s": round(time.perf_counter() - self._wall0, 3),
-            "reconfigurations": self.reconfigurations,
-            "deadlocks": deadlocks,
-            "boundary_following_decisions": states.get("boundary_following", 0),
-            "memory_returns": sum(1 for t in transitions
-                                  if t.reason == Reason.MEMORY_RETURN.value),
-            "min_clearance_m": None if not math.isfinite(self.min_clearance_m)
-            else round(self.min_clearance_m, 4),
-            "contacts_with_scene": self.contacts_with_scene,
-            "final_distance_m": round(math.dist((x, y), self.goal), 4),
-            "state_counts": states,
-            "final_configuration": self.configuration,
-            "unreachable_reason": self.unreachable_reason,
-        }
-
-    _oracle_cache: dict = {}
+        """The fields of ``result.json``."""
+        return self.episode_result().to_dict()
 
     def oracle_length(self) -> float | None:
         """Length of the oracle's shortest path with reconfigurations (None if unknown)."""
-        import hashlib
-
-        from planner.oracle import Oracle
-
-        grid, origin, res = self.scene.occupancy_grid(0.1)
-        # Keyed by the map itself: scenes of the same name may differ (generated buildings).
-        key = (hashlib.sha1(np.packbits(grid).tobytes()).hexdigest(), grid.shape,
-               self.start[:2], self.goal, self.params.safe_distance_m, self.shapes)
-        if key in Simulation._oracle_cache:
-            return Simulation._oracle_cache[key]
-        oracle = Oracle(grid, origin, res, self.fp_catalogue, self.params.safe_distance_m)
-        path = oracle.plan(self.start[:2], self.goal, self.fp_catalogue.travelling)
-        value = None if path is None else round(float(path.length_m), 4)
-        Simulation._oracle_cache[key] = value
-        return value
+        grid, _, _ = self.scene.occupancy_grid(ORACLE_RESOLUTION_M)
+        digest = hashlib.sha1(np.packbits(grid).tobytes()).hexdigest()
+        scene = _Hashed(self.scene, f"{digest}{grid.shape}")
+        cat = _Hashed(self.fp_catalogue, repr(self.shapes))
+        return _oracle_length(scene.key, scene, tuple(self.start[:2]), self.goal,
+                              self.params.safe_distance_m, cat,
+                              self.fp_catalogue.travelling)
 
     def close(self) -> None:
-        if self.engine == "bullet":
-            self.robot.on_control.clear()
-            if self._own_context:
-                self.context.close()
+        self.engine.close()
 
     def __enter__(self) -> Simulation:
         return self

@@ -377,9 +377,9 @@ for ax, (name, (_, record)) in zip(axes, runs.items(), strict=True):
     ax.set_title(f"{name}: {record.status}, {record.path_length_m:.1f} m, "
                  f"{record.decisions} decisions")
     print(f"{name:15s} {record.status}, path {record.path_length_m:.1f} m, "
-          f"{record.reconfigurations} reconfigurations, {record.deadlocks} deadlocks, "
+          f"{record.reconfiguration_count} reconfigurations, {record.deadlock_count} deadlocks, "
           f"{record.boundary_following_decisions} boundary-following decisions, "
-          f"min clearance {record.min_clearance_m:.3f} m")
+          f"min clearance {record.min_true_clearance_m:.3f} m")
     for t in record.transitions:
         print(f"    decision {t.decision_index:3d}: {t.from_state.value} -> {t.to_state.value}"
               f" ({t.reason}) at ({t.position[0]:.2f}, {t.position[1]:.2f})")

@@ -8,8 +8,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner import make_planner
+from planner.episode import EpisodeResult
 from planner.oracle import Oracle
-from planner.planar_world import EpisodeRecord, run_episode
+from planner.planar_world import run_episode
 from planner.scenarios import SCENARIOS
 
 
@@ -50,7 +51,7 @@ def run_many(scenario: str, planner: str, catalogue, seeds, params=None,
     """Run ``planner`` on ``scenario`` once per seed and summarise."""
     sc = SCENARIOS[scenario]()
     world = sc.world()
-    records: list[EpisodeRecord] = []
+    records: list[EpisodeResult] = []
     for seed in seeds:
         extra = dict(kw)
         if planner == "oracle":
@@ -67,9 +68,9 @@ def run_many(scenario: str, planner: str, catalogue, seeds, params=None,
         float(lengths.mean()) if len(ok) else math.nan,
         float(lengths.std()) if len(ok) else math.nan,
         float(np.mean([r.boundary_following_decisions for r in records])),
-        float(np.mean([r.reconfigurations for r in records])),
+        float(np.mean([r.reconfiguration_count for r in records])),
         float(np.mean([r.memory_returns for r in records])),
         min((r.min_planner_clearance_m for r in moved), default=math.inf),
-        min((r.min_clearance_m for r in moved), default=math.inf),
+        min((r.min_true_clearance_m for r in moved), default=math.inf),
         oracle, records,
     )

@@ -8,15 +8,14 @@ straight) and reports a collision instead of passing through an obstacle.
 from __future__ import annotations
 
 import math
-import numbers
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from planner.base import finite_numbers
+from planner.checks import finite_numbers, is_int, is_number
 from planner.footprint import Footprint
 from planner.geometry import as_complex, box_excess, min_box_distance, placed, wrap_angle
-from planner.observation import Observation, PlannerState, Reason
+from planner.observation import Observation
 from planner.reaching_goal import turns_in_first
 
 BOUNDARY_SPACING_M = 0.02
@@ -443,67 +442,118 @@ class PlanarWorld:
 
 
 # ----------------------------------------------------------------------------------------
-@dataclass
-class EpisodeRecord:
-    """What happened in one planar run.
+PLANAR_SPEED_M_S = 0.5
+"""Simulated speed of the planar robot, m/s: about the tracked robot's cruising speed in
+physics (its top speed is 0.7 m/s), so both engines' times compare."""
 
-    Attributes:
-        status: "reached", "timeout", "stuck", "collision" or "unreachable" (the planner
-            said so; ``unreachable_reason`` holds its reason).
-        path: reference point after each step, starting at the start, (M, 2) m.
-        headings: heading after each step, (M,) rad. configurations: one per pose.
-        states: planner state of each decision (string values).
-        decisions: number of decisions made.
-        reconfigurations: reconfigurations made. deadlocks: DL transitions.
-        memory_returns: rule-1 returns started. boundary_following_decisions: decisions in
-            boundary following.
-        min_clearance_m: smallest true clearance at a decided position, m.
-        min_planner_clearance_m: smallest clearance the planner measured at its decisions, m.
-        path_length_m: length of the driven path, m. transitions: the planner's record.
-        memory: the memory table rows (shape-shifting planners).
-        goal_distance: distance to the goal after each step, (M,) m (Fig. 10(b)).
+PLANAR_RECONFIGURATION_S = 3.0
+"""Simulated duration of one reconfiguration in the planar world, s (the joint motors take
+about 2-4 s for a change between the catalogue's shapes in physics)."""
+
+
+class PlanarEngine:
+    """The planar world as an engine of :class:`planner.episode.Episode`.
+
+    Args:
+        world: the :class:`PlanarWorld`. catalogue: the planner's footprints (the shapes it
+            is checked in). start_pose: (x, y, yaw). layout: the scanner (default 360 beams).
+        sweep_tolerance_m: how far a turning footprint may move between checks, m.
+
+    Time advances at :data:`PLANAR_SPEED_M_S` along the driven path plus
+    :data:`PLANAR_RECONFIGURATION_S` per reconfiguration; a decision that would overlap an
+    obstacle stops short (see :meth:`PlanarWorld.step`) and counts in
+    ``contacts_with_scene``.
     """
 
-    status: str
-    path: np.ndarray
-    headings: np.ndarray
-    configurations: list
-    states: list
-    decisions: int
-    reconfigurations: int
-    deadlocks: int
-    memory_returns: int
-    boundary_following_decisions: int
-    min_clearance_m: float
-    min_planner_clearance_m: float
-    path_length_m: float
-    transitions: list = field(default_factory=list)
-    memory: list = field(default_factory=list)
-    goal_distance: np.ndarray | None = None
-    targets: list = field(default_factory=list)
-    unreachable_reason: str | None = None
+    name = "planar"
+
+    def __init__(self, world: PlanarWorld, catalogue, start_pose,
+                 layout: ScannerLayout | None = None, sweep_tolerance_m: float = 0.02) -> None:
+        self.world, self.catalogue, self.layout = world, catalogue, layout
+        self.sweep_tolerance_m = float(sweep_tolerance_m)
+        self.start_pose = tuple(float(v) for v in start_pose)
+        self.on_tick: list = []
+        self.reset()
+
+    def reset(self) -> None:
+        self._pose = self.start_pose
+        self._time_s = 0.0
+        self.contacts_with_scene = 0
+
+    def pose(self) -> tuple[float, float, float]:
+        return self._pose
+
+    def time_s(self) -> float:
+        return self._time_s
+
+    def sense(self, rng: np.random.Generator | None) -> np.ndarray:
+        noisy = self.layout is not None and self.layout.noise_sigma_m > 0
+        return self.world.scan(self._pose, self.layout, rng if noisy else None)
+
+    def true_clearance(self, decision) -> float:
+        return self.world.clearance(decision.target_xy, self.catalogue[decision.configuration],
+                                    decision.heading_rad)
+
+    def act(self, decision, configuration: str):
+        from planner.episode import Outcome
+
+        res = self.world.step(self._pose, configuration, decision, self.catalogue,
+                              self.sweep_tolerance_m)
+        entry = None
+        if res.reconfiguration_ok is not None:
+            ok = bool(res.reconfiguration_ok)
+            entry = {"from": configuration, "to": decision.configuration, "reached": ok,
+                     "duration_s": 0.0, "max_joint_error_rad": 0.0,
+                     "reason": None if ok else "blocked", "ok": ok}
+        if res.collided:
+            self.contacts_with_scene += 1
+        self._time_s += res.travelled_m / PLANAR_SPEED_M_S + \
+            (PLANAR_RECONFIGURATION_S if res.reconfiguration_ok else 0.0)
+        self._pose = res.pose
+        return Outcome(res.configuration, entry)
+
+    def joint_angles(self, configuration: str) -> np.ndarray:
+        """The planar robot has no joints: the shape's nominal arm angles if the catalogue
+        knows them, else none."""
+        fp = self.catalogue[configuration]
+        q = getattr(fp, "joint_vector", None)
+        return np.asarray(q() if callable(q) else [], dtype=float)
+
+    def tipped_over(self) -> bool:
+        return False
+
+    def close(self) -> None:
+        pass
 
 
 def run_episode(world: PlanarWorld, planner, start_pose, goal, configuration: str | None = None,
                 max_decisions: int = 1500, layout: ScannerLayout | None = None,
-                rng: np.random.Generator | None = None, stuck_decisions: int = 60,
+                rng: np.random.Generator | None = None,
+                stuck_decisions: int | None = None,
                 goal_tolerance_m: float | None = None,
-                record_decisions: bool = False) -> EpisodeRecord:
-    """Run ``planner`` in ``world`` from ``start_pose`` (x, y, yaw) to ``goal`` (x, y).
-
-    Stops when the goal is within the planner's goal tolerance ("reached"), on a collision,
-    when the robot has not moved 1 cm over ``stuck_decisions`` decisions ("stuck"), or after
-    ``max_decisions`` ("timeout"). ``rng`` drives the scanner noise only.
+                record_decisions: bool = False, max_time_s: float = math.inf):
+    """Run ``planner`` in ``world`` from ``start_pose`` (x, y, yaw) to ``goal`` (x, y): the
+    loop of :class:`planner.episode.Episode` in a :class:`PlanarEngine`, with its stop
+    rules (the goal within ``goal_tolerance_m``, default the planner's, plus
+    ``ARRIVAL_SLACK_M``: "reached"; ``stuck_decisions`` (default ``STUCK_DECISIONS``)
+    decisions without 1 cm of progress: "stuck"; ``max_decisions`` or ``max_time_s``:
+    "timeout"; the planner's ``Decision.unreachable``: "unreachable"). ``rng`` drives the
+    scanner noise only. Returns a :class:`planner.episode.EpisodeResult`
+    (``record_decisions`` is kept for compatibility: the decisions are always in
+    ``decision_list``).
 
     Raises ``ValueError`` for a start or goal outside the world, a goal inside an obstacle
     (it can never be reached), a start pose colliding in ``configuration``, and
     ``max_decisions`` or ``stuck_decisions`` that is not an integer >= 1.
     """
+    from planner.episode import STUCK_DECISIONS, Episode, StopRules
+
+    stuck_decisions = STUCK_DECISIONS if stuck_decisions is None else stuck_decisions
     for label, value in (("max_decisions", max_decisions), ("stuck_decisions", stuck_decisions)):
-        if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
+        if not is_int(value) or value < 1:
             raise ValueError(f"{label} must be an integer >= 1, got {value!r}")
-    if goal_tolerance_m is not None and (isinstance(goal_tolerance_m, bool) or not isinstance(
-            goal_tolerance_m, numbers.Real) or not 0 < goal_tolerance_m < math.inf):
+    if goal_tolerance_m is not None and not (is_number(goal_tolerance_m)
+                                             and goal_tolerance_m > 0):
         raise ValueError(f"goal_tolerance_m must be None or a finite number > 0, "
                          f"got {goal_tolerance_m!r}")
     finite_numbers(start_pose, 3, "start_pose", "(x, y, yaw)")
@@ -522,78 +572,20 @@ def run_episode(world: PlanarWorld, planner, start_pose, goal, configuration: st
         raise ValueError(f"start pose {tuple(start_pose)} collides in configuration "
                          f"{configuration!r}")
     tol = goal_tolerance_m if goal_tolerance_m is not None else planner.params.goal_tolerance_m
-    planner.reset(start_pose, goal, configuration)
-    pose = tuple(float(v) for v in start_pose)
-    goal = (float(goal[0]), float(goal[1]))
-    path, heads, cfgs, states, targets = [pose[:2]], [pose[2]], [configuration], [], []
-    min_true = math.inf
-    min_planner = math.inf
-    status = "timeout"
-    unreachable_reason = None
-    last_ok = None
-    still = 0
-    decisions = []
-    for i in range(max_decisions):
-        if math.dist(pose[:2], goal) <= tol:
-            status = "reached"
-            break
-        obs = world.observe(pose, configuration, goal, float(i), layout, rng, last_ok)
-        dec = planner.decide(obs)
-        if record_decisions:
-            decisions.append(dec)
-        states.append(dec.state.value if isinstance(dec.state, PlannerState) else str(dec.state))
-        targets.append(dec.target_goal)
-        if dec.unreachable:
-            status, unreachable_reason = "unreachable", str(dec.unreachable)
-            break
-        moved = math.dist(dec.target_xy, pose[:2]) > 1e-9
-        if moved:
-            min_planner = min(min_planner, dec.clearance_m)
-            min_true = min(min_true, world.clearance(dec.target_xy,
-                                                     catalogue[dec.configuration],
-                                                     dec.heading_rad))
-        res = world.step(pose, configuration, dec, catalogue, planner.params.sweep_tolerance_m)
-        last_ok = res.reconfiguration_ok
-        moved_m = math.dist(res.pose[:2], pose[:2])
-        pose, configuration = res.pose, res.configuration
-        path.append(pose[:2])
-        heads.append(pose[2])
-        cfgs.append(configuration)
-        if res.collided:
-            status = "collision"
-            break
-        still = still + 1 if moved_m < 0.01 else 0
-        if still >= stuck_decisions:
-            status = "stuck"
-            break
-    else:
-        if math.dist(pose[:2], goal) <= tol:
-            status = "reached"
-    path_arr = np.asarray(path, dtype=float)
-    transitions = list(getattr(planner, "transitions", []))
-    memory = planner.memory.as_rows() if getattr(planner, "memory", None) is not None else []
-    recon = sum(1 for a, b in zip(cfgs[:-1], cfgs[1:], strict=True) if a != b)
-    record = EpisodeRecord(
-        status=status,
-        path=path_arr,
-        headings=np.asarray(heads),
-        configurations=cfgs,
-        states=states,
-        decisions=len(states),
-        reconfigurations=recon,
-        deadlocks=sum(1 for t in transitions if t.reason == Reason.DEADLOCK.value),
-        memory_returns=sum(1 for t in transitions if t.reason == Reason.MEMORY_RETURN.value),
-        boundary_following_decisions=sum(
-            1 for s in states if s == PlannerState.BOUNDARY_FOLLOWING.value),
-        min_clearance_m=min_true,
-        min_planner_clearance_m=min_planner,
-        path_length_m=float(np.hypot(*np.diff(path_arr, axis=0).T).sum()),
-        transitions=transitions,
-        memory=memory,
-        goal_distance=np.hypot(path_arr[:, 0] - goal[0], path_arr[:, 1] - goal[1]),
-        targets=targets,
-        unreachable_reason=unreachable_reason,
-    )
-    if record_decisions:
-        record.decision_list = decisions
-    return record
+    engine = PlanarEngine(world, catalogue, start_pose, layout,
+                          planner.params.sweep_tolerance_m)
+    rules = StopRules(goal_tolerance_m=tol, max_decisions=int(max_decisions),
+                      max_time_s=max_time_s, stuck_decisions=int(stuck_decisions))
+    episode = Episode(engine, planner, start_pose, goal, configuration, rules, noise_rng=rng,
+                      labels={"planner": getattr(planner, "name", "planner"),
+                              "engine": "planar", "seed": getattr(planner, "seed", 0),
+                              "params": planner.params.to_dict()})
+    return episode.run()
+
+
+def __getattr__(name: str):
+    if name == "EpisodeRecord":  # the former name of the one result type
+        from planner.episode import EpisodeResult
+
+        return EpisodeResult
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

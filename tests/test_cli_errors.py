@@ -11,8 +11,9 @@ import pytest
 import planner
 from amoeba_bullet import cli
 from amoeba_bullet.cli import main
+from amoeba_bullet.commands.params import parse_params
 from amoeba_bullet.errors import UserInputError
-from amoeba_bullet.simulation import Simulation, parse_params
+from amoeba_bullet.simulation import Simulation
 from planner.params import CLEARANCE_METRICS, FOLLOW_SIDES
 
 RUN = ["run", "--scene", "narrow-passage", "--engine", "planar", "--out", "{tmp}/run"]
@@ -236,7 +237,7 @@ def test_help_texts():
 
 
 def test_a_whole_valued_count_is_a_count():
-    from amoeba_bullet.simulation import parse_params
+    from amoeba_bullet.commands.params import parse_params
 
     assert parse_params(["c3=12.0"]) == {"c3": 12}
     with pytest.raises(Exception, match="whole number"):

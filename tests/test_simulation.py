@@ -6,14 +6,16 @@ import math
 import numpy as np
 import pytest
 
+from amoeba_bullet.commands.params import parse_params
 from amoeba_bullet.errors import UserInputError
-from amoeba_bullet.simulation import Simulation, parse_params
+from amoeba_bullet.simulation import Simulation
 
 RESULT_KEYS = {
     "status", "planner", "engine", "seed", "scene", "params", "path_length_m",
     "straight_line_m", "oracle_length_m", "decisions", "sim_time_s", "wall_time_s",
     "reconfigurations", "deadlocks", "boundary_following_decisions", "memory_returns",
     "min_clearance_m", "contacts_with_scene", "final_distance_m", "state_counts",
+    "final_configuration", "unreachable_reason",
 }
 
 
@@ -27,7 +29,7 @@ def test_planar_run_has_every_result_field():
         assert rec.index == 0 and rec.n_points > 0
         result = sim.run()
     assert RESULT_KEYS <= set(result)
-    assert result["status"] in ("reached", "timeout", "stuck", "tipped_over")
+    assert result["status"] == "reached"  # the README: 10 of 10 seeds reach it
     assert result["straight_line_m"] == pytest.approx(10.0)
     assert result["oracle_length_m"] is None or result["oracle_length_m"] >= 10.0
     assert result["decisions"] == sum(result["state_counts"].values())
@@ -79,8 +81,10 @@ def test_bullet_run_actuates_and_is_deterministic():
         b = sim.run()
     assert _strip(a) == _strip(b)
     assert a["path_length_m"] > 1.0
-    # Joint angles in the trajectory come from physics (they are never exactly constant).
-    assert np.ptp(q) > 0 or not a["reconfigurations"]
+    # The robot changes to "d" before the gap within these decisions, and the joint angles
+    # recorded from physics sweep from the T shape (about 1.57 rad) towards in line.
+    assert any(r["ok"] and r["to"] == "d" for r in a["reconfigurations"]), a
+    assert np.ptp(q[:, 0]) > 1.0
 
 
 @pytest.mark.slow
@@ -126,7 +130,8 @@ def test_generated_building_reached_with_an_actuated_reconfiguration(engine, tmp
     if engine == "bullet":
         # The joint angles recorded from physics sweep from the T shape to in line and back.
         assert np.ptp(q[:, 0]) > 1.4 and q[:, 0].min() < 0.05
-        assert result["contacts_with_scene"] >= 0
+    # the planner kept its clearance d_s at every position it drove to
+    assert result["min_clearance_m"] > result["params"]["safe_distance_m"]
 
 
 def test_oracle_length_follows_the_map_not_the_scene_name():

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 
 from amoeba_bullet.commands import options
 
@@ -42,12 +43,13 @@ def register(sub) -> None:
 
 def run(args) -> int:
     import planner as planner_pkg
+    from amoeba_bullet.commands.params import parse_params
     from amoeba_bullet.commands.run_cmd import simulation_from_args
     from amoeba_bullet.errors import UserInputError
     from amoeba_bullet.figures import overlay_figure
     from amoeba_bullet.progress import progress_bar
     from amoeba_bullet.run_output import prepare_out_dir, write_run
-    from amoeba_bullet.simulation import load_scene, parse_params
+    from amoeba_bullet.simulation import load_scene
     from amoeba_bullet.summary import markdown_table, summarise, write_summary
 
     valid = ", ".join(planner_pkg.PLANNER_NAMES)
@@ -56,9 +58,9 @@ def run(args) -> int:
         raise UserInputError(f"--planners {args.planners!r}: expected at least one planner "
                              f"name, comma-separated, of {valid}")
     for i, n in enumerate(names):
-        if n not in planner_pkg.PLANNER_NAMES:
+        if n not in planner_pkg.PLANNER_NAMES and ":" not in n:
             raise UserInputError(f"--planners: unknown planner {n!r}; valid planners are "
-                                 f"{valid}")
+                                 f"{valid}, or package.module:Class or file.py:Class")
         if n in names[:i]:
             raise UserInputError(f"--planners {args.planners!r}: planner {n!r} is listed "
                                  "twice; expected each planner once")
@@ -71,7 +73,8 @@ def run(args) -> int:
     for name, seed in progress_bar(jobs, desc="compare"):
         with simulation_from_args(args, planner=name, seed=seed) as sim:
             sim.run()
-            res = write_run(sim, out / "runs" / f"{name}-seed{seed}", figures=False)
+            folder = re.sub(r"[^A-Za-z0-9_.-]+", "_", sim.planner_name)
+            res = write_run(sim, out / "runs" / f"{folder}-seed{seed}", figures=False)
             results.append(res)
             paths.append((name, sim.trajectory))
     rows = summarise(results)

@@ -12,6 +12,7 @@ EPILOG = """examples:
   amoeba-bullet run --scene narrow-passage --planner fixed --config T --engine planar --out out/r2
   amoeba-bullet run --scene my.yaml --planner shape-shifting --param c3=24 --param d_s=0.12 \\
       --max-time 600 --gif --out out/r3
+  amoeba-bullet run --scene narrow-passage --planner my_planners.py:GoalSeeker --out out/r4
 
 """
 
@@ -60,7 +61,8 @@ def register(sub) -> None:
         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_run_arguments(ap)
     ap.add_argument("--planner", default="shape-shifting", metavar="NAME",
-                    help=f"planner: {PLANNER_HELP} (default %(default)s)")
+                    help=f"planner: {PLANNER_HELP}, or your own as package.module:Class or "
+                    "path/to/file.py:Class (default %(default)s)")
     ap.add_argument("--out", required=True, help="output folder")
     ap.add_argument("--gif", action="store_true", help="also write run.gif (TinyRenderer)")
     ap.add_argument("--gui", action="store_true",
@@ -69,7 +71,8 @@ def register(sub) -> None:
 
 
 def simulation_from_args(args, planner: str | None = None, seed: int | None = None, **kw):
-    from amoeba_bullet.simulation import Simulation, parse_params
+    from amoeba_bullet.commands.params import parse_params
+    from amoeba_bullet.simulation import Simulation
 
     return Simulation(
         args.scene, planner=planner or args.planner, seed=args.seed if seed is None else seed,

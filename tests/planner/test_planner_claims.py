@@ -18,7 +18,7 @@ def assert_safe(summary):
     geometry within the scan-sampling allowance."""
     assert summary.min_planner_clearance_m > D_S
     assert summary.min_true_clearance_m > D_S - SCAN_SAMPLING_M
-    assert all(r.status != "collision" for r in summary.records)
+    assert all(r.contacts_with_scene == 0 for r in summary.records)
 
 
 def test_fig9_shape_shifting_passes_gap_fixed_goes_round(catalogue):
@@ -26,15 +26,15 @@ def test_fig9_shape_shifting_passes_gap_fixed_goes_round(catalogue):
     ss = run_many("fig9", "shape-shifting", catalogue, seeds)
     fixed = run_many("fig9", "fixed", catalogue, seeds)
     assert ss.success_rate >= 0.9
-    passed = [r.status == "reached" and r.reconfigurations > 0 and
+    passed = [r.status == "reached" and r.reconfiguration_count > 0 and
               r.boundary_following_decisions == 0 for r in ss.records]
     assert np.mean(passed) >= 0.9  # through the gap, no boundary following
     assert fixed.success_rate >= 0.9
-    assert all(r.reconfigurations == 0 for r in fixed.records)
+    assert all(r.reconfiguration_count == 0 for r in fixed.records)
     assert all(r.boundary_following_decisions > 0 for r in fixed.records)
     assert ss.mean_path_m < fixed.mean_path_m
     # every run through the gap is shorter than every fixed-shape run
-    through = [r.path_length_m for r in ss.records if r.reconfigurations and
+    through = [r.path_length_m for r in ss.records if r.reconfiguration_count and
                r.boundary_following_decisions == 0 and r.status == "reached"]
     assert through and max(through) < min(r.path_length_m for r in fixed.records)
     assert_safe(ss)
@@ -85,6 +85,6 @@ def test_fig10_only_shape_shifting_reaches_the_room(catalogue):
     assert ss.success_rate >= nomem.success_rate  # the memory does not cost success
     assert fixed.success_rate == 0.0
     reached = [r for r in ss.records if r.status == "reached"]
-    assert all(r.reconfigurations > 0 and r.boundary_following_decisions > 0 for r in reached)
+    assert all(r.reconfiguration_count > 0 and r.boundary_following_decisions > 0 for r in reached)
     assert_safe(ss)
     assert_safe(fixed)

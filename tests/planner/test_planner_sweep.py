@@ -65,7 +65,7 @@ def test_planner_reconfigures_only_where_the_sweep_is_clear():
         pl = make_planner("shape-shifting", cat, seed=seed)
         rec = run_episode(world, pl, sc.start_pose, sc.goal, max_decisions=400,
                           record_decisions=True)
-        assert rec.status != "collision"
+        assert rec.contacts_with_scene == 0
         for i, dec in enumerate(rec.decision_list):
             old = rec.configurations[i]
             if dec.configuration != old:
@@ -74,7 +74,7 @@ def test_planner_reconfigures_only_where_the_sweep_is_clear():
                 heading = dec.heading_rad if turn_first else rec.headings[i]
                 env = cat.sweep(old, dec.configuration)
                 assert world.clearance(pose, env, heading) >= D_S - 0.01
-        through += rec.status == "reached" and rec.reconfigurations > 0 and \
+        through += rec.status == "reached" and rec.reconfiguration_count > 0 and \
             rec.boundary_following_decisions == 0
     assert through >= 4  # it backs off to reconfigure and passes the gap
 
