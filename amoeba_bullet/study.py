@@ -1,0 +1,210 @@
+"""The navigation study: every planner on many generated buildings and the presets, in the
+planar engine, and the main planners on a few buildings in physics, summarised in one
+Markdown page with figures.
+
+``amoeba-bullet study --out docs/results`` runs it (resumable: the runs go through
+:func:`amoeba_bullet.batch.run_batch`, one ``results.jsonl`` per engine) and writes
+``results.md``, ``success.png`` and ``path_ratio.png`` into ``--out``. The buildings' seeds
+start at :data:`FIRST_SEED`, far from the seeds the defaults were ever tried on.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+FIRST_SEED = 1000
+"""The first generator seed of the study's buildings."""
+
+PLANAR_PLANNERS = ("shape-shifting", "shape-shifting-no-memory", "fixed", "bug2", "apf",
+                   "oracle")
+BULLET_PLANNERS = ("shape-shifting", "fixed")
+PRESETS = ("narrow-passage", "building-s7", "building-small")
+
+
+@dataclass(frozen=True)
+class StudyPlan:
+    """How big the study is: ``buildings`` planar buildings (seeds from :data:`FIRST_SEED`),
+    the first ``bullet_buildings`` of them also in physics, the presets, the budgets."""
+
+    buildings: int = 50
+    bullet_buildings: int = 10
+    presets: tuple = PRESETS
+    planar_planners: tuple = PLANAR_PLANNERS
+    bullet_planners: tuple = BULLET_PLANNERS
+    max_decisions: int = 1500
+    max_time_s: float = 1800.0
+    workers: int = 2
+    seeds: tuple = field(default=(0,))
+
+    def spec(self, engine: str) -> dict:
+        """The batch sweep of one engine."""
+        from amoeba_bullet.batch import check_spec
+
+        bullet = engine == "bullet"
+        n = self.bullet_buildings if bullet else self.buildings
+        spec = {
+            "scenes": [] if bullet else list(self.presets),
+            "generator_seeds": list(range(FIRST_SEED, FIRST_SEED + n)),
+            "planners": list(self.bullet_planners if bullet else self.planar_planners),
+            "seeds": list(self.seeds), "engine": engine,
+            "max_decisions": self.max_decisions, "max_time_s": self.max_time_s,
+        }
+        if not spec["scenes"]:
+            spec.pop("scenes")
+        return check_spec(spec)
+
+
+def _read(path: Path) -> list[dict]:
+    if not path.is_file():
+        return []
+    return [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines()
+            if line.strip()]
+
+
+def _pct(values, q: float) -> float:
+    return float(np.percentile(values, q)) if len(values) else math.nan
+
+
+def planner_rows(results: list[dict]) -> list[dict]:
+    """One row per planner: success where the oracle reaches the goal, path / oracle (mean,
+    median, P90 over the reached runs), statuses and the method's counts."""
+    rows = []
+    for name in dict.fromkeys(r["planner"] for r in results):
+        runs = [r for r in results if r["planner"] == name]
+        reachable = [r for r in runs if _reachable_for(r)]
+        reached = [r for r in reachable if r["status"] == "reached"]
+        ratios = [r["path_length_m"] / r["oracle_length_m"] for r in reached
+                  if r.get("oracle_length_m")]
+        statuses: dict[str, int] = {}
+        for r in runs:
+            statuses[r["status"]] = statuses.get(r["status"], 0) + 1
+        clear = [r["min_clearance_m"] for r in runs if r.get("min_clearance_m") is not None]
+        rows.append({
+            "planner": name, "runs": len(runs), "reachable": len(reachable),
+            "reached": len(reached),
+            "success": len(reached) / len(reachable) if reachable else math.nan,
+            "ratio_mean": float(np.mean(ratios)) if ratios else math.nan,
+            "ratio_median": _pct(ratios, 50), "ratio_p90": _pct(ratios, 90),
+            "ratio_min": min(ratios) if ratios else math.nan,
+            "decisions": float(np.mean([r["decisions"] for r in runs])),
+            "reconfigurations": float(np.mean([sum(1 for c in r["reconfigurations"]
+                                                   if c.get("ok"))
+                                               for r in runs])),
+            "bf_decisions": float(np.mean([r["boundary_following_decisions"] for r in runs])),
+            "memory_returns": float(np.mean([r["memory_returns"] for r in runs])),
+            "min_clearance_m": min(clear) if clear else math.nan,
+            "statuses": statuses, "ratios": ratios,
+        })
+    return rows
+
+
+def _reachable_for(result: dict) -> bool:
+    """Whether the oracle says this run's robot can reach the goal: in its one shape for a
+    fixed-shape planner (``oracle_reachable_shapes`` when the result has it), with every
+    shape for the others."""
+    shapes = result.get("oracle_reachable_shapes")
+    if result["planner"] in ("fixed", "bug2", "apf") and shapes is not None:
+        return (result.get("params", {}).get("travelling_configuration") or "T") in shapes
+    return result.get("oracle_length_m") is not None
+
+
+def _f(v, fmt: str = "{:.2f}") -> str:
+    return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else \
+        fmt.format(v)
+
+
+def markdown(rows: list[dict], title: str) -> str:
+    head = ("| planner | runs | oracle reaches | reached | success | path/oracle mean | "
+            "median | P90 | min | decisions | reconfigurations | BF decisions | "
+            "memory returns | min clearance m | statuses |\n"
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    lines = [f"### {title}", "", head]
+    for r in rows:
+        st = ", ".join(f"{k} {v}" for k, v in sorted(r["statuses"].items()))
+        lines.append(
+            f"| {r['planner']} | {r['runs']} | {r['reachable']} | {r['reached']} | "
+            f"{_f(100 * r['success'], '{:.0f} %')} | {_f(r['ratio_mean'])} | "
+            f"{_f(r['ratio_median'])} | {_f(r['ratio_p90'])} | {_f(r['ratio_min'])} | "
+            f"{r['decisions']:.0f} | {r['reconfigurations']:.1f} | {r['bf_decisions']:.0f} | "
+            f"{r['memory_returns']:.1f} | {_f(r['min_clearance_m'], '{:.3f}')} | {st} |")
+    return "\n".join(lines) + "\n"
+
+
+def figures(rows_by_engine: dict, out: Path) -> dict:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    files = {}
+    fig, ax = plt.subplots(figsize=(7, 3.2), dpi=110)
+    width = 0.8 / max(len(rows_by_engine), 1)
+    names = list(dict.fromkeys(r["planner"] for rows in rows_by_engine.values() for r in rows))
+    for i, (engine, rows) in enumerate(rows_by_engine.items()):
+        by = {r["planner"]: r for r in rows}
+        vals = [100 * by[n]["success"] if n in by and math.isfinite(by[n]["success"]) else 0
+                for n in names]
+        ax.bar(np.arange(len(names)) + i * width, vals, width, label=engine)
+    ax.set_xticks(np.arange(len(names)) + width * (len(rows_by_engine) - 1) / 2, names,
+                  rotation=20, fontsize=8)
+    ax.set_ylabel("reached where the oracle reaches (%)")
+    ax.set_ylim(0, 105)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "success.png")
+    plt.close(fig)
+    files["success"] = "success.png"
+    planar = rows_by_engine.get("planar", [])
+    data = [(r["planner"], r["ratios"]) for r in planar if r["ratios"]]
+    if data:
+        fig, ax = plt.subplots(figsize=(7, 3.2), dpi=110)
+        ax.boxplot([d for _, d in data], showfliers=True)
+        ax.set_xticks(range(1, len(data) + 1), [n for n, _ in data], rotation=20, fontsize=8)
+        ax.axhline(1.0, color="grey", lw=0.8)
+        ax.set_ylabel("path / oracle (reached runs)")
+        ax.set_yscale("log")
+        fig.tight_layout()
+        fig.savefig(out / "path_ratio.png")
+        plt.close(fig)
+        files["path_ratio"] = "path_ratio.png"
+    return files
+
+
+def run_study(out_dir, plan: StudyPlan | None = None, engines=("planar", "bullet"),
+              progress: bool = True) -> Path:
+    """Run (or resume) the study and write ``results.md``; returns its path."""
+    from amoeba_bullet.batch import run_batch
+    from amoeba_bullet.run_output import prepare_out_dir
+
+    plan = plan or StudyPlan()
+    out = prepare_out_dir(out_dir)
+    rows_by_engine = {}
+    for engine in engines:
+        folder = out / f"runs-{engine}"
+        run_batch(plan.spec(engine), folder, workers=plan.workers, progress=progress)
+        rows_by_engine[engine] = planner_rows(_read(folder / "results.jsonl"))
+    files = figures(rows_by_engine, out)
+    parts = [
+        "# Navigation study",
+        "",
+        f"Regenerate with `amoeba-bullet study --out {out_dir}`. Planar engine: "
+        f"{plan.buildings} generated buildings (generator defaults, seeds {FIRST_SEED}-"
+        f"{FIRST_SEED + plan.buildings - 1}) and the presets {', '.join(plan.presets)}; "
+        f"bullet engine: the first {plan.bullet_buildings} buildings. Budgets: "
+        f"{plan.max_decisions} decisions, {plan.max_time_s:g} s. Success counts the runs "
+        "whose goal the oracle reaches (for a fixed-shape planner: in its shape); "
+        "path/oracle is over the reached runs.",
+        "",
+    ]
+    for engine, rows in rows_by_engine.items():
+        parts.append(markdown(rows, f"{engine} engine"))
+    for key, name in files.items():
+        parts.append(f"![{key}]({name})\n")
+    path = out / "results.md"
+    path.write_text("\n".join(parts), encoding="utf-8")
+    return path
