@@ -101,7 +101,8 @@ def two_cubes(path):
 
 def test_mesh_components_become_solids(tmp_path):
     two_cubes(tmp_path / "cubes.obj")
-    text = BASIC + "meshes:\n  - {file: cubes.obj, position: [2, 5, 0], yaw_deg: 90, scale: 1.0}\n"
+    text = BASIC + ("meshes:\n  - {file: cubes.obj, position: [2, 5, 0], yaw_deg: 90, "
+                    "scale: 1.0, obstacles: hull}\n")
     scene = load_scene_file(write(tmp_path, text))
     meshes = [s for s in scene.solids() if s.kind == "mesh"]
     assert len(meshes) == 2

@@ -687,7 +687,8 @@ def generate_building(seed: int, **params) -> tuple[Scene, BuildingMetadata]:
             process=False,
         )
         scene.meshes.append(
-            MeshItem("rubble.obj", color=COLORS["concrete"], tag="concrete", mesh=mesh)
+            MeshItem("rubble.obj", color=COLORS["concrete"], tag="concrete", mesh=mesh,
+                     obstacles="hull")
         )
         scene.meshes[0].chunks = chunks
 

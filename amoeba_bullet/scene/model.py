@@ -268,10 +268,28 @@ class Box:
         return geo.rotation_matrix(self.roll_deg, self.pitch_deg, self.yaw_deg)
 
 
+#: What a mesh item's obstacle map is made of: ``slices`` (cuts of the real surface in the
+#: band, for buildings: see scene/slicing.py) or ``hull`` (the convex hull of each connected
+#: piece, exact and fast for convex pieces such as generated rubble).
+OBSTACLE_MODES = ("slices", "hull")
+#: Friction of a mesh's surface when the scene file gives none: the floor's (World params).
+DEFAULT_MESH_FRICTION = 1.0
+MESH_KEYS = ("file", "position", "yaw_deg", "scale", "color", "tag", "unit", "up", "floor",
+             "friction", "is_floor", "obstacles")
+
+
 @dataclass
 class MeshItem:
     """A mesh file (any format trimesh loads; path relative to the scene file) placed at
     ``position`` (m) with heading ``yaw_deg`` and uniform or per-axis ``scale``.
+
+    ``unit`` is the file's length unit in metres (``m``, ``cm``, ``mm``, ``inch`` or a
+    factor), ``up`` its up axis (``z`` or ``y``); ``floor: auto`` moves the mesh so its
+    walking surface (:func:`~amoeba_bullet.scene.mesh_io.walking_surface_z`) is at z = 0
+    before ``position`` is added. ``friction`` is the surface's lateral friction,
+    ``is_floor`` says that the mesh carries its own floor (the scene then has no floor box,
+    and the mesh's floor triangles are floor bodies, not obstacles). ``obstacles`` picks how
+    the planner's map is made (:data:`OBSTACLE_MODES`).
 
     ``mesh`` may hold an in-memory ``trimesh.Trimesh`` instead of a file (generated rubble).
     """
@@ -284,22 +302,41 @@ class MeshItem:
     tag: str = "mesh"
     base_dir: Path | None = field(default=None, repr=False, compare=False)
     mesh: Any = field(default=None, repr=False, compare=False)
+    unit: str | float = "m"
+    up: str = "z"
+    floor: str | None = None
+    friction: float | None = None
+    is_floor: bool = False
+    obstacles: str = "slices"
+    _world: Any = field(default=None, repr=False, compare=False)
 
     @classmethod
     def parse(cls, value: Any, where: str, base_dir: Path) -> MeshItem:
-        d = _mapping(
-            value, where, ("file", "position", "yaw_deg", "scale", "color", "tag"), ("file",)
-        )
+        from amoeba_bullet.scene.mesh_io import UP_AXES, unit_factor
+
+        d = _mapping(value, where, MESH_KEYS, ("file",))
         file = _text(d["file"], f"{where}.file")
-        path = (base_dir / file).resolve()
-        if not path.is_file():
-            raise UserInputError(f"{where}.file: mesh file {str(path)!r} does not exist")
         scale = d.get("scale", 1.0)
         scale = (
             _vector(scale, f"{where}.scale", 3, positive=True)
             if isinstance(scale, list)
             else (_number(scale, f"{where}.scale", positive=True))
         )
+        unit = d.get("unit", "m")
+        unit_factor(unit, f"{where}.unit")
+        up = d.get("up", "z")
+        if up not in UP_AXES:
+            raise _fail(f"{where}.up", f"one of {', '.join(UP_AXES)}", up)
+        floor = d.get("floor")
+        if floor not in (None, "auto"):
+            raise _fail(f"{where}.floor", "'auto' (or no floor key)", floor)
+        is_floor = d.get("is_floor", False)
+        if not isinstance(is_floor, bool):
+            raise _fail(f"{where}.is_floor", "true or false", is_floor)
+        obstacles = d.get("obstacles", "slices")
+        if obstacles not in OBSTACLE_MODES:
+            raise _fail(f"{where}.obstacles", f"one of {', '.join(OBSTACLE_MODES)}", obstacles)
+        friction = d.get("friction")
         item = cls(
             file,
             _vector(d.get("position", [0.0, 0.0, 0.0]), f"{where}.position", 3),
@@ -308,6 +345,13 @@ class MeshItem:
             _color(d.get("color"), f"{where}.color"),
             _text(d.get("tag", "mesh"), f"{where}.tag"),
             base_dir=base_dir,
+            unit=unit,
+            up=up,
+            floor=floor,
+            friction=None if friction is None
+            else _number(friction, f"{where}.friction", nonneg=True),
+            is_floor=is_floor,
+            obstacles=obstacles,
         )
         item.load_mesh(where)
         return item
@@ -331,31 +375,47 @@ class MeshItem:
             out["color"] = [_clean(c) for c in self.color]
         if self.tag != "mesh":
             out["tag"] = self.tag
+        for key, default in (("unit", "m"), ("up", "z"), ("floor", None), ("friction", None),
+                             ("is_floor", False), ("obstacles", "slices")):
+            if getattr(self, key) != default:
+                out[key] = getattr(self, key)
         return out
 
     def load_mesh(self, where: str = "meshes"):
-        """The placed mesh (a ``trimesh.Trimesh`` in world coordinates), loaded once."""
+        """The mesh as read from its file (a shared ``trimesh.Trimesh``), read once per
+        process (:func:`~amoeba_bullet.scene.mesh_io.read_mesh`)."""
         if self.mesh is None:
-            import trimesh
+            from amoeba_bullet.scene.mesh_io import read_mesh
 
-            path = (self.base_dir or Path.cwd()) / str(self.file)
-            try:
-                mesh = trimesh.load(str(path), force="mesh", process=True)
-            except Exception as exc:  # trimesh raises many kinds
-                raise UserInputError(
-                    f"{where}.file: cannot read mesh {str(path)!r}: {exc}"
-                ) from exc
-            if not hasattr(mesh, "faces") or len(mesh.faces) == 0:
-                raise UserInputError(f"{where}.file: mesh {str(path)!r} has no triangles")
-            self.mesh = mesh
+            self.mesh = read_mesh((self.base_dir or Path.cwd()) / str(self.file), f"{where}.file")
         return self.mesh
 
-    def world_vertices(self) -> np.ndarray:
-        """Vertices (N, 3) of the mesh scaled, rotated by yaw and moved to ``position``."""
+    def floor_offset_m(self) -> float:
+        """Height (m) added so the walking surface is at z = 0 (``floor: auto``), else 0."""
+        return -self._placed()[1]
+
+    def _placed(self) -> tuple[np.ndarray, float]:
+        """Vertices in metres, z up, scaled (before yaw and position), and the walking
+        surface height found for ``floor: auto`` (0 without it)."""
+        from amoeba_bullet.scene.mesh_io import to_z_up_metres, unit_factor, walking_surface_z
+
         mesh = self.load_mesh()
         scale = np.asarray(self.scale if isinstance(self.scale, tuple) else [self.scale] * 3, float)
-        rot = geo.rotation_matrix(0.0, 0.0, self.yaw_deg)
-        return (np.asarray(mesh.vertices, float) * scale) @ rot.T + np.asarray(self.position, float)
+        v = to_z_up_metres(mesh.vertices, unit_factor(self.unit, "unit"), self.up) * scale
+        z_floor = walking_surface_z(v, np.asarray(mesh.faces)) if self.floor == "auto" else 0.0
+        return v, z_floor
+
+    def world_vertices(self) -> np.ndarray:
+        """Vertices (N, 3) of the mesh in metres, z up, scaled, its walking surface moved to
+        z = 0 for ``floor: auto``, rotated by yaw and moved to ``position``. Computed once."""
+        key = (self.unit, self.up, self.floor, self.scale, self.yaw_deg, self.position,
+               id(self.mesh))
+        if self._world is None or self._world[0] != key:
+            v, z_floor = self._placed()
+            v = v - np.array([0.0, 0.0, z_floor])
+            rot = geo.rotation_matrix(0.0, 0.0, self.yaw_deg)
+            self._world = (key, v @ rot.T + np.asarray(self.position, float))
+        return self._world[1]
 
 
 @dataclass
@@ -363,9 +423,13 @@ class Solid:
     """One convex static piece of a scene, in world coordinates (metres).
 
     ``kind`` is ``"box"`` (then ``center``, ``size``, ``rotation`` are set) or ``"mesh"``
-    (then ``faces`` index ``vertices``; the piece is one connected mesh component, treated
-    as its convex hull for the height-band polygons). ``vertices``/``edges`` always describe
-    the solid's outline for :func:`geometry.band_polygon`.
+    (then ``faces`` index ``vertices``). A mesh item with ``obstacles: hull`` gives one
+    solid per connected component, treated as its convex hull for the height-band polygons
+    (``vertices``/``edges`` describe that outline for :func:`geometry.band_polygon`); one
+    with ``obstacles: slices`` gives one solid with all its triangles (``sliced`` True: the
+    band polygons come from cuts of its surface, not from a hull, and it is never convex).
+    ``friction`` is the surface friction (None: PyBullet's default), ``is_floor`` marks a
+    mesh that carries the scene's floor.
     """
 
     kind: str
@@ -377,6 +441,9 @@ class Solid:
     size: tuple[float, float, float] | None = None
     rotation: np.ndarray | None = None
     faces: np.ndarray | None = None
+    sliced: bool = False
+    friction: float | None = None
+    is_floor: bool = False
 
     @classmethod
     def from_box(cls, box: Box, default_color=DEFAULT_COLORS["box"]) -> Solid:
@@ -425,6 +492,7 @@ class Scene:
     #: Geometry expanded from ``generator`` at load time (not saved; ``generator`` is).
     generated: Scene | None = field(default=None, repr=False, compare=False)
     source_path: Path | None = field(default=None, repr=False, compare=False)
+    _cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     # ------------------------------------------------------------------ loading and saving
     @classmethod
@@ -539,8 +607,7 @@ class Scene:
         return path
 
     # ------------------------------------------------------------------ geometry
-    def solids(self) -> list[Solid]:
-        """Every static obstacle as convex :class:`Solid` pieces (the floor excluded)."""
+    def _solids(self) -> list[Solid]:
         out: list[Solid] = []
         sx, sy = self.size
         if self.boundary is not None:
@@ -557,40 +624,67 @@ class Scene:
             out.extend(Solid.from_box(b) for b in wall.boxes())
         out.extend(Solid.from_box(b) for b in self.boxes)
         for item in self.meshes:
-            mesh = item.load_mesh()
-            verts = item.world_vertices()
-            faces = np.asarray(mesh.faces, dtype=np.int64)
-            for comp in geo.mesh_components(faces, len(verts)):
-                used, inverse = np.unique(faces[comp], return_inverse=True)
-                local = inverse.reshape(-1, 3)
-                out.append(
-                    Solid(
-                        "mesh",
-                        verts[used],
-                        geo.mesh_edges(local),
-                        item.color or DEFAULT_COLORS["mesh"],
-                        item.tag,
-                        faces=local,
-                    )
-                )
+            out.extend(_mesh_solids(item))
         if self.generated is not None:
             gen = self.generated
             out.extend(s for s in gen.solids() if s.tag != "boundary" or self.boundary is None)
         return out
 
+    def _cached(self, key: tuple, make):
+        """``make()`` computed once per scene geometry and ``key`` (see :meth:`clear_cache`)."""
+        fingerprint = (
+            len(self.walls), len(self.boxes), len(self.meshes), id(self.generated),
+            self.size, None if self.boundary is None else self.boundary.to_dict().values(),
+        )
+        fingerprint = repr(fingerprint)
+        if self._cache.get("fingerprint") != fingerprint:
+            self._cache.clear()
+            self._cache["fingerprint"] = fingerprint
+        if key not in self._cache:
+            self._cache[key] = make()
+        return self._cache[key]
+
+    def clear_cache(self) -> None:
+        """Forget the obstacle map computed so far. Adding or removing walls, boxes or
+        meshes does so by itself; call this after changing an obstacle in place."""
+        self._cache.clear()
+
     def obstacle_polygons(self, z_band: tuple[float, float] = DEFAULT_Z_BAND) -> list[np.ndarray]:
         """2-D outlines of what blocks the robot's height band ``z_band`` (m above the floor).
 
         Returns a list of convex counter-clockwise (N, 2) arrays in the floor frame (metres):
-        walls, boxes and the band slices of mesh components (their convex hulls).
+        walls, boxes, the band slices of ``hull`` mesh components (their convex hulls) and
+        the convex pieces of the cross-sections of ``slices`` meshes
+        (:mod:`~amoeba_bullet.scene.slicing`). Computed once per scene and band; the list
+        is shared, do not modify it.
         """
-        z0, z1 = z_band
+        z0, z1 = (float(z_band[0]), float(z_band[1]))
+        return self._cached(("polygons", z0, z1), lambda: self._obstacle_polygons(z0, z1))
+
+    def _obstacle_polygons(self, z0: float, z1: float) -> list[np.ndarray]:
+        from amoeba_bullet.scene import slicing
+
         polys = []
         for solid in self.solids():
+            if solid.sliced:
+                continue
             poly = geo.band_polygon(solid.vertices, solid.edges, z0, z1)
             if poly is not None:
                 polys.append(poly)
+        sliced = [s for s in self.solids() if s.sliced]
+        if sliced:
+            import shapely
+
+            floor = shapely.box(0.0, 0.0, *self.size)
+            for solid in sliced:
+                region = slicing.band_region(solid.vertices, solid.faces, z0, z1)
+                polys.extend(slicing.convex_pieces(region.intersection(floor)))
         return polys
+
+    def solids(self) -> list[Solid]:
+        """Every static obstacle as :class:`Solid` pieces (the floor box excluded).
+        Computed once per scene; the list is shared, do not modify it."""
+        return self._cached(("solids",), self._solids)
 
     def occupancy_grid(
         self, resolution_m: float = 0.05, z_band: tuple[float, float] = DEFAULT_Z_BAND
@@ -600,16 +694,22 @@ class Scene:
         Returns ``(grid, origin_xy, resolution_m)``: ``grid`` bool (ny, nx), True = occupied,
         row j / column i covering ``origin + ([i, i+1], [j, j+1]) * resolution_m``;
         ``origin_xy`` = (0, 0), the floor corner. A cell is occupied when an obstacle
-        polygon covers its centre or an outline passes through it.
+        polygon covers its centre or an outline passes through it. Computed once per scene,
+        resolution and band (a copy is returned).
         """
         if resolution_m <= 0:
             raise UserInputError(f"resolution_m: expected a number > 0 (got {resolution_m!r})")
-        nx = int(math.ceil(self.size[0] / resolution_m - 1e-9))
-        ny = int(math.ceil(self.size[1] / resolution_m - 1e-9))
-        grid = geo.rasterize_polygons(
-            self.obstacle_polygons(z_band), (ny, nx), (0.0, 0.0), resolution_m
-        )
-        return grid, (0.0, 0.0), float(resolution_m)
+        z0, z1 = (float(z_band[0]), float(z_band[1]))
+
+        def make():
+            nx = int(math.ceil(self.size[0] / resolution_m - 1e-9))
+            ny = int(math.ceil(self.size[1] / resolution_m - 1e-9))
+            return geo.rasterize_polygons(
+                self.obstacle_polygons((z0, z1)), (ny, nx), (0.0, 0.0), resolution_m
+            )
+
+        grid = self._cached(("grid", float(resolution_m), z0, z1), make)
+        return grid.copy(), (0.0, 0.0), float(resolution_m)
 
     def point_blocked(
         self, xy, z_band: tuple[float, float] = DEFAULT_Z_BAND, polygons=None
@@ -634,6 +734,26 @@ class Scene:
                 )
             if self.point_blocked(pose.xy, polygons=polys):
                 raise UserInputError(f"{key}.xy: {list(pose.xy)} lies inside an obstacle")
+
+
+def _mesh_solids(item: MeshItem) -> list[Solid]:
+    """The solids of one mesh item: one per connected component (``obstacles: hull``) or
+    one with every triangle (``slices``)."""
+    mesh = item.load_mesh()
+    verts = item.world_vertices()
+    faces = np.asarray(mesh.faces, dtype=np.int64)
+    color = item.color or DEFAULT_COLORS["mesh"]
+    friction = item.friction if item.friction is not None else DEFAULT_MESH_FRICTION
+    if item.obstacles == "slices":
+        return [Solid("mesh", verts, np.zeros((0, 2), dtype=np.int64), color, item.tag,
+                      faces=faces, sliced=True, friction=friction, is_floor=item.is_floor)]
+    out = []
+    for comp in geo.mesh_components(faces, len(verts)):
+        used, inverse = np.unique(faces[comp], return_inverse=True)
+        local = inverse.reshape(-1, 3)
+        out.append(Solid("mesh", verts[used], geo.mesh_edges(local), color, item.tag,
+                         faces=local, friction=friction, is_floor=item.is_floor))
+    return out
 
 
 def _generator_keys() -> tuple[str, ...]:

@@ -299,3 +299,4 @@ meshes:
   scale: 1.0
   color: [0.52, 0.5, 0.47]
   tag: concrete
+  obstacles: hull

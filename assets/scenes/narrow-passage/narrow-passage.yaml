@@ -21,4 +21,4 @@ boxes:
   - {center: [10.85, 1.55, 0.3], size: [0.2, 0.2, 0.6], yaw_deg: 0.0, tag: post}
   - {center: [10.85, 2.45, 0.3], size: [0.2, 0.2, 0.6], yaw_deg: 0.0, tag: post}
 meshes:
-  - {file: rocks.obj, position: [0.0, 0.0, 0.0], yaw_deg: 0.0, scale: 1.0, tag: concrete}
+  - {file: rocks.obj, position: [0.0, 0.0, 0.0], yaw_deg: 0.0, scale: 1.0, tag: concrete, obstacles: hull}
