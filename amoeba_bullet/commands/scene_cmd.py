@@ -1,4 +1,5 @@
-"""``amoeba-bullet scene generate``: write a procedural collapsed building."""
+"""``amoeba-bullet scene generate``: write a procedural collapsed building;
+``amoeba-bullet scene from-mesh``: a scene from any building mesh."""
 
 from __future__ import annotations
 
@@ -88,6 +89,75 @@ def run_generate(args: argparse.Namespace) -> int:
     return 0
 
 
+FROM_MESH_EPILOG = """\
+examples:
+  amoeba-bullet scene from-mesh building.obj --out out/building
+  amoeba-bullet scene from-mesh ruin.dae --unit inch --up y --out out/ruin
+  amoeba-bullet scene from-mesh ruin.glb --start 3.5,3.5 --goal 18,9 --out out/ruin
+
+writes into OUT: NAME.yaml (the scene file, usable with --scene; it refers to MESH by a
+relative path) and topdown.png (the free space the planner sees in the body band, with start
+and goal). The mesh is moved so its walking surface is at z = 0 (floor: auto).
+"""
+
+
+def _unit(text: str):
+    from amoeba_bullet.scene.mesh_io import UNITS
+
+    if text in UNITS:
+        return text
+    try:
+        return float(text)
+    except ValueError:
+        raise UserInputError(f"--unit: expected one of {', '.join(UNITS)} or a number > 0 "
+                             f"(metres per unit), got {text!r}") from None
+
+
+def run_from_mesh(args: argparse.Namespace) -> int:
+    from amoeba_bullet.run_output import prepare_out_dir
+    from amoeba_bullet.scene.from_mesh import scene_from_mesh
+    from amoeba_bullet.scene.topdown import save_topdown_png
+
+    start = _pair(args.start, "--start", float) if args.start else None
+    goal = _pair(args.goal, "--goal", float) if args.goal else None
+    made = scene_from_mesh(args.mesh, unit=_unit(args.unit), up=args.up,
+                           name=args.name or None, start=start, goal=goal)
+    out = prepare_out_dir(args.out)
+    scene = made.scene
+    path = scene.save(out / f"{scene.name}.yaml")
+    png = save_topdown_png(scene, out / "topdown.png", grid=made.grid,
+                           resolution_m=made.resolution_m)
+    sx, sy = scene.size
+    print(f"wrote {path} and {png}: floor {sx:g} x {sy:g} m, {100 * made.free_share:.1f} % "
+          f"free in the body band; start {list(scene.start.xy)}, goal {list(scene.goal.xy)}, "
+          f"reachable by {'+'.join(made.reachable_by)}")
+    return 0
+
+
+def _register_from_mesh(sub) -> None:
+    cmd = sub.add_parser(
+        "from-mesh",
+        help="write a scene from a building mesh (OBJ, STL, PLY, GLB/GLTF, DAE, OFF)",
+        description="Write a scene file from any mesh trimesh reads: the planner's obstacles "
+        "are cross-sections of the surface in the robot's height band, the physics uses the "
+        "mesh as a static concave triangle mesh.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=FROM_MESH_EPILOG,
+    )
+    cmd.add_argument("mesh", metavar="MESH", help="the mesh file")
+    cmd.add_argument("--out", required=True, help="output directory")
+    cmd.add_argument("--unit", default="m",
+                     help="the mesh's length unit: m, cm, mm, inch, ft or metres per unit "
+                     "(default m)")
+    cmd.add_argument("--up", choices=("z", "y"), default="z", help="the mesh's up axis "
+                     "(default z)")
+    cmd.add_argument("--name", default="", help="scene name (default: the mesh file's stem)")
+    cmd.add_argument("--start", default="", help="start X,Y in m (default: chosen, far from "
+                     "the goal)")
+    cmd.add_argument("--goal", default="", help="goal X,Y in m (default: chosen)")
+    cmd.set_defaults(func=run_from_mesh)
+
+
 def register(subparsers) -> None:
     scene = subparsers.add_parser(
         "scene",
@@ -150,4 +220,5 @@ def register(subparsers) -> None:
     gen.add_argument("--no-png", action="store_true", help="skip the top-down PNG")
     gen.add_argument("--json", action="store_true", help="print the metadata as JSON")
     gen.set_defaults(func=run_generate)
+    _register_from_mesh(sub)
     scene.set_defaults(func=lambda args: (scene.print_help(), 2)[1])

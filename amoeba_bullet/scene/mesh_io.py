@@ -27,9 +27,9 @@ UP_AXES = ("z", "y")
 WALKABLE_NORMAL_Z = 0.95
 #: Heights of walking surfaces are grouped in bins of this size, m.
 FLOOR_BIN_M = 0.01
-#: The walking surface is the lowest height bin holding at least this share of the largest
-#: bin's upward-facing area (so a few low stray triangles do not count as the floor).
-FLOOR_AREA_SHARE = 0.25
+#: The walking surface is the lowest height bin holding at least this much upward-facing
+#: area, m^2 (room for several robots; a few low stray triangles do not count as the floor).
+FLOOR_MIN_AREA_M2 = 4.0
 
 _CACHE: dict[tuple, object] = {}
 
@@ -114,8 +114,9 @@ def to_z_up_metres(vertices: np.ndarray, unit: float, up: str) -> np.ndarray:
 
 
 def walking_surface_z(vertices: np.ndarray, faces: np.ndarray) -> float:
-    """The height (m) of the lowest substantial upward-facing surface of a mesh, the floor a
-    robot stands on; the lowest vertex when the mesh has no such surface (walls only)."""
+    """The height (m) of the lowest upward-facing surface of a mesh (vertices in metres)
+    with at least :data:`FLOOR_MIN_AREA_M2` of area, the floor a robot stands on; the
+    lowest vertex when the mesh has no such surface (walls only)."""
     tri = vertices[faces]
     n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     length = np.linalg.norm(n, axis=1)
@@ -129,6 +130,9 @@ def walking_surface_z(vertices: np.ndarray, faces: np.ndarray) -> float:
     area = 0.5 * length[up]
     bins = np.floor((z - z.min()) / FLOOR_BIN_M).astype(np.int64)
     total = np.bincount(bins, weights=area)
-    first = int(np.nonzero(total >= FLOOR_AREA_SHARE * total.max())[0][0])
+    big = np.nonzero(total >= FLOOR_MIN_AREA_M2)[0]
+    if len(big) == 0:
+        return float(vertices[:, 2].min())
+    first = int(big[0])
     in_bin = bins == first
     return float(np.average(z[in_bin], weights=area[in_bin]))

@@ -118,9 +118,10 @@ def band_region(vertices: np.ndarray, faces: np.ndarray, z0: float, z1: float):
     import shapely
 
     v = np.asarray(vertices, dtype=float)
-    f = np.asarray(faces, dtype=np.int64)
-    tz = v[f][:, :, 2]
-    f = f[(tz.min(axis=1) <= z1) & (tz.max(axis=1) >= z0)]
+    every = np.asarray(faces, dtype=np.int64)
+    tz = v[every][:, :, 2]
+    f = every[(tz.min(axis=1) <= z1) & (tz.max(axis=1) >= z0)]
+    above = every[tz.max(axis=1) > z0]  # what a vertical ray from inside the band can meet
     if len(f) == 0:
         return shapely.Polygon()
     parts = []
@@ -135,7 +136,7 @@ def band_region(vertices: np.ndarray, faces: np.ndarray, z0: float, z1: float):
             inner = shapely.point_on_surface(regions)
             pts = np.column_stack([shapely.get_x(inner), shapely.get_y(inner),
                                    np.full(len(regions), z)])
-            solid = inside_material(pts, v, f)
+            solid = inside_material(pts, v, above)
             parts.extend(r for r, s in zip(regions, solid, strict=True) if s)
     tz = v[f][:, :, 2]
     flat = f[(tz.min(axis=1) >= z0) & (tz.max(axis=1) <= z1)]
