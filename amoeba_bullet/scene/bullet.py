@@ -8,10 +8,11 @@ static concave triangle meshes, never a hull. Concave meshes are one body per me
 colour, chunked below PyBullet's per-shape limits of 131072 vertices and 524288 indices.
 Visual shapes carry each solid's colour; mesh bodies get the item's ``friction``.
 
-A mesh with ``is_floor: true`` replaces the floor box: its triangles below the body band
-(:data:`FLOOR_PART_MAX_Z_M`) become floor bodies (``SceneHandle.floor_ids``), the rest
-obstacle bodies (``SceneHandle.body_ids``), so contacts with its floor are not counted as
-contacts with the scene.
+The triangles of a building mesh (``obstacles: slices``) lying wholly below the body band
+(:data:`FLOOR_PART_MAX_Z_M`) are ground the robot stands on: they become floor bodies
+(``SceneHandle.floor_ids``), the rest obstacle bodies (``SceneHandle.body_ids``), so
+contacts with a mesh's own floor are not counted as contacts with the scene. A mesh with
+``is_floor: true`` also replaces the floor box.
 
 Measured by ``benchmarks/bench_scanner.py`` (a 6-wheel chassis driving 1200 steps at 240 Hz
 over 120 concrete chunks and 20 blocks): concave 0.055-0.079 ms/step with 21 bodies, convex
@@ -36,7 +37,7 @@ MAX_MESH_INDICES = 524288
 FACES_PER_CHUNK = 40000
 
 FLOOR_COLOR = (0.82, 0.80, 0.76)
-#: Triangles of an ``is_floor`` mesh lying wholly below this height (m, the lower end of the
+#: Triangles of a building mesh lying wholly below this height (m, the lower end of the
 #: robot's body band) are its floor.
 FLOOR_PART_MAX_Z_M = DEFAULT_Z_BAND[0]
 COLLISION_MODES = ("convex", "concave")
@@ -158,14 +159,14 @@ def load_into_bullet(client_id: int, scene: Scene, collision: str = "concave") -
             )
             handle.tags.append(solid.tag)
         else:
-            concave_groups.setdefault((solid.tag, solid.color, solid.friction, solid.is_floor),
+            concave_groups.setdefault((solid.tag, solid.color, solid.friction, solid.sliced),
                                       []).append(solid)
-    for (tag, color, friction, is_floor), group in concave_groups.items():
+    for (tag, color, friction, sliced), group in concave_groups.items():
         offsets = np.cumsum([0] + [len(s.vertices) for s in group[:-1]])
         verts = np.concatenate([s.vertices for s in group])
         faces = np.concatenate([s.faces + o for s, o in zip(group, offsets, strict=True)])
         floor_part = np.zeros(len(faces), dtype=bool)
-        if is_floor:
+        if sliced:  # building meshes (rubble pieces resting on the floor stay obstacles)
             floor_part = verts[faces][:, :, 2].max(axis=1) < FLOOR_PART_MAX_Z_M
         for part, ids in ((floor_part, handle.floor_ids), (~floor_part, handle.body_ids)):
             for v, f in _concave_chunks(verts, faces[part]):
