@@ -32,6 +32,8 @@ SLICE_SPACING_M = 0.05
 MIN_WALL_THICKNESS_M = 0.01
 #: Outlines are simplified to this tolerance (m) before they are split into convex pieces.
 SIMPLIFY_TOLERANCE_M = 0.005
+#: Section chains are straightened to this tolerance (m) before they are noded and thickened.
+LINE_SIMPLIFY_M = 0.001
 #: Triangles whose plan area is below this (m^2) are ignored as in-band flat pieces.
 MIN_FLAT_AREA_M2 = 1e-6
 #: Cuts are kept this far (m) inside the band, so a floor exactly at z0 is not cut.
@@ -82,13 +84,23 @@ def inside_material(points: np.ndarray, vertices: np.ndarray, faces: np.ndarray)
     """For points (P, 3) m: True where the first surface straight above the point is met from
     behind (its normal points up), i.e. the point is inside the mesh's material. No surface
     above: False (open sky)."""
+    return _inside(points, _ray_targets(vertices, faces))
+
+
+def _ray_targets(vertices: np.ndarray, faces: np.ndarray) -> tuple:
+    """The triangles a vertical ray can meet (not vertical ones), their normals and plan
+    bounds, prepared once for many :func:`_inside` calls."""
     tri = vertices[faces]
     normals = face_normals(vertices, faces)
     upright = np.abs(normals[:, 2]) > 1e-12  # vertical triangles never cross a vertical ray
     tri, normals = tri[upright], normals[upright]
-    xmin, xmax = tri[:, :, 0].min(axis=1), tri[:, :, 0].max(axis=1)
-    ymin, ymax = tri[:, :, 1].min(axis=1), tri[:, :, 1].max(axis=1)
-    zmax = tri[:, :, 2].max(axis=1)
+    bounds = (tri[:, :, 0].min(axis=1), tri[:, :, 0].max(axis=1),
+              tri[:, :, 1].min(axis=1), tri[:, :, 1].max(axis=1), tri[:, :, 2].max(axis=1))
+    return tri, normals, bounds
+
+
+def _inside(points: np.ndarray, targets: tuple) -> np.ndarray:
+    tri, normals, (xmin, xmax, ymin, ymax, zmax) = targets
     out = np.zeros(len(points), dtype=bool)
     for k, (x, y, z) in enumerate(np.asarray(points, dtype=float)):
         near = np.nonzero((xmin <= x) & (x <= xmax) & (ymin <= y) & (y <= ymax) & (zmax > z))[0]
@@ -121,7 +133,8 @@ def band_region(vertices: np.ndarray, faces: np.ndarray, z0: float, z1: float):
     every = np.asarray(faces, dtype=np.int64)
     tz = v[every][:, :, 2]
     f = every[(tz.min(axis=1) <= z1) & (tz.max(axis=1) >= z0)]
-    above = every[tz.max(axis=1) > z0]  # what a vertical ray from inside the band can meet
+    # what a vertical ray from inside the band can meet
+    targets = _ray_targets(v, every[tz.max(axis=1) > z0])
     if len(f) == 0:
         return shapely.Polygon()
     parts = []
@@ -129,14 +142,18 @@ def band_region(vertices: np.ndarray, faces: np.ndarray, z0: float, z1: float):
         segs, _ = section_segments(v, f, z)
         if len(segs) == 0:
             continue
-        lines = shapely.union_all(shapely.linestrings(np.round(segs, 7)))
+        # chains of segments first (a mesh's cut shares its segments' ends), straightened,
+        # then noded: far fewer vertices for the union and the buffer
+        chains = shapely.line_merge(shapely.multilinestrings(shapely.linestrings(
+            np.round(segs, 7))))
+        lines = shapely.union_all(shapely.simplify(chains, LINE_SIMPLIFY_M))
         parts.append(shapely.buffer(lines, MIN_WALL_THICKNESS_M / 2, cap_style="square"))
         regions = list(shapely.get_parts(shapely.polygonize(shapely.get_parts(lines))))
         if regions:
             inner = shapely.point_on_surface(regions)
             pts = np.column_stack([shapely.get_x(inner), shapely.get_y(inner),
                                    np.full(len(regions), z)])
-            solid = inside_material(pts, v, above)
+            solid = _inside(pts, targets)
             parts.extend(r for r, s in zip(regions, solid, strict=True) if s)
     tz = v[f][:, :, 2]
     flat = f[(tz.min(axis=1) >= z0) & (tz.max(axis=1) <= z1)]
