@@ -8,6 +8,8 @@ Public API::
     generate_building(seed, **params)        # -> (Scene, metadata)  (scene/generator.py)
     write_building(scene, metadata, out_dir)
     resolve_scene(name_or_path), preset_names()   # committed presets under assets/scenes
+    from_mesh.scene_from_mesh(path, unit, up)      # a scene from a building mesh
+    slicing.band_region(vertices, faces, z0, z1)  # a mesh's obstacles in a height band
 """
 
 from amoeba_bullet.scene.model import (

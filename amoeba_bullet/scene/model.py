@@ -3,10 +3,11 @@
 A scene is a rectangular floor ``[0, size_x] x [0, size_y]`` (metres, floor corner at the
 origin, z up, the floor top at z = 0) with static obstacles: optional outer boundary walls
 (standing inside the floor edges), walls along polylines, boxes, meshes, and optionally a
-generated collapsed building (``generator:``). Every obstacle reduces to convex solids
-(:class:`Solid`), from which the 2-D obstacle polygons and occupancy grid of the robot's
-height band are derived, so the planner's planar world and the PyBullet world see the same
-scene.
+generated collapsed building (``generator:``). Every obstacle reduces to solids
+(:class:`Solid`: boxes, convex mesh pieces, whole building meshes), from which the 2-D obstacle
+polygons and occupancy grid of the robot's height band are derived (a building mesh by
+cross-sections of its surface, scene/slicing.py), so the planner's planar world and the
+PyBullet world see the same scene.
 
 YAML keys::
 
@@ -18,11 +19,13 @@ YAML keys::
     walls: [{points: [[10, 0], [10, 5.5]], thickness: 0.2, height: 1.5}]
     boxes: [{center: [5, 3, 0.3], size: [1, 0.4, 0.6], yaw_deg: 30}]
     meshes: [{file: rubble.obj, position: [8, 8, 0], yaw_deg: 0, scale: 1.0}]
+    meshes: [{file: ruin.dae, unit: inch, up: y, floor: auto, friction: 0.9, is_floor: true}]
     generator: {kind: collapsed_building, seed: 7}
 
 Optional extra keys: ``description`` (text); per box ``roll_deg``, ``pitch_deg``, ``color``
 (RGB in 0..1), ``tag`` (a label such as ``slab``); per wall ``base_z``, ``color``, ``tag``;
-per mesh ``color``, ``tag``; ``generator`` takes any :func:`generate_building` parameter.
+per mesh ``color``, ``tag``, ``unit``, ``up``, ``floor``, ``friction``, ``is_floor``,
+``obstacles`` (see :class:`MeshItem`); ``generator`` takes any :func:`generate_building` parameter.
 """
 
 from __future__ import annotations
