@@ -18,8 +18,8 @@ YAML keys::
     goal: {xy: [15.2, 9.4]}
     walls: [{points: [[10, 0], [10, 5.5]], thickness: 0.2, height: 1.5}]
     boxes: [{center: [5, 3, 0.3], size: [1, 0.4, 0.6], yaw_deg: 30}]
-    meshes: [{file: rubble.obj, position: [8, 8, 0], yaw_deg: 0, scale: 1.0}]
-    meshes: [{file: ruin.dae, unit: inch, up: y, floor: auto, friction: 0.9, is_floor: true}]
+    meshes: [{file: rubble.obj, position: [8, 8, 0], yaw_deg: 0, scale: 1.0},
+             {file: ruin.dae, unit: inch, up: y, floor: auto, friction: 0.9, is_floor: true}]
     generator: {kind: collapsed_building, seed: 7}
 
 Optional extra keys: ``description`` (text); per box ``roll_deg``, ``pitch_deg``, ``color``
