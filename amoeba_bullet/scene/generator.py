@@ -344,13 +344,73 @@ class _Keepout:
 
 
 # ------------------------------------------------------------------------------ generator
-def generate_building(seed: int, **params) -> tuple[Scene, BuildingMetadata]:
-    """Generate a collapsed building from ``seed`` and :class:`BuildingParams` fields.
+@dataclass
+class _Build:
+    """The building as the stages of :func:`generate_building` make it (metres).
 
-    Returns ``(scene, metadata)``; the scene's rubble chunks are an in-memory mesh item
-    (``file="rubble.obj"``) that :func:`write_building` writes. Raises UserInputError on bad
-    parameters, RuntimeError if no reachable start/goal pair is found.
+    ``segments``: one interior wall between two adjacent rooms each, as (room_a, room_b,
+    axis, fixed, lo, hi): the wall runs along ``axis`` at ``fixed`` from ``lo`` to ``hi``;
+    ``kinds`` its opening kind; ``order`` the random order walls are given out in.
     """
+
+    prm: BuildingParams
+    rng: np.random.Generator
+    xs: np.ndarray
+    ys: np.ndarray
+    rooms: list[dict]
+    room_id: dict
+    segments: list[tuple]
+    kinds: list[str] = field(default_factory=list)
+    order: list[int] = field(default_factory=list)
+    start_room: int = 0
+    goal_room: int = 0
+    d_only: set = field(default_factory=set)
+    openings: dict = field(default_factory=dict)
+    walls: list[Wall] = field(default_factory=list)
+    boxes: list[Box] = field(default_factory=list)
+    gaps: list[dict] = field(default_factory=list)
+    keep: _Keepout = field(default_factory=lambda: _Keepout())
+    chunks: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
+    start_xy: np.ndarray | None = None
+    goal_xy: np.ndarray | None = None
+
+    @property
+    def n_rooms(self) -> int:
+        return len(self.rooms)
+
+    def room_point(self, room: int, margin: float = 1.2) -> np.ndarray:
+        """A uniform random point of ``room`` at least ``margin`` from its walls."""
+        i, j = self.rooms[room]["cell"]
+        return np.array(
+            [
+                self.rng.uniform(self.xs[i] + margin, self.xs[i + 1] - margin),
+                self.rng.uniform(self.ys[j] + margin, self.ys[j + 1] - margin),
+            ]
+        )
+
+    def room_interior(self, room: int, margin: float) -> tuple[float, float, float, float]:
+        i, j = self.rooms[room]["cell"]
+        xs, ys = self.xs, self.ys
+        return (xs[i] + margin, ys[j] + margin, xs[i + 1] - margin, ys[j + 1] - margin)
+
+    def wall_piece(self, axis, fixed, a, b, height=None, tag="wall", color=COLORS["wall"]):
+        """A straight wall along ``axis`` at ``fixed`` from ``a`` to ``b`` (none if shorter
+        than 5 cm)."""
+        if b - a < 0.05:
+            return
+        pts = (
+            [[_r(a), _r(fixed)], [_r(b), _r(fixed)]]
+            if axis == "x"
+            else ([[_r(fixed), _r(a)], [_r(fixed), _r(b)]])
+        )
+        height = self.prm.wall_height if height is None else height
+        self.walls.append(
+            Wall(points=[tuple(p) for p in pts], thickness=self.prm.wall_thickness,
+                 height=_r(height), color=color, tag=tag)
+        )
+
+
+def _check_params(seed, params: dict) -> BuildingParams:
     unknown = [k for k in params if k not in BuildingParams.__dataclass_fields__]
     if unknown:
         raise UserInputError(
@@ -360,10 +420,13 @@ def generate_building(seed: int, **params) -> tuple[Scene, BuildingMetadata]:
     prm = BuildingParams(**params)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise UserInputError(f"seed: expected an integer >= 0 (got {seed!r})")
-    rng = np.random.default_rng(int(seed))
+    return prm
+
+
+def _stage_rooms(prm: BuildingParams, rng: np.random.Generator) -> _Build:
+    """Stage 1, rooms: the grid of rooms and the interior wall between each adjacent pair."""
     sx, sy = prm.extent
     cols, rows = prm.rooms
-    t = prm.wall_thickness
     xs = np.linspace(0.0, sx, cols + 1)
     ys = np.linspace(0.0, sy, rows + 1)
     room_id = {(i, j): j * cols + i for j in range(rows) for i in range(cols)}
@@ -376,8 +439,6 @@ def generate_building(seed: int, **params) -> tuple[Scene, BuildingMetadata]:
         for j in range(rows)
         for i in range(cols)
     ]
-
-    # wall segments between adjacent rooms: (room_a, room_b, axis, fixed, lo, hi)
     segments = []
     for j in range(rows):
         for i in range(cols - 1):  # vertical wall at x = xs[i+1], runs along y
@@ -389,17 +450,22 @@ def generate_building(seed: int, **params) -> tuple[Scene, BuildingMetadata]:
             segments.append(
                 (room_id[(i, j)], room_id[(i, j + 1)], "x", ys[j + 1], xs[i], xs[i + 1])
             )
+    return _Build(prm, rng, xs, ys, rooms, room_id, segments, kinds=["solid"] * len(segments))
 
-    n_rooms = cols * rows
-    start_room = room_id[(0, int(rng.integers(rows)))]
-    goal_room = room_id[(cols - 1, int(rng.integers(rows)))]
-    candidates = [r for r in range(n_rooms) if r != start_room]
+
+def _stage_openings(b: _Build) -> None:
+    """Stage 2, doorways and gaps (which wall gets which opening): the start and goal rooms,
+    the d-only rooms, a random spanning tree of doorways through the ordinary rooms, then
+    d-gaps, narrow gaps and collapsed walls in the order of the module docstring."""
+    prm, rng, kinds, segments = b.prm, b.rng, b.kinds, b.segments
+    cols, rows = prm.rooms
+    b.start_room = b.room_id[(0, int(rng.integers(rows)))]
+    b.goal_room = b.room_id[(cols - 1, int(rng.integers(rows)))]
+    candidates = [r for r in range(b.n_rooms) if r != b.start_room]
     n_donly = min(prm.d_only_rooms, max(len(candidates) - 1, 0))
     d_only = set(rng.choice(candidates, size=n_donly, replace=False).tolist()) if n_donly else set()
-
-    kinds = ["solid"] * len(segments)
-    # spanning tree of the ordinary rooms (random Kruskal)
-    parent = list(range(n_rooms))
+    b.d_only = d_only
+    parent = list(range(b.n_rooms))  # spanning tree of the ordinary rooms (random Kruskal)
 
     def find(a):
         while parent[a] != a:
@@ -407,18 +473,17 @@ def generate_building(seed: int, **params) -> tuple[Scene, BuildingMetadata]:
             a = parent[a]
         return a
 
-    order = rng.permutation(len(segments)).tolist()
+    order = b.order = rng.permutation(len(segments)).tolist()
     for s in order:
-        a, b = segments[s][0], segments[s][1]
-        if a in d_only or b in d_only:
+        ra, rb = segments[s][0], segments[s][1]
+        if ra in d_only or rb in d_only:
             continue
-        ra, rb = find(a), find(b)
+        ra, rb = find(ra), find(rb)
         if ra != rb:
             parent[ra] = rb
             kinds[s] = "doorway"
-    # each d-only room: one d-gap to an ordinary neighbour
     n_d = 0
-    for room in sorted(d_only):
+    for room in sorted(d_only):  # each d-only room: one d-gap to an ordinary neighbour
         options = [
             s
             for s in order
@@ -429,125 +494,109 @@ def generate_building(seed: int, **params) -> tuple[Scene, BuildingMetadata]:
         if options:
             kinds[options[0]] = "d_gap"
             n_d += 1
-    for s in order:  # further d-gaps: short cuts between ordinary rooms
-        if n_d >= prm.n_d_gaps:
-            break
-        a, b = segments[s][0], segments[s][1]
-        if kinds[s] == "solid" and a not in d_only and b not in d_only:
-            kinds[s] = "d_gap"
-            n_d += 1
-    n_narrow = 0
-    for s in order:
-        if n_narrow >= prm.n_narrow_gaps:
-            break
-        if kinds[s] == "solid":
-            kinds[s] = "narrow"
-            n_narrow += 1
-    for s in order:  # walls left: second entrances to d-only rooms (still "d" only)
-        if n_d >= prm.n_d_gaps:
-            break
-        if kinds[s] == "solid":
-            kinds[s] = "d_gap"
-            n_d += 1
+    n_d = _give_out(b, n_d, prm.n_d_gaps, "d_gap", ordinary_only=True)  # short cuts
+    n_narrow = _give_out(b, 0, prm.n_narrow_gaps, "narrow")
+    n_d = _give_out(b, n_d, prm.n_d_gaps, "d_gap")  # second entrances to d-only rooms
     # what was asked for and what the interior walls had room for
-    openings = {"d_gap": [n_d, int(prm.n_d_gaps)], "narrow": [n_narrow, int(prm.n_narrow_gaps)]}
+    b.openings = {"d_gap": [n_d, int(prm.n_d_gaps)],
+                  "narrow": [n_narrow, int(prm.n_narrow_gaps)]}
     solid_left = [s for s in order if kinds[s] == "solid"]
     for s in solid_left[: prm.n_collapsed_walls]:
         kinds[s] = "collapsed"
 
-    walls: list[Wall] = []
-    boxes: list[Box] = []
-    gaps: list[dict] = []
-    keep = _Keepout()
-    chunks: list[tuple[np.ndarray, np.ndarray]] = []
 
-    def wall_piece(axis, fixed, a, b, height=prm.wall_height, tag="wall", color=COLORS["wall"]):
-        if b - a < 0.05:
-            return
-        pts = (
-            [[_r(a), _r(fixed)], [_r(b), _r(fixed)]]
-            if axis == "x"
-            else ([[_r(fixed), _r(a)], [_r(fixed), _r(b)]])
-        )
-        walls.append(
-            Wall(
-                points=[tuple(p) for p in pts], thickness=t, height=_r(height), color=color, tag=tag
-            )
-        )
+def _give_out(b: _Build, placed: int, wanted: int, kind: str, ordinary_only=False) -> int:
+    """Turn solid walls, in ``b.order``, into ``kind`` until ``placed`` reaches ``wanted``
+    (``ordinary_only``: only walls between two rooms that are not d-only). Returns placed."""
+    for s in b.order:
+        if placed >= wanted:
+            break
+        ra, rb = b.segments[s][0], b.segments[s][1]
+        if b.kinds[s] == "solid" and not (
+            ordinary_only and (ra in b.d_only or rb in b.d_only)
+        ):
+            b.kinds[s] = kind
+            placed += 1
+    return placed
 
+
+def _stage_walls(b: _Build) -> None:
+    """Stage 2b, the walls themselves: each interior wall with its opening cut at a random
+    place (gaps recorded and kept clear of rubble) or its broken section and debris."""
+    prm, t = b.prm, b.prm.wall_thickness
+    sx, sy = prm.extent
     ranges = {
         "doorway": prm.doorway_range(),
         "d_gap": prm.d_gap_range(),
         "narrow": prm.narrow_range(),
     }
-    for (ra, rb, axis, fixed, lo, hi), kind in zip(segments, kinds, strict=True):
+    for (ra, rb, axis, fixed, lo, hi), kind in zip(b.segments, b.kinds, strict=True):
         # walls meet the boundary or other walls: keep segment ends flush
         # at junctions, walls running along y go through and walls along x stop at them
         inner = t / 2 if axis == "x" else -t / 2
         lo_w = lo + (t if lo <= 1e-9 else inner)
         hi_w = hi - (t if hi >= (sx if axis == "x" else sy) - 1e-9 else inner)
         if kind in ranges:
-            w_lo, w_hi = ranges[kind]
-            width = _r(rng.uniform(w_lo, w_hi))
-            margin = 0.5 + width / 2
-            centre = _r(rng.uniform(lo_w + margin, hi_w - margin))
-            wall_piece(axis, fixed, lo_w, centre - width / 2)
-            wall_piece(axis, fixed, centre + width / 2, hi_w)
-            cxy = [centre, _r(fixed)] if axis == "x" else [_r(fixed), centre]
-            gaps.append(
-                {
-                    "kind": kind,
-                    "center": cxy,
-                    "width_m": _r(width),
-                    "wall_axis": axis,
-                    "rooms": [int(ra), int(rb)],
-                    "fits": prm.fits(width),
-                }
-            )
-            along, across = width / 2 + 0.4, 1.6
-            if axis == "x":
-                keep.add(centre - along, fixed - across, centre + along, fixed + across)
-            else:
-                keep.add(fixed - across, centre - along, fixed + across, centre + along)
+            _cut_gap(b, (ra, rb, axis, fixed), lo_w, hi_w, kind, ranges[kind])
         elif kind == "collapsed":
-            length = rng.uniform(1.0, min(2.2, hi_w - lo_w - 1.0))
-            a = rng.uniform(lo_w + 0.5, hi_w - 0.5 - length)
-            wall_piece(axis, fixed, lo_w, a)
-            wall_piece(axis, fixed, a + length, hi_w)
-            # a jagged low stub: pieces of random height
-            n_pieces = int(rng.integers(3, 6))
-            edges_ = np.linspace(a, a + length, n_pieces + 1)
-            for e0, e1 in zip(edges_[:-1], edges_[1:], strict=True):
-                wall_piece(
-                    axis,
-                    fixed,
-                    e0,
-                    e1,
-                    height=rng.uniform(0.15, 0.6),
-                    tag="broken_wall",
-                    color=COLORS["broken_wall"],
-                )
-            for _ in range(int(rng.integers(2, 5))):  # debris next to the break
-                u = rng.uniform(a, a + length)
-                off = rng.choice([-1.0, 1.0]) * rng.uniform(0.25, 0.7)
-                xy = (u, fixed + off) if axis == "x" else (fixed + off, u)
-                chunks.append(concrete_chunk(rng, xy, rng.uniform(0.2, 0.45)))
+            _break_wall(b, axis, fixed, lo_w, hi_w)
         else:
-            wall_piece(axis, fixed, lo_w, hi_w)
+            b.wall_piece(axis, fixed, lo_w, hi_w)
 
-    # start and goal: keep rubble away from a disc around each room's candidate spot
-    def room_point(room, margin=1.2):
-        i, j = rooms[room]["cell"]
-        return np.array(
-            [
-                rng.uniform(xs[i] + margin, xs[i + 1] - margin),
-                rng.uniform(ys[j] + margin, ys[j + 1] - margin),
-            ]
-        )
 
-    start_xy = np.round(room_point(start_room), 3)
-    goal_xy = np.round(room_point(goal_room), 3)
-    d_gaps = [g for g in gaps if g["kind"] == "d_gap"]
+def _cut_gap(b: _Build, wall: tuple, lo_w: float, hi_w: float, kind: str, width_range) -> None:
+    """A wall from ``lo_w`` to ``hi_w`` with an opening of ``kind`` and random width."""
+    ra, rb, axis, fixed = wall
+    width = _r(b.rng.uniform(*width_range))
+    margin = 0.5 + width / 2
+    centre = _r(b.rng.uniform(lo_w + margin, hi_w - margin))
+    b.wall_piece(axis, fixed, lo_w, centre - width / 2)
+    b.wall_piece(axis, fixed, centre + width / 2, hi_w)
+    cxy = [centre, _r(fixed)] if axis == "x" else [_r(fixed), centre]
+    b.gaps.append(
+        {
+            "kind": kind,
+            "center": cxy,
+            "width_m": _r(width),
+            "wall_axis": axis,
+            "rooms": [int(ra), int(rb)],
+            "fits": b.prm.fits(width),
+        }
+    )
+    along, across = width / 2 + 0.4, 1.6
+    if axis == "x":
+        b.keep.add(centre - along, fixed - across, centre + along, fixed + across)
+    else:
+        b.keep.add(fixed - across, centre - along, fixed + across, centre + along)
+
+
+def _break_wall(b: _Build, axis: str, fixed: float, lo_w: float, hi_w: float) -> None:
+    """A wall with a broken section: a low, jagged stub of random heights and debris."""
+    rng = b.rng
+    length = rng.uniform(1.0, min(2.2, hi_w - lo_w - 1.0))
+    a = rng.uniform(lo_w + 0.5, hi_w - 0.5 - length)
+    b.wall_piece(axis, fixed, lo_w, a)
+    b.wall_piece(axis, fixed, a + length, hi_w)
+    n_pieces = int(rng.integers(3, 6))
+    edges_ = np.linspace(a, a + length, n_pieces + 1)
+    for e0, e1 in zip(edges_[:-1], edges_[1:], strict=True):
+        b.wall_piece(axis, fixed, e0, e1, height=rng.uniform(0.15, 0.6), tag="broken_wall",
+                     color=COLORS["broken_wall"])
+    for _ in range(int(rng.integers(2, 5))):  # debris next to the break
+        u = rng.uniform(a, a + length)
+        off = rng.choice([-1.0, 1.0]) * rng.uniform(0.25, 0.7)
+        xy = (u, fixed + off) if axis == "x" else (fixed + off, u)
+        b.chunks.append(concrete_chunk(rng, xy, rng.uniform(0.2, 0.45)))
+
+
+def _stage_start_goal(b: _Build) -> None:
+    """Stage 3, start and goal: a spot in the start and in the goal room (or, for
+    ``start_goal="across_d_gap"``, facing each other through a d-gap, the paper's Fig. 9),
+    each kept clear of rubble by a 2 x 2 m square."""
+    prm, rng = b.prm, b.rng
+    start_xy = np.round(b.room_point(b.start_room), 3)
+    goal_xy = np.round(b.room_point(b.goal_room), 3)
+    d_gaps = [g for g in b.gaps if g["kind"] == "d_gap"]
     if prm.start_goal == "across_d_gap" and d_gaps:
         # Fig. 9: the straight line from start to goal runs through a gap only "d" fits.
         gap = d_gaps[int(rng.integers(len(d_gaps)))]
@@ -555,81 +604,85 @@ def generate_building(seed: int, **params) -> tuple[Scene, BuildingMetadata]:
         centre = np.array(gap["center"], dtype=float)
         ends = []
         for room, sign in zip(gap["rooms"], (-1.0, 1.0), strict=True):
-            x0, y0, x1, y1 = rooms[room]["bounds"]
+            x0, y0, x1, y1 = b.rooms[room]["bounds"]
             lo, hi = np.array([x0 + 0.8, y0 + 0.8]), np.array([x1 - 0.8, y1 - 0.8])
             ends.append(np.clip(centre + sign * prm.start_goal_distance_m * normal, lo, hi))
         start_xy, goal_xy = (np.round(e, 3) for e in ends)
     for xy in (start_xy, goal_xy):
-        keep.add(xy[0] - 1.0, xy[1] - 1.0, xy[0] + 1.0, xy[1] + 1.0)
+        b.keep.add(xy[0] - 1.0, xy[1] - 1.0, xy[0] + 1.0, xy[1] + 1.0)
+    b.start_xy, b.goal_xy = start_xy, goal_xy
 
-    # slabs: leaning against a wall, or flat on posts (low overhang)
-    def room_interior(room, margin):
-        i, j = rooms[room]["cell"]
-        return (xs[i] + margin, ys[j] + margin, xs[i + 1] - margin, ys[j + 1] - margin)
 
-    for k in range(prm.n_slabs):
-        room = int(rng.integers(n_rooms))
-        x0, y0, x1, y1 = room_interior(room, t / 2)
+def _stage_slabs(b: _Build) -> None:
+    """Stage 4, slabs: every other one leaning against a wall of a random room, the others
+    flat on four posts leaving a low overhang."""
+    rng, t = b.rng, b.prm.wall_thickness
+    for k in range(b.prm.n_slabs):
+        room = int(rng.integers(b.n_rooms))
+        interior = b.room_interior(room, t / 2)
         length, width, thick = rng.uniform(1.6, 2.4), rng.uniform(0.9, 1.4), 0.12
-        if k % 2 == 0:  # leaning: foot on the floor, top on a wall of this room
-            side = int(rng.integers(4))
-            top_h = rng.uniform(0.9, 1.4)
-            run = math.sqrt(max(length**2 - top_h**2, 0.25))
-            pitch = math.degrees(math.atan2(top_h, run))
-            u = rng.uniform(0.3, 0.7)
-            # the slab's long axis points away from the wall; yaw gives that direction
-            if side == 0:
-                wall_xy, yaw = (x0 + u * (x1 - x0), y0), 90.0
-            elif side == 1:
-                wall_xy, yaw = (x0 + u * (x1 - x0), y1), -90.0
-            elif side == 2:
-                wall_xy, yaw = (x0, y0 + u * (y1 - y0)), 0.0
-            else:
-                wall_xy, yaw = (x1, y0 + u * (y1 - y0)), 180.0
-            c, s = math.cos(math.radians(yaw)), math.sin(math.radians(yaw))
-            cx, cy = wall_xy[0] + c * run / 2, wall_xy[1] + s * run / 2
-            # pitch the far (foot) end down: about the slab's y axis
-            boxes.append(
-                Box(
-                    (_r(cx), _r(cy), _r(top_h / 2)),
-                    (_r(length), _r(width), thick),
-                    yaw_deg=_r(yaw),
-                    pitch_deg=_r(pitch),
-                    color=COLORS["slab"],
-                    tag="slab",
-                )
-            )
-        else:  # flat slab on four posts, underside 0.5 to 0.7 m up
-            under = rng.uniform(0.5, 0.7)
-            cx, cy = rng.uniform(x0 + 1.4, x1 - 1.4), rng.uniform(y0 + 1.4, y1 - 1.4)
-            yaw = rng.uniform(-90, 90)
-            boxes.append(
-                Box(
-                    (_r(cx), _r(cy), _r(under + thick / 2)),
-                    (_r(length), _r(width), thick),
-                    yaw_deg=_r(yaw),
-                    color=COLORS["slab"],
-                    tag="overhang_slab",
-                )
-            )
-            c, s = math.cos(math.radians(yaw)), math.sin(math.radians(yaw))
-            for fx, fy in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
-                lx, ly = fx * (length / 2 - 0.15), fy * (width / 2 - 0.15)
-                px, py = cx + c * lx - s * ly, cy + s * lx + c * ly
-                boxes.append(
-                    Box(
-                        (_r(px), _r(py), _r(under / 2)),
-                        (0.2, 0.2, _r(under)),
-                        yaw_deg=_r(yaw),
-                        color=COLORS["post"],
-                        tag="post",
-                    )
-                )
+        if k % 2 == 0:
+            _leaning_slab(b, interior, length, width, thick)
+        else:
+            _slab_on_posts(b, interior, length, width, thick)
 
-    # rubble fields
+
+def _leaning_slab(b: _Build, interior, length: float, width: float, thick: float) -> None:
+    """A slab with its foot on the floor and its top on a wall of the room ``interior``."""
+    rng = b.rng
+    x0, y0, x1, y1 = interior
+    side = int(rng.integers(4))
+    top_h = rng.uniform(0.9, 1.4)
+    run = math.sqrt(max(length**2 - top_h**2, 0.25))
+    pitch = math.degrees(math.atan2(top_h, run))
+    u = rng.uniform(0.3, 0.7)
+    # the slab's long axis points away from the wall; yaw gives that direction
+    if side == 0:
+        wall_xy, yaw = (x0 + u * (x1 - x0), y0), 90.0
+    elif side == 1:
+        wall_xy, yaw = (x0 + u * (x1 - x0), y1), -90.0
+    elif side == 2:
+        wall_xy, yaw = (x0, y0 + u * (y1 - y0)), 0.0
+    else:
+        wall_xy, yaw = (x1, y0 + u * (y1 - y0)), 180.0
+    c, s = math.cos(math.radians(yaw)), math.sin(math.radians(yaw))
+    cx, cy = wall_xy[0] + c * run / 2, wall_xy[1] + s * run / 2
+    # pitch the far (foot) end down: about the slab's y axis
+    b.boxes.append(
+        Box((_r(cx), _r(cy), _r(top_h / 2)), (_r(length), _r(width), thick), yaw_deg=_r(yaw),
+            pitch_deg=_r(pitch), color=COLORS["slab"], tag="slab")
+    )
+
+
+def _slab_on_posts(b: _Build, interior, length: float, width: float, thick: float) -> None:
+    """A flat slab on four posts, its underside 0.5 to 0.7 m up, in the room ``interior``."""
+    rng = b.rng
+    x0, y0, x1, y1 = interior
+    under = rng.uniform(0.5, 0.7)
+    cx, cy = rng.uniform(x0 + 1.4, x1 - 1.4), rng.uniform(y0 + 1.4, y1 - 1.4)
+    yaw = rng.uniform(-90, 90)
+    b.boxes.append(
+        Box((_r(cx), _r(cy), _r(under + thick / 2)), (_r(length), _r(width), thick),
+            yaw_deg=_r(yaw), color=COLORS["slab"], tag="overhang_slab")
+    )
+    c, s = math.cos(math.radians(yaw)), math.sin(math.radians(yaw))
+    for fx, fy in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
+        lx, ly = fx * (length / 2 - 0.15), fy * (width / 2 - 0.15)
+        px, py = cx + c * lx - s * ly, cy + s * lx + c * ly
+        b.boxes.append(
+            Box((_r(px), _r(py), _r(under / 2)), (0.2, 0.2, _r(under)), yaw_deg=_r(yaw),
+                color=COLORS["post"], tag="post")
+        )
+
+
+def _stage_rubble(b: _Build) -> None:
+    """Stage 5, rubble: pieces scattered normally round a field centre per room, inside the
+    shell and clear of the openings, start and goal."""
+    prm, rng, t = b.prm, b.rng, b.prm.wall_thickness
+    sx, sy = prm.extent
     n_pieces = int(round(prm.rubble_density * sx * sy))
-    n_fields = max(1, n_rooms)
-    field_centres = [room_point(r, 1.0) for r in rng.permutation(n_rooms)[:n_fields]]
+    n_fields = max(1, b.n_rooms)
+    field_centres = [b.room_point(r, 1.0) for r in rng.permutation(b.n_rooms)[:n_fields]]
     placed = 0
     tries = 0
     while placed < n_pieces and tries < 20 * n_pieces + 20:
@@ -638,48 +691,54 @@ def generate_building(seed: int, **params) -> tuple[Scene, BuildingMetadata]:
         xy = fc + rng.normal(0.0, 0.8, size=2)
         if not (t + 0.3 < xy[0] < sx - t - 0.3 and t + 0.3 < xy[1] < sy - t - 0.3):
             continue
-        kind = rng.choice(["cinder_block", "lumber", "concrete"], p=[0.35, 0.3, 0.35])
-        yaw = rng.uniform(-180, 180)
-        if kind == "concrete":
-            v, f = concrete_chunk(rng, xy, rng.uniform(0.15, 0.5))
-            if keep.hits(v[:, :2]):
-                continue
-            chunks.append((v, f))
-        else:
-            if kind == "cinder_block":
-                size = (0.41, 0.2, 0.2) if rng.random() < 0.7 else (0.2, 0.2, 0.41)
-                roll = 0.0
-            else:
-                size = (rng.uniform(0.61, 2.44), 0.1, 0.05)
-                roll = 90.0 if rng.random() < 0.3 else 0.0
-            box = Box(
-                (0.0, 0.0, 0.0),
-                tuple(_r(s) for s in size),
-                yaw_deg=_r(yaw),
-                roll_deg=roll,
-                color=COLORS[kind],
-                tag=str(kind),
-            )
-            corners = geo.box_vertices((0, 0, 0), box.size, box.rotation)
-            z = -corners[:, 2].min()
-            box.center = (_r(xy[0]), _r(xy[1]), _r(z))
-            if keep.hits(corners[:, :2] + xy):
-                continue
-            boxes.append(box)
-        placed += 1
+        if _rubble_piece(b, xy):
+            placed += 1
 
-    boundary = Boundary(height=prm.boundary_height, thickness=t)
+
+def _rubble_piece(b: _Build, xy: np.ndarray) -> bool:
+    """One random piece of rubble at ``xy``: False (nothing added) when it would reach into
+    a kept-clear area."""
+    rng = b.rng
+    kind = rng.choice(["cinder_block", "lumber", "concrete"], p=[0.35, 0.3, 0.35])
+    yaw = rng.uniform(-180, 180)
+    if kind == "concrete":
+        v, f = concrete_chunk(rng, xy, rng.uniform(0.15, 0.5))
+        if b.keep.hits(v[:, :2]):
+            return False
+        b.chunks.append((v, f))
+        return True
+    if kind == "cinder_block":
+        size = (0.41, 0.2, 0.2) if rng.random() < 0.7 else (0.2, 0.2, 0.41)
+        roll = 0.0
+    else:
+        size = (rng.uniform(0.61, 2.44), 0.1, 0.05)
+        roll = 90.0 if rng.random() < 0.3 else 0.0
+    box = Box((0.0, 0.0, 0.0), tuple(_r(s) for s in size), yaw_deg=_r(yaw), roll_deg=roll,
+              color=COLORS[kind], tag=str(kind))
+    corners = geo.box_vertices((0, 0, 0), box.size, box.rotation)
+    z = -corners[:, 2].min()
+    box.center = (_r(xy[0]), _r(xy[1]), _r(z))
+    if b.keep.hits(corners[:, :2] + xy):
+        return False
+    b.boxes.append(box)
+    return True
+
+
+def _assemble(b: _Build, seed: int) -> Scene:
+    """The scene of the building: shell, walls, boxes and the rubble chunks as one mesh."""
+    prm = b.prm
     scene = Scene(
         name=prm.name or f"collapsed-building-{int(seed)}",
-        size=(sx, sy),
-        boundary=boundary,
-        walls=walls,
-        boxes=boxes,
+        size=tuple(prm.extent),
+        boundary=Boundary(height=prm.boundary_height, thickness=prm.wall_thickness),
+        walls=b.walls,
+        boxes=b.boxes,
         description=f"collapsed building, seed {int(seed)} (amoeba-bullet scene generate)",
     )
-    if chunks:
+    if b.chunks:
         import trimesh
 
+        chunks = b.chunks
         offs = np.cumsum([0] + [len(v) for v, _ in chunks[:-1]])
         mesh = trimesh.Trimesh(
             np.concatenate([v for v, _ in chunks]),
@@ -691,8 +750,14 @@ def generate_building(seed: int, **params) -> tuple[Scene, BuildingMetadata]:
                      obstacles="hull")
         )
         scene.meshes[0].chunks = chunks
+    return scene
 
-    # reachability on the body-band grid
+
+def _stage_checks(b: _Build, scene: Scene, seed: int) -> tuple[list[str], np.ndarray]:
+    """Stage 6, checks on the body-band grid: a start T can stand at and a goal some
+    configuration reaches (moved within their rooms, then any room, when not), and each
+    gap's ``fits_on_grid``. Sets the scene's start and goal; returns (reachable_by, grid)."""
+    prm, rng = b.prm, b.rng
     res = prm.grid_resolution_m
     grid, _, _ = scene.occupancy_grid(res, DEFAULT_Z_BAND)
 
@@ -703,6 +768,7 @@ def generate_building(seed: int, **params) -> tuple[Scene, BuildingMetadata]:
         name: ~dilate(grid, (fp[1] / 2) / res)
         for name, fp in (("T", prm.footprint_T_m), ("d", prm.footprint_d_m))
     }
+    start_xy, goal_xy = b.start_xy, b.goal_xy
     reach = {name: flood_fill(free[name], cell(start_xy)) for name in free}
     reachable_by: list[str] = []
     for attempt in range(60):
@@ -711,37 +777,59 @@ def generate_building(seed: int, **params) -> tuple[Scene, BuildingMetadata]:
         if reachable_by and reach["T"][cell(start_xy)]:
             break
         # move the goal (later attempts: any room), then the start if T cannot stand there
-        room = goal_room if attempt < 20 else int(rng.integers(n_rooms))
-        goal_xy = np.round(room_point(room, 0.8), 3)
+        room = b.goal_room if attempt < 20 else int(rng.integers(b.n_rooms))
+        goal_xy = np.round(b.room_point(room, 0.8), 3)
         if not reach["T"][cell(start_xy)]:
-            start_xy = np.round(room_point(start_room, 0.8), 3)
+            start_xy = np.round(b.room_point(b.start_room, 0.8), 3)
             reach = {name: flood_fill(free[name], cell(start_xy)) for name in free}
     else:
         raise RuntimeError(f"seed {seed}: found no start/goal pair that some configuration reaches")
     scene.start = Pose2D((float(start_xy[0]), float(start_xy[1])), 0.0)
     scene.goal = Pose2D((float(goal_xy[0]), float(goal_xy[1])), 0.0)
-    for gap in gaps:  # check the declared fits on the grid: a free cell at the gap centre
+    for gap in b.gaps:  # check the declared fits on the grid: a free cell at the gap centre
         j, i = cell(gap["center"])
         gap["fits_on_grid"] = [n for n in ("T", "d") if free[n][j, i]]
+    return reachable_by, grid
 
+
+def generate_building(seed: int, **params) -> tuple[Scene, BuildingMetadata]:
+    """Generate a collapsed building from ``seed`` and :class:`BuildingParams` fields.
+
+    The stages, in the order they draw from the seeded generator: rooms, doorways and gaps
+    (which wall gets which opening, then the walls with their openings cut), start and
+    goal, slabs, rubble, checks (reachability on the body-band grid).
+
+    Returns ``(scene, metadata)``; the scene's rubble chunks are an in-memory mesh item
+    (``file="rubble.obj"``) that :func:`write_building` writes. Raises UserInputError on bad
+    parameters, RuntimeError if no reachable start/goal pair is found.
+    """
+    prm = _check_params(seed, params)
+    b = _stage_rooms(prm, np.random.default_rng(int(seed)))
+    _stage_openings(b)
+    _stage_walls(b)
+    _stage_start_goal(b)
+    _stage_slabs(b)
+    _stage_rubble(b)
+    scene = _assemble(b, seed)
+    reachable_by, grid = _stage_checks(b, scene, seed)
     meta = BuildingMetadata(
         seed=int(seed),
         params=_jsonable(asdict(prm)),
         start=scene.start.to_dict(),
         goal=scene.goal.to_dict(),
-        gaps=gaps,
+        gaps=b.gaps,
         reachable_by=reachable_by,
-        rooms=rooms,
+        rooms=b.rooms,
         thresholds={
             "d_gap_m": [_r(v) for v in prm.d_gap_range()],
             "narrow_m": [_r(v) for v in prm.narrow_range()],
             "doorway_m": [_r(v) for v in prm.doorway_range()],
         },
-        grid_resolution_m=res,
+        grid_resolution_m=prm.grid_resolution_m,
         grid=grid,
     )
-    meta.d_only_rooms = sorted(int(r) for r in d_only)
-    meta.openings = openings
+    meta.d_only_rooms = sorted(int(r) for r in b.d_only)
+    meta.openings = b.openings
     return scene, meta
 
 
