@@ -164,8 +164,11 @@ def test_the_readme_scene_file_example_loads_and_runs(tmp_path):
     readme = (Path(__file__).parent.parent / "README.md").read_text()
     block = readme.split("### Scene files", 1)[1].split("```yaml", 1)[1].split("```", 1)[0]
     trimesh.creation.box((0.6, 0.6, 0.4)).export(tmp_path / "rubble.obj")
+    # a 0.5 m cube in inches, centred on its origin: floor: auto stands it on the floor
+    trimesh.creation.box((19.7, 19.7, 19.7)).export(tmp_path / "ruin.obj")
     (tmp_path / "my-scene.yaml").write_text(block)
     scene = load_scene_file(tmp_path / "my-scene.yaml")
     assert scene.generator and scene.meshes and scene.walls and scene.boxes
+    assert scene.meshes[1].world_vertices()[:, 2].min() == pytest.approx(0.0)  # floor: auto
     with Simulation(tmp_path / "my-scene.yaml", engine="planar", max_decisions=1) as sim:
         sim.run()

@@ -25,8 +25,11 @@ from amoeba_bullet.scene.model import (
 )
 from amoeba_bullet.scene.presets import PRESET_DIR, preset_names, resolve_scene
 
+# the generator registers itself for scene files' ``generator:`` key (model never imports it)
+from amoeba_bullet.scene import generator as _generator  # noqa: E402, F401  isort: skip
 
-def __getattr__(name):  # lazy: pybullet and the generator are only imported when used
+
+def __getattr__(name):  # lazy: pybullet is only imported when used
     if name in ("load_into_bullet", "SceneHandle"):
         from amoeba_bullet.scene import bullet
 

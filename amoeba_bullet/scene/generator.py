@@ -37,12 +37,27 @@ import json
 import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from amoeba_bullet.errors import UserInputError
 from amoeba_bullet.scene import geometry as geo
-from amoeba_bullet.scene.model import DEFAULT_Z_BAND, Boundary, Box, MeshItem, Pose2D, Scene, Wall
+from amoeba_bullet.scene.model import (
+    DEFAULT_Z_BAND,
+    GENERATORS,
+    Boundary,
+    Box,
+    MeshItem,
+    Pose2D,
+    Scene,
+    Wall,
+    _fail,
+    _mapping,
+    _number,
+    _text,
+    _vector,
+)
 
 COLORS = {
     "wall": (0.72, 0.68, 0.62),
@@ -869,3 +884,74 @@ def write_building(scene: Scene, meta: BuildingMetadata, out_dir, png: bool = Tr
             scene, out / "topdown.png", meta=md, grid=meta.grid, resolution_m=meta.grid_resolution_m
         )
     return files
+
+
+# ------------------------------------------------------------------------------ scene files
+def generator_keys() -> tuple[str, ...]:
+    """The keys a scene file's ``generator:`` mapping may have."""
+    return ("kind", "seed", *BuildingParams.__dataclass_fields__.keys())
+
+
+def _check_value(key: str, value: Any) -> None:
+    """Check the type of generator parameter ``key`` against its default in
+    :class:`BuildingParams` (the generator checks ranges)."""
+    if key not in BuildingParams.__dataclass_fields__:
+        return  # the generator reports unknown parameters
+    default = BuildingParams.__dataclass_fields__[key].default
+    where = f"generator.{key}"
+
+    def integer(v: Any) -> bool:
+        return isinstance(v, int) and not isinstance(v, bool)
+
+    if isinstance(default, tuple):
+        if all(integer(v) for v in default):
+            if not (
+                isinstance(value, (list, tuple))
+                and len(value) == len(default)
+                and all(integer(v) for v in value)
+            ):
+                raise _fail(where, f"a list of {len(default)} integers", value)
+        else:
+            _vector(value, where, len(default))
+    elif isinstance(default, str):
+        _text(value, where)
+    elif integer(default):
+        if not integer(value):
+            raise _fail(where, "an integer", value)
+    elif isinstance(default, float):
+        _number(value, where)
+
+
+def expand_scene_generator(scene: Scene, spec: Any) -> None:
+    """Check a scene file's ``generator:`` mapping ``spec`` and add its building to
+    ``scene`` (``scene.generated``; start, goal and boundary where the file gives none).
+    UserInputError names the key, e.g. ``generator.rooms``."""
+    scene.generator = dict(_mapping(spec, "generator", generator_keys(), ("seed",)))
+    params = dict(scene.generator)
+    kind = params.pop("kind", "collapsed_building")
+    if kind != "collapsed_building":
+        raise _fail("generator.kind", "'collapsed_building'", kind)
+    seed = params.pop("seed")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise _fail("generator.seed", "an integer >= 0", seed)
+    for key, value in params.items():
+        _check_value(key, value)
+    params.setdefault("extent", list(scene.size))
+    try:
+        generated, _ = generate_building(seed, **params)
+    except UserInputError as exc:  # named by its parameter: "rooms: expected ..."
+        key, _, rest = str(exc).partition(": ")
+        named = key in generator_keys() and rest
+        raise UserInputError(f"generator.{exc}" if named else f"generator: {exc}") from exc
+    except (TypeError, ValueError) as exc:
+        raise UserInputError(f"generator: bad parameter: {exc}") from exc
+    scene.generated = generated
+    if scene.start is None:
+        scene.start = generated.start
+    if scene.goal is None:
+        scene.goal = generated.goal
+    if scene.boundary is None:
+        scene.boundary = generated.boundary
+
+
+GENERATORS["collapsed_building"] = expand_scene_generator

@@ -464,6 +464,14 @@ class Solid:
 
 
 # --------------------------------------------------------------------------- the scene
+#: What expands a scene file's ``generator:`` mapping, by ``kind``: a function
+#: ``expand(scene, spec)`` that checks ``spec``, sets ``scene.generator`` and
+#: ``scene.generated`` (and start, goal, boundary when the file has none). Registered by
+#: :mod:`amoeba_bullet.scene.generator` (imported with the package), so this module never
+#: imports the generator.
+GENERATORS: dict[str, Any] = {}
+DEFAULT_GENERATOR = "collapsed_building"
+
 SCENE_KEYS = (
     "name",
     "description",
@@ -540,10 +548,10 @@ class Scene:
             MeshItem.parse(v, f"meshes[{i}]", base_dir) for i, v in enumerate(items)
         )
         if d.get("generator") is not None:
-            scene.generator = dict(
-                _mapping(d["generator"], "generator", _generator_keys(), ("seed",))
-            )
-            scene._expand_generator()
+            spec = d["generator"]
+            kind = spec.get("kind", DEFAULT_GENERATOR) if isinstance(spec, dict) else None
+            # an unknown kind goes to the default generator, whose checks name it
+            GENERATORS.get(kind, GENERATORS[DEFAULT_GENERATOR])(scene, spec)
         if scene.start is None or scene.goal is None:
             raise UserInputError(
                 f"{'start' if scene.start is None else 'goal'}: missing key "
@@ -551,35 +559,6 @@ class Scene:
             )
         scene.validate()
         return scene
-
-    def _expand_generator(self) -> None:
-        from amoeba_bullet.scene.generator import generate_building
-
-        params = dict(self.generator or {})
-        kind = params.pop("kind", "collapsed_building")
-        if kind != "collapsed_building":
-            raise _fail("generator.kind", "'collapsed_building'", kind)
-        seed = params.pop("seed")
-        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-            raise _fail("generator.seed", "an integer >= 0", seed)
-        for key, value in params.items():
-            _generator_value(key, value)
-        params.setdefault("extent", list(self.size))
-        try:
-            generated, meta = generate_building(seed, **params)
-        except UserInputError as exc:  # named by its parameter: "rooms: expected ..."
-            key, _, rest = str(exc).partition(": ")
-            named = key in _generator_keys() and rest
-            raise UserInputError(f"generator.{exc}" if named else f"generator: {exc}") from exc
-        except (TypeError, ValueError) as exc:
-            raise UserInputError(f"generator: bad parameter: {exc}") from exc
-        self.generated = generated
-        if self.start is None:
-            self.start = generated.start
-        if self.goal is None:
-            self.goal = generated.goal
-        if self.boundary is None:
-            self.boundary = generated.boundary
 
     def to_dict(self, save_dir: Path) -> dict:
         out: dict = {"name": self.name}
@@ -757,44 +736,6 @@ def _mesh_solids(item: MeshItem) -> list[Solid]:
         out.append(Solid("mesh", verts[used], geo.mesh_edges(local), color, item.tag,
                          faces=local, friction=friction, is_floor=item.is_floor))
     return out
-
-
-def _generator_keys() -> tuple[str, ...]:
-    from amoeba_bullet.scene.generator import BuildingParams
-
-    return ("kind", "seed", *BuildingParams.__dataclass_fields__.keys())
-
-
-def _generator_value(key: str, value: Any) -> None:
-    """Check the type of generator parameter ``key`` against its default in
-    :class:`~amoeba_bullet.scene.generator.BuildingParams` (the generator checks ranges)."""
-    from amoeba_bullet.scene.generator import BuildingParams
-
-    if key not in BuildingParams.__dataclass_fields__:
-        return  # the generator reports unknown parameters
-    default = BuildingParams.__dataclass_fields__[key].default
-    where = f"generator.{key}"
-
-    def integer(v: Any) -> bool:
-        return isinstance(v, int) and not isinstance(v, bool)
-
-    if isinstance(default, tuple):
-        if all(integer(v) for v in default):
-            if not (
-                isinstance(value, (list, tuple))
-                and len(value) == len(default)
-                and all(integer(v) for v in value)
-            ):
-                raise _fail(where, f"a list of {len(default)} integers", value)
-        else:
-            _vector(value, where, len(default))
-    elif isinstance(default, str):
-        _text(value, where)
-    elif integer(default):
-        if not integer(value):
-            raise _fail(where, "an integer", value)
-    elif isinstance(default, float):
-        _number(value, where)
 
 
 def load_scene_file(path: str | os.PathLike) -> Scene:
