@@ -7,17 +7,26 @@ from pathlib import Path
 
 import numpy as np
 
+#: The chase camera shows only what lies within this distance (m) of the robot in front of
+#: it: nearer things (the walls and roofs of a building between the camera and the robot)
+#: are cut away by the camera's near clipping plane.
+CUTAWAY_M = 2.0
+
 
 def render_frame(client: int, target_xyz, yaw_deg: float, width: int = 320, height: int = 240,
-                 distance: float = 4.5, pitch_deg: float = -35.0) -> np.ndarray:
+                 distance: float = 4.5, pitch_deg: float = -35.0,
+                 cutaway_m: float | None = None) -> np.ndarray:
     """An RGB image (height, width, 3) uint8 from a camera looking at ``target_xyz`` (m),
-    rendered with PyBullet's TinyRenderer (works without a display or GPU)."""
+    rendered with PyBullet's TinyRenderer (works without a display or GPU). ``cutaway_m``:
+    leave out everything nearer the camera than ``distance - cutaway_m`` (so walls between
+    the camera and the target are not drawn); None draws everything."""
     import pybullet as p
 
+    near = 0.05 if cutaway_m is None else max(0.05, distance - cutaway_m)
     view = p.computeViewMatrixFromYawPitchRoll(
         cameraTargetPosition=list(target_xyz), distance=distance, yaw=yaw_deg,
         pitch=pitch_deg, roll=0, upAxisIndex=2, physicsClientId=client)
-    proj = p.computeProjectionMatrixFOV(fov=60, aspect=width / height, nearVal=0.05,
+    proj = p.computeProjectionMatrixFOV(fov=60, aspect=width / height, nearVal=near,
                                         farVal=40.0, physicsClientId=client)
     _, _, rgba, _, _ = p.getCameraImage(width, height, view, proj,
                                         renderer=p.ER_TINY_RENDERER, physicsClientId=client)
@@ -26,7 +35,9 @@ def render_frame(client: int, target_xyz, yaw_deg: float, width: int = 320, heig
 
 class GifRecorder:
     """Collects a frame every ``every_s`` simulated seconds of a Simulation (bullet engine:
-    a chase-camera render; either engine: the top-down view so far) and writes a GIF."""
+    a chase-camera render with what stands between camera and robot cut away, so it sees
+    the robot inside a building; either engine: the top-down view so far) and writes a
+    GIF."""
 
     def __init__(self, sim, every_s: float = 1.5, size: tuple[int, int] = (320, 240)) -> None:
         self.sim = sim
@@ -44,7 +55,7 @@ class GifRecorder:
         self._next_t = t + self.every_s
         x, y, yaw = robot.pose()
         img = render_frame(self.sim.world.client, (x, y, 0.2), math.degrees(yaw) - 90,
-                           *self.size)
+                           *self.size, cutaway_m=CUTAWAY_M)
         self.frames.append((img, len(self.sim.trajectory)))
 
     def write(self, path: Path, fps: float = 8.0) -> Path:

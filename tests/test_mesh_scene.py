@@ -225,6 +225,30 @@ def test_a_room_is_free_in_the_physics_too(client, tmp_path):
     assert hit[0] >= 0 and hit[3][0] == pytest.approx(4.4, abs=0.01)  # the inner wall
 
 
+def test_the_chase_camera_sees_the_robot_inside_walls(client):
+    """A red block ringed by 3 m walls 2.5 m away: the camera outside the ring sees only
+    wall, unless what is between it and the block is cut away."""
+    from amoeba_bullet.animation import CUTAWAY_M, render_frame
+
+    for cx, cy, hx, hy in [(2.5, 0, 0.1, 2.6), (-2.5, 0, 0.1, 2.6), (0, 2.5, 2.6, 0.1),
+                           (0, -2.5, 2.6, 0.1)]:
+        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=[hx, hy, 1.5],
+                                     physicsClientId=client)
+        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=[hx, hy, 1.5],
+                                  rgbaColor=[0.7, 0.7, 0.7, 1], physicsClientId=client)
+        p.createMultiBody(0, col, vis, basePosition=[cx, cy, 1.5], physicsClientId=client)
+    vis = p.createVisualShape(p.GEOM_BOX, halfExtents=[0.4, 0.4, 0.2], rgbaColor=[1, 0, 0, 1],
+                              physicsClientId=client)
+    p.createMultiBody(0, -1, vis, basePosition=[0, 0, 0.2], physicsClientId=client)
+
+    def red(img):
+        return int(np.sum((img[:, :, 0] > 200) & (img[:, :, 1] < 60) & (img[:, :, 2] < 60)))
+
+    for yaw in (0.0, 90.0):
+        assert red(render_frame(client, (0, 0, 0.2), yaw)) == 0
+        assert red(render_frame(client, (0, 0, 0.2), yaw, cutaway_m=CUTAWAY_M)) > 500
+
+
 # ------------------------------------------------------------------ loading once, errors
 @pytest.mark.slow
 def test_mesh_is_read_once_and_obstacles_computed_once(tmp_path, monkeypatch):
