@@ -193,7 +193,7 @@ def test_mesh_floor_friction_and_floor_bodies(client, tmp_path):
     building_mesh().export(tmp_path / "b.obj")
     scene = scene_yaml(tmp_path, "b.obj", ", friction: 0.8, is_floor: true")
     handle = load_into_bullet(client, scene)
-    assert handle.floor_ids and handle.floor_id in handle.floor_ids
+    assert handle.floor_ids and handle.floor_id in handle.floor_ids and not handle.floor_box
     assert not set(handle.floor_ids) & set(handle.body_ids)
     for body in handle.all_ids:  # no floor box: every body is a part of the mesh
         assert p.getDynamicsInfo(body, -1, physicsClientId=client)[1] == pytest.approx(0.8)

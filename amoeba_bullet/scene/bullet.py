@@ -50,7 +50,9 @@ class SceneHandle:
     ``floor_id`` is the floor box (or, when a mesh is the floor, the first of its floor
     bodies), ``floor_ids`` every floor body (contacts with them are the robot standing, not
     touching the scene), ``body_ids`` every static obstacle body, ``tags`` the scene tag of
-    each obstacle body (same order), ``collision`` the mesh collision mode.
+    each obstacle body (same order), ``collision`` the mesh collision mode, ``floor_box``
+    whether ``floor_id`` is the floor box (False: a mesh is the floor, and its friction is
+    the mesh's own).
     """
 
     client_id: int
@@ -59,6 +61,7 @@ class SceneHandle:
     tags: list[str] = field(default_factory=list)
     collision: str = "concave"
     floor_ids: list[int] = field(default_factory=list)
+    floor_box: bool = True
 
     @property
     def all_ids(self) -> list[int]:
@@ -143,8 +146,9 @@ def load_into_bullet(client_id: int, scene: Scene, collision: str = "concave") -
             f"collision: expected one of {', '.join(COLLISION_MODES)} (got {collision!r})"
         )
     solids = scene.solids()
-    handle = SceneHandle(client_id, -1, collision=collision)
-    if not any(s.is_floor for s in solids):
+    handle = SceneHandle(client_id, -1, collision=collision,
+                         floor_box=not any(s.is_floor for s in solids))
+    if handle.floor_box:
         handle.floor_id = _add_floor_box(client_id, scene.size)
         handle.floor_ids.append(handle.floor_id)
     concave_groups: dict[tuple, list[Solid]] = {}
