@@ -69,9 +69,11 @@ class BulletContext:
         self.world = World(gui=gui, floor=False)
         self.handle = load_into_bullet(self.world.client, scene)
         self.world.floor_id = self.handle.floor_id
-        p.changeDynamics(self.handle.floor_id, -1,
-                         lateralFriction=self.world.params.floor_friction,
-                         physicsClientId=self.world.client)
+        self.world.floor_ids = frozenset(self.handle.floor_ids)
+        if self.handle.floor_box:  # a mesh that is the floor keeps its own friction
+            p.changeDynamics(self.handle.floor_id, -1,
+                             lateralFriction=self.world.params.floor_friction,
+                             physicsClientId=self.world.client)
         self.robot = Robot(self.world, start[:2], start[2], configuration,
                            catalogue=catalogue or default_catalogue())
         self.world.step(SETTLE_STEPS)

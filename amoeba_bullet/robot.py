@@ -554,9 +554,10 @@ class Robot:
     def _scene_contacts(self, min_force_n: float = 0.0) -> set[int]:
         """Bodies other than the robot and the floor touching the robot with a normal force
         above ``min_force_n`` (N)."""
+        floors = self.world.floor_ids or (self.world.floor_id,)
         return {
             c[2] for c in p.getContactPoints(bodyA=self.body, physicsClientId=self.cid)
-            if c[2] not in (self.body, self.world.floor_id) and c[9] > min_force_n
+            if c[2] != self.body and c[2] not in floors and c[9] > min_force_n
         }
 
     def _blocked_reason(self, touched: set[int]) -> str:

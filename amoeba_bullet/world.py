@@ -69,8 +69,10 @@ class World:
         if self.gui:
             p.configureDebugVisualizer(p.COV_ENABLE_GUI, 0, physicsClientId=cid)
         self.floor_id = -1
+        self.floor_ids: frozenset[int] = frozenset()  # every floor body (a mesh floor: many)
         if floor:
             self.floor_id = p.loadURDF("plane.urdf", physicsClientId=cid)
+            self.floor_ids = frozenset((self.floor_id,))
             p.changeDynamics(self.floor_id, -1, lateralFriction=self.params.floor_friction,
                              physicsClientId=cid)
         self.sim_time_s = 0.0
