@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 OUT    ?= out/demo
 PYTEST_ARGS ?=
 
-.PHONY: demo test test-quick lint bench notebooks clean-venv
+.PHONY: demo test test-quick lint bench notebooks book clean-venv
 
 $(STAMP): pyproject.toml setup.py amoeba_bullet/_raycast.c
 	PYTHON=$(PYTHON) bash scripts/system-deps.sh
@@ -32,8 +32,13 @@ lint: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py
 
+# write every notebooks/NN_*.ipynb from its .py, execute it and store its outputs
 notebooks: $(STAMP)
-	cd notebooks && ../$(BIN)/jupytext --update --to ipynb 0*.py
+	$(BIN)/python notebooks/book.py execute
+
+# the book: READMEs + executed notebooks as a static site in out/book/site (mkdocs)
+book: $(STAMP)
+	$(BIN)/python notebooks/book.py build --out out/book
 
 clean-venv:
 	rm -rf $(VENV)

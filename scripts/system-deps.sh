@@ -6,7 +6,9 @@
 #   scanner makes the same steps in numpy; one test then fails, naming the module);
 # - checks: urdfdom's check_urdf, PCL's point-cloud tools, CloudCompare (its command line
 #   reads the exported PLY) and libusb (open3d links it; the pip package libusb-package is
-#   the fallback); the tests that use them are skipped without them.
+#   the fallback); the tests that use them are skipped without them;
+# - browser (optional): chromium, the headless browser the book's test screenshots a page with;
+# - display (optional): xvfb, the virtual display the classroom demo's GUI test runs under.
 # Each group is its own apt-get call, so a package one machine lacks does not keep the other.
 set -u
 py="${PYTHON:-python3}"
@@ -23,7 +25,13 @@ command -v check_urdf >/dev/null 2>&1 || checks+=(liburdfdom-tools)
 command -v pcl_pcd2ply >/dev/null 2>&1 || checks+=(pcl-tools)
 command -v CloudCompare >/dev/null 2>&1 || checks+=(cloudcompare)
 ldconfig -p 2>/dev/null | grep -q 'libusb-1.0.so.0' || checks+=(libusb-1.0-0)
-[ ${#build[@]} -eq 0 ] && [ ${#checks[@]} -eq 0 ] && exit 0
+browser=()
+command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1 \
+  || browser+=(chromium)
+display=()
+command -v xvfb-run >/dev/null 2>&1 || display+=(xvfb)
+[ ${#build[@]} -eq 0 ] && [ ${#checks[@]} -eq 0 ] && [ ${#browser[@]} -eq 0 ] \
+  && [ ${#display[@]} -eq 0 ] && exit 0
 
 install() {  # install GROUP-NAME "what it is for" PACKAGES...
   local group=$1 why=$2
@@ -44,4 +52,6 @@ fi
 install build "without them the scanner's C module is not built" "${build[@]}"
 install checks "without them the URDF and point-cloud interoperability tests are skipped" \
   "${checks[@]}"
+install browser "without it the book's browser test is skipped" "${browser[@]}"
+install display "without it the classroom demo's GUI test is skipped" "${display[@]}"
 exit 0

@@ -1,52 +1,125 @@
-"""The tutorial notebooks: each executes headless, and each committed .ipynb matches its .py.
+"""The tutorial notebooks: each executes headless in time, shows a picture, checks its
+exercises, and each committed .ipynb matches its .py and holds its outputs.
 
 The jupytext "py:percent" files in notebooks/ are the source; the .ipynb next to them are
-generated with ``jupytext --to ipynb`` and committed without outputs.
+written and executed by ``make notebooks`` (notebooks/book.py) and committed with outputs.
+
+Exercises: a notebook defines ``check_<name>(answer)`` functions (None = not answered yet,
+a wrong answer raises AssertionError); each has a solution cell tagged ``solution`` that
+runs the check, and the same code in a collapsible ``<details>`` block. The execution test
+runs the solutions (they must pass) and then every check with a wrong answer from WRONG
+(it must fail).
 """
 
+import re
+import time
 from pathlib import Path
 
 import pytest
 
 jupytext = pytest.importorskip("jupytext")
 nbclient = pytest.importorskip("nbclient")
+nbformat = pytest.importorskip("nbformat")
 
 NOTEBOOK_DIR = Path(__file__).resolve().parents[1] / "notebooks"
 NOTEBOOKS = sorted(NOTEBOOK_DIR.glob("[0-9][0-9]_*.py"))
-TIMEOUT_S = 180  # per cell
+CELL_TIMEOUT_S = 180
+NOTEBOOK_BUDGET_S = 60.0
+"""Wall time one notebook may take to execute (the issue's limit; all together 6 min)."""
+
+# A wrong answer for every exercise check (Python expressions, evaluated in the kernel).
+WRONG = {
+    "check_d_width": "1.08",
+    "check_widest": "'T'",
+    "check_reconfiguration_time": "2.0",
+    "check_free_cells": "0",
+    "check_planar_points": "10",
+    "check_step_length": "1.0",
+    "check_survivors": "-1",
+    "check_region": "(1.0, 1.0)",
+    "check_success_rate": "0.0",
+    "check_shorter": "'fixed'",
+    "check_planner_status": "'timeout'",
+    "check_straight_length": "1.0",
+}
+CHECK_DEF = re.compile(r"^def (check_\w+)\(", re.M)
+CHECK_CALL = re.compile(r"\b(check_\w+)\(")
 
 
 def _ids(paths):
     return [p.stem for p in paths]
 
 
+def _code(nb):
+    return [c for c in nb.cells if c.cell_type == "code"]
+
+
+def _checks(nb):
+    return [name for c in _code(nb) for name in CHECK_DEF.findall(c.source)]
+
+
 def test_notebooks_exist():
-    assert len(NOTEBOOKS) >= 4, f"expected the four tutorial notebooks in {NOTEBOOK_DIR}"
+    assert len(NOTEBOOKS) >= 5, f"expected the tutorial notebooks in {NOTEBOOK_DIR}"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids(NOTEBOOKS))
+def test_exercises_have_checks_and_solutions(path):
+    nb = jupytext.read(path)
+    checks = _checks(nb)
+    assert 2 <= len(checks) <= 3, f"{path.name}: {len(checks)} exercise checks, expected 2-3"
+    solutions = [c for c in _code(nb) if "solution" in c.metadata.get("tags", [])]
+    solved = {name for c in solutions for name in CHECK_CALL.findall(c.source)}
+    assert solved == set(checks), f"{path.name}: checks {checks}, solved {sorted(solved)}"
+    details = [c.source for c in nb.cells if c.cell_type == "markdown"
+               and "<details>" in c.source]
+    for cell in solutions:  # the collapsible text shows the code the solution cell runs
+        body = "\n".join(line for line in cell.source.splitlines()
+                         if not CHECK_CALL.search(line)).strip()
+        assert any(body in text for text in details), (
+            f"{path.name}: no <details> block shows the solution\n{body}")
+    missing = [name for name in checks if name not in WRONG]
+    assert not missing, f"give a wrong answer for {missing} in WRONG"
+
+
+def _wrong_answer_cell(checks):
+    lines = ["_accepted = []"]
+    for name in checks:
+        lines += ["try:", f"    {name}({WRONG[name]})", f"    _accepted.append({name!r})",
+                  "except AssertionError:", "    pass"]
+    lines.append("assert not _accepted, f'wrong answers accepted by {_accepted}'")
+    return nbformat.v4.new_code_cell("\n".join(lines))
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids(NOTEBOOKS))
-def test_notebook_executes(path, tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)  # anything a notebook writes by mistake lands here
+def test_notebook_executes(path, tmp_path):
     nb = jupytext.read(path)
-    client = nbclient.NotebookClient(nb, timeout=TIMEOUT_S, kernel_name="python3",
-                                     resources={"metadata": {"path": str(tmp_path)}})
-    client.execute()
-    errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])
-              if o.get("output_type") == "error"]
-    assert not errors
+    nb.cells.append(_wrong_answer_cell(_checks(nb)))
+    client = nbclient.NotebookClient(nb, timeout=CELL_TIMEOUT_S, kernel_name="python3",
+                                     resources={"metadata": {"path": str(NOTEBOOK_DIR)}})
+    t0 = time.perf_counter()
+    client.execute()  # raises CellExecutionError, naming the cell, on any error
+    elapsed = time.perf_counter() - t0
+    assert elapsed < NOTEBOOK_BUDGET_S, f"{path.name} took {elapsed:.0f} s"
+    outputs = [o for c in _code(nb) for o in c.get("outputs", [])]
+    assert any("image/png" in o.get("data", {}) or "image/gif" in o.get("data", {})
+               for o in outputs), f"{path.name} shows no image"
+    texts = "".join(o.get("text", "") for o in outputs)
+    for name in _checks(nb):
+        assert f"{name}: correct" in texts, f"the solution of {name} did not pass"
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids(NOTEBOOKS))
-def test_ipynb_matches_source(path):
+def test_ipynb_matches_source_and_is_executed(path):
     ipynb = path.with_suffix(".ipynb")
-    assert ipynb.is_file(), f"{ipynb.name} is missing: run jupytext --to ipynb {path.name}"
+    assert ipynb.is_file(), f"{ipynb.name} is missing: run make notebooks"
     source = jupytext.read(path)
-    committed = jupytext.read(ipynb)
+    committed = nbformat.read(ipynb, as_version=4)
     got = [(c.cell_type, c.source) for c in committed.cells]
     want = [(c.cell_type, c.source) for c in source.cells]
-    assert got == want, f"{ipynb.name} is out of date: run jupytext --to ipynb {path.name}"
-    for cell in committed.cells:
-        if cell.cell_type == "code":
-            assert not cell.get("outputs"), f"{ipynb.name} was committed with outputs"
-            assert cell.get("execution_count") is None
+    assert got == want, f"{ipynb.name} is out of date: run make notebooks"
+    code = _code(committed)
+    assert all(c.get("execution_count") for c in code), (
+        f"{ipynb.name} was not executed in full: run make notebooks")
+    errors = [o for c in code for o in c.get("outputs", []) if o.get("output_type") == "error"]
+    assert not errors, f"{ipynb.name} was committed with an error output"

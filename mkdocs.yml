@@ -1,0 +1,33 @@
+# The book: the READMEs and the executed tutorial notebooks as a static site.
+# Build it with `make book` (notebooks/book.py stages the pages into out/book/src and sets
+# AMOEBA_BOOK_SRC); the notebooks are rendered from their stored outputs, not re-executed.
+site_name: amoeba-bullet
+site_description: AMOEBA-I, shape-shifting path planning, in PyBullet - the course
+docs_dir: !ENV [AMOEBA_BOOK_SRC, out/book/src]
+site_dir: out/book/site
+use_directory_urls: false
+theme:
+  name: material
+  font: false        # no web fonts: the book builds and reads offline
+  features:
+    - navigation.sections
+nav:
+  - Home: index.md
+  - Course:
+      - Overview: notebooks/index.md
+      - 1. Robot and configurations: notebooks/01_robot_and_configurations.ipynb
+      - 2. Scene, scanner, point clouds: notebooks/02_scene_scanner_pointcloud.ipynb
+      - 3. The planning method: notebooks/03_the_planning_method.ipynb
+      - 4. Simulation and comparison: notebooks/04_simulation_and_comparison.ipynb
+  - Planner package: planner.md
+markdown_extensions:
+  - pymdownx.arithmatex:
+      generic: true
+  - md_in_html
+plugins:
+  - mkdocs-jupyter:
+      execute: false
+      include_source: true
+      remove_tag_config:
+        remove_input_tags:
+          - hide-input
