@@ -18,7 +18,9 @@ nav:
       - 1. Robot and configurations: notebooks/01_robot_and_configurations.ipynb
       - 2. Scene, scanner, point clouds: notebooks/02_scene_scanner_pointcloud.ipynb
       - 3. The planning method: notebooks/03_the_planning_method.ipynb
-      - 4. Simulation and comparison: notebooks/04_simulation_and_comparison.ipynb
+      - 4. Simulation, oracle, baselines: notebooks/04_simulation_and_comparison.ipynb
+      - 5. Reproducing Figs. 9-11: notebooks/05_reproducing_figs_9_11.ipynb
+      - 6. Your own planner: notebooks/06_your_own_planner.ipynb
   - Planner package: planner.md
 markdown_extensions:
   - pymdownx.arithmatex:

@@ -21,6 +21,11 @@
 # them most: **"T"**, the ordinary travelling shape (modules side by side), and **"d"**,
 # the in-line shape that passes a narrow space where "T" cannot.
 #
+# The paper shows the robot in its **Fig. 1** and the two configurations in **Fig. 2**; the
+# binary codes of **Table I** (the Reconfiguration Memory's C_mi: "T" = 00, "d" = 01) name
+# the shapes. The planner sees a configuration X only as its rectangle $R_X$ of length $l_X$
+# and width $b_X$; the method needs only $b_d < b_T$, so that "d" fits where "T" does not.
+#
 # This notebook teaches:
 #
 # 1. the robot model: the one parameter set `RobotGeometry` and the URDF generated from it;
@@ -34,11 +39,14 @@
 # Everything runs headless (PyBullet `DIRECT` mode) and is deterministic.
 
 # %%
+import io
 import math
 
+import imageio.v2 as imageio
 import matplotlib.pyplot as plt
 import numpy as np
 import pybullet as p
+from IPython.display import Image, display
 from matplotlib.patches import Polygon, Rectangle
 
 from amoeba_bullet.configurations import default_catalogue
@@ -97,8 +105,16 @@ for cfg in catalogue:
 
 # %% [markdown]
 # "T" is 1.08 m wide and 0.67 m long; "d" is only 0.32 m wide (one module) but 2.56 m long.
-# So b_d < b_T, as the paper requires: "d" passes gaps "T" cannot.
-#
+# So $b_d < b_T$, as the paper requires: "d" passes gaps "T" cannot (the cell below checks
+# these numbers against the catalogue).
+
+# %%
+fp_T, fp_d = catalogue["T"].footprint, catalogue["d"].footprint
+assert (round(fp_T.width_m, 2), round(fp_T.length_m, 2)) == (1.08, 0.67)
+assert (round(fp_d.width_m, 2), round(fp_d.length_m, 2)) == (0.32, 2.56)
+assert fp_d.width_m < fp_T.width_m  # b_d < b_T
+
+# %% [markdown]
 # `catalogue.part_outlines(q)` gives the top-view corner polygon of every hull and arm box
 # at arm angles `q`. Drawing them for the nine joint vectors, with the footprint rectangle
 # dashed (the robot's heading is +x, the centre module's origin is the cross):
@@ -122,7 +138,7 @@ for ax, cfg in zip(axes.ravel(), catalogue, strict=True):
     ax.set_aspect("equal")
     ax.set_title(f'"{cfg.name}" (code {cfg.code}): {fp.length_m:.2f} x {fp.width_m:.2f} m',
                  fontsize=10)
-fig.suptitle("Top views of the nine configurations (dashed: footprint R_X)")
+fig.suptitle("Top views of the nine configurations (dashed: footprint $R_X$)")
 fig.tight_layout()
 plt.show()
 
@@ -171,10 +187,21 @@ def render(world, target, distance=2.8, yaw=35.0, pitch=-40.0, size=(400, 300)):
 
 image_T = render(world, [0.0, 0.0, 0.1])
 
-log_t, log_q = [], []
-robot.on_control.append(lambda r: (log_t.append(r.world.sim_time_s),
-                                   log_q.append(r.arm_angles().copy())))
+log_t, log_q, frames = [], [], []
+FILM_EVERY = 48  # control updates between two frames (0.8 s at 60 Hz)
+
+
+def log_and_film(r):
+    """Log the arm angles at every control update; film a small frame every FILM_EVERY."""
+    if len(log_t) % FILM_EVERY == 0:
+        frames.append(render(r.world, [0.0, 0.0, 0.1], size=(160, 120)))
+    log_t.append(r.world.sim_time_s)
+    log_q.append(r.arm_angles().copy())
+
+
+robot.on_control.append(log_and_film)
 result = robot.reconfigure("d")
+frames.append(render(world, [0.0, 0.0, 0.1], size=(160, 120)))
 print(result)
 print("now in", robot.configuration)
 
@@ -195,8 +222,32 @@ print(f"fastest joint motion {rate:.2f} rad/s (limit {geometry.arm_joint_speed} 
 # %% [markdown]
 # The front arm unfolds first, then the rear one. Each joint moves at about its speed limit
 # (0.6 rad/s; the set-points move at 95 % of it), so 90 degrees take about 2.75 s per arm:
-# the whole change lasts about 5.5 s of simulated time. The footprint measured in physics
-# (from the link poses PyBullet reports) agrees with the one forward kinematics gave:
+# the whole change lasts about 5.5 s of simulated time (checked here). The film, one frame
+# every 0.8 s of simulated time:
+
+# %%
+t_reconfigure = result.duration_s
+assert result.reached and abs(t_reconfigure - 5.5) < 0.3, t_reconfigure
+frame_s = FILM_EVERY / robot.drive_params.control_rate_hz
+fig, axes = plt.subplots(1, len(frames), figsize=(1.6 * len(frames), 1.5))
+for i, (ax, frame) in enumerate(zip(axes, frames, strict=True)):
+    ax.imshow(frame)
+    ax.set_title(f"{min(i * frame_s, t_reconfigure):.1f} s", fontsize=8)
+    ax.axis("off")
+fig.suptitle('"T" -> "d" in physics, frame by frame', fontsize=10)
+plt.show()
+
+# %% [markdown]
+# The same frames as an animation (a GIF, shown inline and in the book):
+
+# %%
+buffer = io.BytesIO()
+imageio.mimsave(buffer, frames, format="GIF", duration=0.4, loop=0)
+display(Image(data=buffer.getvalue(), format="gif"))
+
+# %% [markdown]
+# The footprint measured in physics (from the link poses PyBullet reports) agrees with the
+# one forward kinematics gave:
 
 # %%
 measured = robot.measured_footprint()
@@ -271,6 +322,108 @@ plt.show()
 
 # %%
 world.close()
+
+# %% [markdown]
+# ## Exercises
+#
+# Each exercise: replace `None` by your answer and run the cell; the check says whether it
+# is right. The solutions are folded under each exercise.
+#
+# **Exercise 1.** How wide is "d" (its footprint width $b_d$, in metres)? Read it from
+# `catalogue`, do not type the number.
+
+# %%
+def check_d_width(answer):
+    """Exercise 1: b_d, the width of "d"'s footprint in metres."""
+    if answer is None:
+        print("check_d_width: not answered yet")
+        return
+    expected = default_catalogue()["d"].footprint.width_m
+    assert abs(float(answer) - expected) < 1e-3, (
+        f"{answer} m is not the width of \"d\": look at catalogue['d'].footprint")
+    print("check_d_width: correct")
+
+
+answer = None  # your answer
+check_d_width(answer)
+
+# %% [markdown]
+# <details><summary>Solution</summary>
+#
+# ```python
+# answer = catalogue["d"].footprint.width_m
+# ```
+#
+# </details>
+
+# %% tags=["solution", "hide-input"]
+answer = catalogue["d"].footprint.width_m
+check_d_width(answer)
+
+# %% [markdown]
+# **Exercise 2.** Which configuration has the widest footprint $R_X$ of all nine? Give its
+# name. (It is not the travelling shape.)
+
+# %%
+def check_widest(answer):
+    """Exercise 2: the name of the configuration whose footprint is widest."""
+    if answer is None:
+        print("check_widest: not answered yet")
+        return
+    widths = {cfg.name: cfg.footprint.width_m for cfg in default_catalogue()}
+    assert answer in widths, f"{answer!r} is not one of the nine names {sorted(widths)}"
+    best = max(widths, key=widths.get)
+    assert answer == best, f'"{answer}" is {widths[answer]:.2f} m wide; another is wider'
+    print("check_widest: correct")
+
+
+answer = None  # your answer
+check_widest(answer)
+
+# %% [markdown]
+# <details><summary>Solution</summary>
+#
+# ```python
+# answer = max(catalogue, key=lambda cfg: cfg.footprint.width_m).name
+# ```
+#
+# </details>
+
+# %% tags=["solution", "hide-input"]
+answer = max(catalogue, key=lambda cfg: cfg.footprint.width_m).name
+check_widest(answer)
+
+# %% [markdown]
+# **Exercise 3.** Predict, without physics, how long "T" -> "d" takes (in seconds): the two
+# arms move one after the other, each of their joints turns 90 degrees, and the set-points
+# move at 95 % of `geometry.arm_joint_speed`. The check compares with the physics.
+
+# %%
+def check_reconfiguration_time(answer):
+    """Exercise 3: the duration of "T" -> "d", in seconds, within 0.3 s of the physics."""
+    if answer is None:
+        print("check_reconfiguration_time: not answered yet")
+        return
+    assert abs(float(answer) - t_reconfigure) < 0.3, (
+        f"{answer} s; the motors took {t_reconfigure:.2f} s: two arms, one after the other")
+    print("check_reconfiguration_time: correct")
+
+
+answer = None  # your answer
+check_reconfiguration_time(answer)
+
+# %% [markdown]
+# <details><summary>Solution</summary>
+#
+# ```python
+# answer = 2 * (math.pi / 2) / (0.95 * geometry.arm_joint_speed)
+# ```
+#
+# </details>
+
+# %% tags=["solution", "hide-input"]
+answer = 2 * (math.pi / 2) / (0.95 * geometry.arm_joint_speed)
+check_reconfiguration_time(answer)
 
 # %% [markdown]
 # ## What to try next

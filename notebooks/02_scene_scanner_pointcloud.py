@@ -15,8 +15,10 @@
 # # 2. Scenes, the laser scanner and point clouds
 #
 # The planner of the paper sees the world only through the laser range sensor on the
-# robot's control platform: the detected points p_j on the outline of obstacles. This
-# notebook follows the data from a scene file to those points:
+# robot's control platform (the paper's Fig. 1): the detected points $p_j$, $j = 1..n$, on
+# the outline of obstacles (its **Fig. 4**). Everything the method computes starts from them,
+# first the distance to the nearest one, $\min_j |q_{i-1} - p_j|$, which sets the step length
+# $\lambda$ of eq. (2). This notebook follows the data from a scene file to those points:
 #
 # 1. scene files: presets, `Scene.load`, the collapsed-building generator
 #    `generate_building(seed)`, and the two top-down views the planar planner uses
@@ -334,6 +336,77 @@ plt.show()
 
 # %%
 world.close()
+
+# %% [markdown]
+# ## Exercises
+#
+# Replace `None` by your answer and run the cell; the solutions are folded underneath.
+#
+# **Exercise 1.** How many cells of the 5 cm occupancy grid of `narrow-passage` are free
+# (not occupied)? Compute it from `grid`.
+
+# %%
+def check_free_cells(answer):
+    """Exercise 1: the number of free cells of narrow-passage's 0.05 m occupancy grid."""
+    if answer is None:
+        print("check_free_cells: not answered yet")
+        return
+    cells, _, _ = Scene.load(resolve_scene("narrow-passage")).occupancy_grid(resolution_m=0.05)
+    expected = int(np.count_nonzero(~cells))
+    assert int(answer) == expected, (
+        f"{answer} is not it: the grid has {cells.size} cells, True where occupied")
+    print("check_free_cells: correct")
+
+
+answer = None  # your answer
+check_free_cells(answer)
+
+# %% [markdown]
+# <details><summary>Solution</summary>
+#
+# ```python
+# answer = int(np.count_nonzero(~grid))
+# ```
+#
+# </details>
+
+# %% tags=["solution", "hide-input"]
+answer = int(np.count_nonzero(~grid))
+check_free_cells(answer)
+
+# %% [markdown]
+# **Exercise 2.** Of the hits of the multi-layer scan `multi`, how many become planar points
+# $p_j$ (their height inside the body band)? Count them from `multi.points_world` and
+# `multi.z_band_m`, not from `multi.planar_points`.
+
+# %%
+def check_planar_points(answer):
+    """Exercise 2: the number of the multi-layer scan's hits in the body band."""
+    if answer is None:
+        print("check_planar_points: not answered yet")
+        return
+    assert int(answer) == len(multi.planar_points), (
+        f"{answer} is not it: {multi.n_points} hits in all, some on the floor, some above")
+    print("check_planar_points: correct")
+
+
+answer = None  # your answer
+check_planar_points(answer)
+
+# %% [markdown]
+# <details><summary>Solution</summary>
+#
+# ```python
+# z = multi.points_world[:, 2]
+# answer = int(np.count_nonzero((z >= multi.z_band_m[0]) & (z <= multi.z_band_m[1])))
+# ```
+#
+# </details>
+
+# %% tags=["solution", "hide-input"]
+z = multi.points_world[:, 2]
+answer = int(np.count_nonzero((z >= multi.z_band_m[0]) & (z <= multi.z_band_m[1])))
+check_planar_points(answer)
 
 # %% [markdown]
 # ## What to try next

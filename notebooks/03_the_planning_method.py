@@ -15,8 +15,11 @@
 # # 3. The planning method, step by step
 #
 # The paper's method is local and reactive: at every decision it looks at the detected
-# obstacle points p_j around the robot and picks the next position q_i. It has four states
-# (the paper's Fig. 3):
+# obstacle points $p_j$ around the robot and picks the next position $q_i$. It has four
+# states (the paper's **Fig. 3**, drawn below); this notebook shows each on the paper's
+# figures: Fig. 4 (candidates and $R_X$), Fig. 5 (the region $A_d$), Figs. 6-7 (deadlock and
+# boundary following), Fig. 8 (the adaptive step), Figs. 9 and 11 (whole runs), and the
+# memory table of Table I:
 #
 # - **Reaching The Goal** (entered first): candidate positions, eqs. (1)-(7);
 # - **Accessibility to Narrow Space**: when both sides of the current shape are blocked,
@@ -33,12 +36,14 @@
 
 # %%
 import math
+import os
 
 import matplotlib.pyplot as plt
 import numpy as np
-from matplotlib.patches import Circle, Polygon
+from matplotlib.patches import Circle, FancyBboxPatch, Polygon
 
-from planner import Footprint, FootprintCatalogue, PlannerParams, make_planner
+from amoeba_bullet.simulation import planner_catalogue
+from planner import Footprint, PlannerParams, make_planner
 from planner.boundary_following import DeadlockDetector, tracking_distance
 from planner.geometry import (
     footprint_clearance,
@@ -60,18 +65,57 @@ from planner.reaching_goal import (
 from planner.scenarios import SCENARIOS
 
 # %% [markdown]
-# ## The ingredients: footprints, parameters, a world
-#
-# The planner knows each configuration only as its rectangle R_X (`Footprint`: length,
-# width, binary code). We use the two shapes of the paper with the sizes the robot model of
-# notebook 1 gives them ("T" 0.67 x 1.08 m, "d" 2.56 x 0.32 m);
-# `amoeba_bullet.simulation.planner_catalogue()` builds all nine from the URDF.
+# ### Fig. 3, the state transition diagram
 
 # %%
-catalogue = FootprintCatalogue([Footprint("T", "00", 0.67, 1.08),
-                                Footprint("d", "01", 2.56, 0.32)], travelling="T")
+def draw_fig3():
+    boxes = {"Reaching The Goal": (0.0, 1.0), "Boundary Following": (0.0, -1.0),
+             "Accessibility to\nNarrow Space": (3.2, 0.0), "Reconfiguration\nMemory": (6.2, 0.0)}
+    fig, ax = plt.subplots(figsize=(9, 3.4))
+    for label, (x, y) in boxes.items():
+        ax.add_patch(FancyBboxPatch((x - 1.05, y - 0.35), 2.1, 0.7,
+                                    boxstyle="round,pad=0.05", fc="#dde8f5", ec="k"))
+        ax.text(x, y, label, ha="center", va="center", fontsize=9)
+    arrows = [((0.0, 0.62), (0.0, -0.62), "DL", (-0.25, 0.0)),
+              ((0.3, -0.62), (0.3, 0.62), "$D_{rG} < D_{block}$", (0.95, 0.0)),
+              ((1.1, 0.9), (2.3, 0.3), "EV", (0.0, 0.25)),
+              ((1.1, -0.9), (2.3, -0.3), "EV", (0.0, -0.25)),
+              ((2.2, 0.05), (1.1, 0.75), "RE", (-0.25, -0.2)),
+              ((4.3, 0.1), (5.1, 0.1), "store $m_{ei}$", (0.0, 0.22)),
+              ((5.6, 0.4), (1.1, 1.15), "DL and $d_P < l$: go to $P_{mi}$;\n"
+               "$d_{rn} < \\delta$: back to G", (0.4, 0.5))]
+    for start, end, text, (dx, dy) in arrows:
+        ax.annotate("", xy=end, xytext=start, arrowprops={"arrowstyle": "->", "lw": 1.3})
+        ax.text((start[0] + end[0]) / 2 + dx, (start[1] + end[1]) / 2 + dy, text,
+                ha="center", va="center", fontsize=8, color="tab:red")
+    ax.text(-1.6, 1.5, "start", fontsize=8)
+    ax.annotate("", xy=(-0.9, 1.3), xytext=(-1.4, 1.55), arrowprops={"arrowstyle": "->"})
+    ax.set_xlim(-1.8, 7.5)
+    ax.set_ylim(-1.6, 2.2)
+    ax.axis("off")
+    ax.set_title("Fig. 3: the four states and their transitions")
+    plt.show()
+
+
+draw_fig3()
+
+# %% [markdown]
+# ## The ingredients: footprints, parameters, a world
+#
+# The planner knows each configuration only as its rectangle $R_X$ (`Footprint`: length
+# $l_X$, width $b_X$, binary code). `planner_catalogue()` builds the footprints and the
+# reconfiguration envelopes from the URDF (notebook 1's catalogue: one catalogue for the
+# whole course). We keep only the paper's two shapes, "T" and "d", so the planner weighs
+# the one change the paper describes; the simulation offers all nine.
+
+# %%
+catalogue = planner_catalogue(names=("T", "d"))
 T, D = catalogue["T"], catalogue["d"]
+assert (round(T.length_m, 2), round(T.width_m, 2)) == (0.67, 1.08)
+assert (round(D.length_m, 2), round(D.width_m, 2)) == (2.56, 0.32)
 print(catalogue, "narrow shape:", catalogue.narrow)
+sweep = catalogue.sweep("T", "d")
+print(f'envelope swept by "T" -> "d": {sweep.length_m:.2f} x {sweep.width_m:.2f} m')
 
 params = PlannerParams()
 for symbol, field in PlannerParams.ALIASES.items():
@@ -124,15 +168,18 @@ points = obs.obstacle_points
 print(f"{len(points)} obstacle points p_j")
 
 # %% [markdown]
-# **Eqs. (2)-(3), the step length.** lambda = c1 min|q - p_j| + c2 min|q - p_j| (2 rand - 1):
-# half the distance to the nearest point, disturbed by up to 10 % (sensor error), bounded
-# to [min_step_m, max_step_m] and clipped to the goal distance (eq. 3). Near obstacles the
-# robot takes short steps, in the open long ones.
+# **Eqs. (2)-(3), the step length.**
+# $\lambda = c_1 \min_j |q_{i-1} - p_j| + c_2 \min_j |q_{i-1} - p_j| (2\,\mathrm{rand} - 1)$:
+# half the distance to the nearest point ($c_1 = 0.5$), disturbed by up to 10 % ($c_2$,
+# sensor error), bounded to [min_step_m, max_step_m] and clipped to the goal distance,
+# $\lambda = \min(\lambda, |x_{goal} - q_{i-1}|)$ (eq. 3). Near obstacles the robot takes
+# short steps, in the open long ones (the paper's Fig. 8).
 #
-# **Eq. (2), the headings.** theta_1 starts at the robot's heading, each next theta_k is
-# 2 pi / c3 further, each disturbed by up to pi / c4.
+# **Eq. (2), the headings.** $\theta_1$ starts at the robot's heading,
+# $\theta_k = \theta_{k-1} + 2\pi / c_3 + (\pi / c_4)(2\,\mathrm{rand} - 1)$.
 #
-# **Eq. (1), the candidates.** x_i(k) = q_{i-1} + (lambda, theta_k) in polar form.
+# **Eq. (1), the candidates.** $x_i(k) = q_{i-1} + \Delta t\,\dot x$ with
+# $\Delta t\,\dot x = (\lambda, \theta_k)$ in polar form, $k = 1..c_3$ (Fig. 4).
 #
 # All randomness comes from one `numpy.random.Generator`; we draw in the order the planner
 # does, so a planner with the same seed makes exactly these candidates.
@@ -152,12 +199,14 @@ print("same candidates:", np.allclose(cand.positions,
                                       q + lam * np.stack([np.cos(theta), np.sin(theta)], 1)))
 
 # %% [markdown]
-# **Eq. (4), the clearance and the abolition.** R_X, the rectangle of the current shape, is
-# placed at every candidate, oriented along the motion (the robot may also back up, so the
-# body heading is theta_k or theta_k + pi, whichever needs the smaller turn). d_Xk(1) is the
-# smallest distance from any p_j to R_X: `footprint_clearance` measures it as the Euclidean
+# **Eq. (4), the clearance and the abolition.** $R_X$, the rectangle of the current shape,
+# is placed at every candidate, oriented along the motion (the robot may also back up, so
+# the body heading is $\theta_k$ or $\theta_k + \pi$, whichever needs the smaller turn).
+# $d_{Xk}(j) = |r_j - p_j|$, sorted ascending, so $d_{Xk}(1)$ is the smallest distance from
+# any $p_j$ to $R_X$: `footprint_clearance` measures it as the Euclidean
 # point-to-rectangle distance (`clearance_metric="euclidean"`), or along the segment
-# x_i(k) p_j as the paper writes it (`"ray"`). A candidate with d_Xk(1) <= d_s is abolished.
+# $x_i(k) p_j$ as the paper writes it (`"ray"`). A candidate with $d_{Xk}(1) \le d_s$ is
+# abolished.
 #
 # `motion_admissible` adds what a real robot needs on top: the turn in place and the straight
 # drive to the candidate must keep clear too.
@@ -177,10 +226,12 @@ for k in range(len(cand.positions)):
 
 # %% [markdown]
 # **Eqs. (5)-(6), the choice.** Among the m survivors, minimise
-# f = K / (1 + D_k^2) + d_goal(k): the distance to the goal, plus a penalty that grows as the
-# clearance shrinks (K = 1 m). **Eq. (7)** adds a random offset (rand - 1/2) to the chosen
-# point; the package scales it by `perturbation_m` and halves it until the motion is still
-# admissible, so the offset can never undo the safety check.
+# $f = K \frac{1}{1 + D_k^2} + d_{goal}(k)$ with $D_k = d_{Xk}(1)$ and
+# $d_{goal}(k) = |x_i(k) - x_{goal}|$: the distance to the goal, plus a penalty that grows as
+# the clearance shrinks (K = 1 m). **Eq. (7)**, $q_i = f(x_i(k)) + (\mathrm{rand} - 1/2)$,
+# adds a random offset to the chosen point; the package scales it by `perturbation_m` and
+# halves it until the motion is still admissible, so the offset can never undo the safety
+# check.
 
 # %%
 q_next, heading_next, d_next = perturb(points, q, pose[2], cand.positions[best], T, params, rng)
@@ -205,6 +256,51 @@ ax.set_title(f"One decision in \"T\": lambda = {lam:.2f} m, c3 = {params.candida
 plt.show()
 
 # %% [markdown]
+# ### Try the coefficients
+#
+# The same decision for other values of $c_1, c_3, c_4, K, d_s$. In a running notebook with
+# ipywidgets the sliders redraw it; executed headless (`AMOEBA_HEADLESS=1`, as the tests and
+# `make notebooks` do) the cell draws two fixed settings instead.
+
+# %%
+def one_decision(ax, c1=0.5, c3=16, c4=16.0, K=1.0, d_s=0.10, seed=0):
+    """Draw the candidates of one decision at ``pose`` for the given coefficients."""
+    prm = params.replace(c1=c1, c3=int(c3), c4=c4, K=K, d_s=d_s)
+    c = generate_candidates(points, q, pose[2], goal, prm, np.random.default_rng(seed))
+    clear, ok = motion_admissible(points, q, pose[2], c.positions, c.body_headings, c.turns,
+                                  T, prm)
+    cost = np.where(ok, goal_cost(clear, c.positions, goal, prm), np.inf)
+    draw_world(ax, scenario, xlim=(2.0, 5.0), ylim=(-1.6, 1.6))
+    ax.plot(*points.T, ".", ms=2, color="k")
+    for k, xy in enumerate(c.positions):
+        ax.plot(*xy, "o", color="tab:green" if ok[k] else "tab:red", ms=4)
+    if np.isfinite(cost).any():
+        k = int(np.argmin(cost))
+        draw_rect(ax, c.positions[k], c.body_headings[k], T, facecolor="tab:green",
+                  alpha=0.3, ec="k")
+    ax.set_title(f"c1={c1} c3={int(c3)} c4={c4} K={K} d_s={d_s}: lambda={c.step_m:.2f} m, "
+                 f"{int(ok.sum())}/{len(ok)} kept", fontsize=8)
+
+
+try:
+    import ipywidgets as widgets
+except ImportError:
+    widgets = None
+if widgets is not None and os.environ.get("AMOEBA_HEADLESS") != "1":
+    def _redraw(c1, c3, c4, K, d_s):
+        fig, ax = plt.subplots(figsize=(6, 5))
+        one_decision(ax, c1, c3, c4, K, d_s)
+        plt.show()
+
+    widgets.interact(_redraw, c1=(0.1, 1.0, 0.05), c3=(4, 36, 1), c4=(2.0, 32.0, 1.0),
+                     K=(0.0, 5.0, 0.25), d_s=(0.02, 0.3, 0.02))
+else:
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6))
+    one_decision(axes[0])
+    one_decision(axes[1], c1=0.25, c3=8, K=3.0, d_s=0.2)
+    plt.show()
+
+# %% [markdown]
 # Every candidate towards the wall is abolished: "T" placed there would come within d_s of
 # the wall (a negative D_k: it would overlap it). Most of those to the sides (4-6, 11-13)
 # keep D_k > d_s, but turning in place to face them would swing a corner of "T" within
@@ -215,16 +311,20 @@ plt.show()
 # ## B. Accessibility to Narrow Space, eq. (8)
 #
 # For a candidate abolished in the current shape X **because both sides are blocked**
-# (d_XLk(1) < d_s and d_XRk(1) < d_s; the package adds `narrow_side_margin_m` = 0.1 m to
-# d_s here), the desired shape Y is tried: it passes when d_YLk(1) + d_YRk(1) >= d_s and no
-# obstacle point lies in the region A_d ahead of the candidate, of size l_A >= l_d + d_s by
-# b_A >= b_d (eq. 8). The candidate is then kept with D_k = (d_YLk(1) + d_YRk(1)) / 2, and
-# if it wins eq. (5) the robot reconfigures at q_{i-1}. With nine shapes the package tries
+# ($d_{XLk}(1) < d_s$ and $d_{XRk}(1) < d_s$; the package adds `narrow_side_margin_m` =
+# 0.1 m to $d_s$ here), the desired shape Y is tried (the paper's Fig. 5): it passes when
+# $d_{YLk}(1) + d_{YRk}(1) \ge d_s$ and no obstacle point lies in the region $A_d$ ahead of
+# the candidate, of size
+#
+# $$l_A \ge l_d + d_s, \qquad b_A \ge b_d \qquad (8)$$
+#
+# The candidate is then kept with $D_k = \frac{1}{2}(d_{YLk}(1) + d_{YRk}(1))$, and if it
+# wins eq. (5) the robot reconfigures at $q_{i-1}$. With nine shapes the package tries
 # them in preference order (travelling first, then the widest) and takes the first that
 # passes; it also requires each side > d_s and the whole motion to be clear: the turn, the
-# drive, and the reconfiguration at q_{i-1}, where the sweep envelope of the change
-# (`catalogue.sweep("T", "d")`: here the smallest rectangle holding both shapes,
-# 2.56 x 1.08 m) must keep d_s.
+# drive, and the reconfiguration at $q_{i-1}$, where the sweep envelope of the change
+# (`catalogue.sweep("T", "d")`, from the URDF: the end modules swing out while the arms
+# turn, so it is wider than both shapes) must keep $d_s$.
 #
 # That last check matters here. The step lambda is about half the distance to the nearest
 # point, so an eq. (1) candidate reaches the gap's mouth, where "T" is blocked on both
@@ -393,6 +493,71 @@ axes[1].text(scenario.goal[0], scenario.goal[1] + d_block + 0.2, "D_block", colo
 plt.show()
 
 # %% [markdown]
+# ### Figs. 6-8 in numbers: reversals, the tracking distance, the adaptive step
+#
+# The fixed robot's run, decision by decision: the heading change $\Delta\alpha_i$ against
+# $\varphi$ (a reversal beyond it is the deadlock of Figs. 6 and 7(a)); while it follows
+# the boundary, its clearance $d_{ro}$ against the band $D_{fo} \pm \xi$ it tries to keep
+# (Fig. 7(b)). And for the shape-shifting run, each step's length against the distance to
+# the nearest point, $\min_j |q_{i-1} - p_j|$: the step adapts to the obstacles, the
+# paper's Fig. 8 ($\lambda \approx c_1 \min_j |q_{i-1} - p_j|$, between the bounds).
+
+# %%
+def along_the_run(scenario, record):
+    """Per decision: change of the motion direction (deg; the robot may drive backwards, so
+    not of the body heading), clearance of R_X (m), nearest point (m), step (m)."""
+    world_r = scenario.world()
+    moves = np.diff(record.path, axis=0)
+    direction = np.arctan2(moves[:, 1], moves[:, 0])
+    turn, clear, near, step = [0.0], [], [], []
+    for i in range(len(record.path) - 1):
+        xy, cfg = record.path[i], record.configurations[i]
+        pts = world_r.observe((*xy, record.headings[i]), cfg, scenario.goal).obstacle_points
+        fp = catalogue[cfg]
+        clear.append(float(footprint_clearance(pts, xy[None], record.headings[i:i + 1], fp)[0]))
+        near.append(float(np.min(np.hypot(*(pts - xy).T))) if len(pts) else np.inf)
+        step.append(float(np.hypot(*(record.path[i + 1] - xy))))
+        if i > 0:
+            turn.append(math.degrees(math.remainder(direction[i] - direction[i - 1],
+                                                    2 * math.pi)))
+    return np.array(turn), np.array(clear), np.array(near), np.array(step)
+
+
+turn_f, clear_f, _, _ = along_the_run(scenario, fixed_record)
+_, _, near_s, step_s = along_the_run(scenario, runs["shape-shifting"][1])
+bf = np.array([s == "boundary_following" for s in fixed_record.states[:len(clear_f)]])
+fig, axes = plt.subplots(1, 3, figsize=(14, 3.6))
+axes[0].plot(np.abs(turn_f), ".-")
+axes[0].axhline(params.deadlock_angle_deg, color="tab:red", ls="--", label="$\\varphi$")
+axes[0].set_xlabel("decision")
+axes[0].set_ylabel("$|\\Delta\\alpha_i|$ (deg)")
+axes[0].set_title("fixed: direction changes (Figs. 6, 7(a))")
+axes[0].legend()
+idx = np.arange(len(clear_f))
+axes[1].plot(idx[bf], clear_f[bf], "o", color="tab:red", ms=4, label="boundary following")
+axes[1].plot(idx[~bf], clear_f[~bf], "o", color="tab:blue", ms=3, label="other states")
+d_fo, xi = params.tracking_distance_m, params.tracking_tolerance_m
+axes[1].axhspan(d_fo - xi, d_fo + xi, color="tab:red", alpha=0.15, label="$D_{fo} \\pm \\xi$")
+axes[1].axhline(params.safe_distance_m, color="k", ls=":", label="$d_s$")
+axes[1].set_xlabel("decision")
+axes[1].set_ylabel("clearance $d_{ro}$ (m)")
+axes[1].set_title("fixed: tracking distance (Fig. 7(b))")
+axes[1].legend(fontsize=7)
+axes[2].plot(near_s, step_s, "o", ms=4)
+x = np.linspace(0, np.nanmax(near_s[np.isfinite(near_s)]), 50)
+axes[2].plot(x, np.clip(params.step_gain * x, params.min_step_m, params.max_step_m), "k--",
+             label="$c_1 \\min_j |q - p_j|$, bounded")
+axes[2].set_xlabel("nearest point $\\min_j |q_{i-1} - p_j|$ (m)")
+axes[2].set_ylabel("step (m)")
+axes[2].set_title("shape-shifting: the adaptive step (Fig. 8)")
+axes[2].legend(fontsize=7)
+fig.tight_layout()
+plt.show()
+print(f"{int(np.sum(np.abs(turn_f) >= params.deadlock_angle_deg))} heading change(s) "
+      f">= phi; {bf.sum()} boundary-following decisions, median clearance "
+      f"{np.median(clear_f[bf]):.2f} m")
+
+# %% [markdown]
 # The shape-shifting robot never deadlocks: 1.5 m before the wall the gap probe passes in
 # "d" (EV), as in section B; it reconfigures, passes the gap and changes back (RE) once the
 # wall is behind it. The fixed robot deadlocks in front of the wall (X) and follows it (red)
@@ -408,13 +573,17 @@ plt.show()
 # goal switches back to G and eta_mi = 1. Rule 2: with eta_mi = 1, the robot does not
 # reconfigure there again but takes another path.
 #
-# The Fig. 11 scenario: the gap opens into a closed pocket. With the memory, the robot that
-# went in and deadlocked returns to P_m1 and goes round the wall; without it, it keeps
-# following the pocket's walls.
+# The Fig. 11 scenario: the gap opens into a closed pocket. With the memory, a robot that
+# went in and deadlocked can return to $P_{m1}$ and go round the wall; without it, it keeps
+# following the pocket's walls. Rule 1 fires only in some runs (a randomised method), so
+# we take the first seed whose run returns to the memory.
 
 # %%
 fig11 = SCENARIOS["fig11"]()
-memory_runs = {name: run(name, fig11, seed=3)
+memory_seed = next((seed for seed in range(12)
+                    if run("shape-shifting", fig11, seed, 200)[1].memory_returns > 0), 0)
+print("seed", memory_seed)
+memory_runs = {name: run(name, fig11, seed=memory_seed)
                for name in ("shape-shifting", "shape-shifting-no-memory")}
 planner_m, record_m = memory_runs["shape-shifting"]
 for t in record_m.transitions:
@@ -443,31 +612,144 @@ legend(axes[0])
 plt.show()
 
 # %% [markdown]
-# The purple square is P_m1, where the robot changed into "d"; the dotted circle is the radius
-# l. With the memory (left), the robot deadlocks in the pocket twice while still in "d"
-# (rule 1 waits for the travelling shape: a reversal while squeezing through is no dead end)
-# and follows the boundary; back in "T", its next deadlock, within l of P_m1, sends it back
-# there (purple, `memory_return`). It sets eta_1 = 1 and, not allowed to reconfigure there
-# again, follows the wall round to the goal. Without the memory (right) it goes on following
-# the pocket's walls and runs out of decisions: the unnecessary boundary following the
-# memory removes.
+# The purple square marks each $P_{mi}$, where the robot changed into "d"; the dotted
+# circle is the radius $l$. The table above is the paper's Table I filling up: one row per
+# reconfiguration, $\eta_{mi} = 1$ once the robot came back. A deadlock (in "T": a reversal
+# while squeezing through in "d" is no dead end) within $l$ of a $P_{mi}$ makes it the
+# temporary target (purple, `memory_return`, rule 1); arrived there, $\eta_{mi} = 1$ and the
+# robot may not reconfigure there again (rule 2), so it follows the wall round. Without the
+# memory (right) nothing stops it from going back into the pocket.
 #
-# One seed shows one run. Over seeds (notebook 4 does this with the full simulation):
+# One seed shows one run. Over seeds (notebook 4 does this with the full simulation and
+# `batch`):
 
 # %%
+seed_means = {}
 for name in ("shape-shifting", "shape-shifting-no-memory", "fixed"):
     rows = [run(name, fig11, seed=seed, max_decisions=300)[1] for seed in range(4)]
     reached = [r for r in rows if r.status == "reached"]
     lengths = [r.path_length_m for r in reached]
     mean = f"{np.mean(lengths):.1f} m" if lengths else "n/a"
     print(f"fig11 {name:25s} reached {len(reached)}/4, mean path {mean}")
+    seed_means[name] = np.mean(lengths) if lengths else np.inf
+assert seed_means["fixed"] <= min(seed_means.values())
 
 # %% [markdown]
 # On this scenario a fixed "T" robot is never tempted into the pocket and goes straight
-# round the wall, so its path is the shortest: the memory does not make the shape-shifting
-# robot better than a fixed one here; it limits the cost of a reconfiguration that led into
-# a dead end. On Fig. 9 (above) the reconfiguration itself shortens the path.
+# round the wall, so its path is the shortest (checked below): the memory does not make the
+# shape-shifting robot better than a fixed one here; at best it limits the cost of a
+# reconfiguration that led into a dead end. On Fig. 9 (above) the reconfiguration itself
+# shortens the path.
+
+# %% [markdown]
+# ## Exercises
 #
+# Replace `None` by your answer and run the cell; the solutions are folded underneath.
+#
+# **Exercise 1.** At the pose of section A, what step length $\lambda$ do eqs. (2)-(3) give
+# without the disturbance ($c_2 = 0$), with the package's bounds `min_step_m` and
+# `max_step_m`? Compute it from `points`, `q`, `goal` and `params`.
+
+# %%
+def check_step_length(answer):
+    """Exercise 1: lambda at section A's pose with c2 = 0, bounded, clipped by eq. (3), m."""
+    if answer is None:
+        print("check_step_length: not answered yet")
+        return
+    nearest_m = float(np.min(np.linalg.norm(points - q, axis=1)))
+    lam = min(max(params.step_gain * nearest_m, params.min_step_m), params.max_step_m)
+    expected = min(lam, float(np.linalg.norm(goal - q)))  # eq. (3)
+    assert abs(float(answer) - expected) < 1e-6, (
+        f"{answer} m: lambda = c1 * min|q - p_j| (nearest point {nearest_m:.3f} m), bounded")
+    print("check_step_length: correct")
+
+
+answer = None  # your answer
+check_step_length(answer)
+
+# %% [markdown]
+# <details><summary>Solution</summary>
+#
+# ```python
+# nearest_m = np.linalg.norm(points - q, axis=1).min()
+# lam = np.clip(params.step_gain * nearest_m, params.min_step_m, params.max_step_m)
+# answer = min(lam, np.linalg.norm(goal - q))
+# ```
+#
+# </details>
+
+# %% tags=["solution", "hide-input"]
+nearest_m = np.linalg.norm(points - q, axis=1).min()
+lam = np.clip(params.step_gain * nearest_m, params.min_step_m, params.max_step_m)
+answer = min(lam, np.linalg.norm(goal - q))
+check_step_length(answer)
+
+# %% [markdown]
+# **Exercise 2.** How many of section A's candidates survive (are admissible), with the
+# default coefficients? And what happens with $c_3 = 32$ (try it with `one_decision`)?
+# The check takes the first number.
+
+# %%
+def check_survivors(answer):
+    """Exercise 2: the number of admissible candidates of section A's decision."""
+    if answer is None:
+        print("check_survivors: not answered yet")
+        return
+    assert int(answer) == int(np.count_nonzero(admissible)), (
+        f"{answer}: count the candidates drawn green, the `admissible` column")
+    print("check_survivors: correct")
+
+
+answer = None  # your answer
+check_survivors(answer)
+
+# %% [markdown]
+# <details><summary>Solution</summary>
+#
+# ```python
+# answer = int(np.count_nonzero(admissible))
+# ```
+#
+# </details>
+
+# %% tags=["solution", "hide-input"]
+answer = int(np.count_nonzero(admissible))
+check_survivors(answer)
+
+# %% [markdown]
+# **Exercise 3.** Eq. (8) gives lower bounds for the region $A_d$. What are the smallest
+# $(l_A, b_A)$ it allows for "d", with the default $d_s$? Give a pair, in metres.
+
+# %%
+def check_region(answer):
+    """Exercise 3: the smallest (l_A, b_A) of eq. (8) for "d", m."""
+    if answer is None:
+        print("check_region: not answered yet")
+        return
+    l_a, b_a = (float(v) for v in answer)
+    expected = (D.length_m + params.safe_distance_m, D.width_m)  # eq. (8)
+    assert np.allclose((l_a, b_a), expected), (
+        f"({l_a}, {b_a}): eq. (8) says l_A >= l_d + d_s and b_A >= b_d")
+    print("check_region: correct")
+
+
+answer = None  # your answer
+check_region(answer)
+
+# %% [markdown]
+# <details><summary>Solution</summary>
+#
+# ```python
+# answer = (D.length_m + params.safe_distance_m, D.width_m)
+# ```
+#
+# </details>
+
+# %% tags=["solution", "hide-input"]
+answer = (D.length_m + params.safe_distance_m, D.width_m)
+check_region(answer)
+
+# %% [markdown]
 # ## What to try next
 #
 # - Run the Fig. 10 scenario (`SCENARIOS["fig10"]()`): a U trap, then a room whose only door

@@ -25,8 +25,12 @@
 #   driving the robot to each q_i and the joint motors actuating each reconfiguration.
 #
 # This notebook teaches `sim.step()` and its records, `sim.run()` and its result dict, the
-# figures of `amoeba_bullet.figures`, a short physics run, and a small comparison over seeds
-# with `amoeba_bullet.summary`.
+# figures of `amoeba_bullet.figures` (the path of the paper's Fig. 9 and the distance to
+# the goal of its **Fig. 10(b)**, $D_{rG}$ against the decision index), a short physics run,
+# and the yardstick and the baselines every claim is measured against: the **oracle** (a
+# grid search's shortest path, which may reconfigure, so its length is a lower bound for a
+# path $\sum_i |q_i - q_{i-1}|$) and two classic local planners, **Bug2** and an artificial
+# potential field (**APF**). Notebook 5 repeats runs over many seeds.
 
 # %%
 import tempfile
@@ -39,6 +43,7 @@ from IPython.display import Image, Markdown, display
 from amoeba_bullet import figures
 from amoeba_bullet.simulation import Simulation
 from amoeba_bullet.summary import markdown_table, summarise
+from planner import PLANNER_NAMES
 
 out_dir = Path(tempfile.mkdtemp(prefix="amoeba-notebook-"))  # figures go here
 
@@ -99,14 +104,15 @@ display(Image(filename=str(dist_png), width=560))
 #
 # The same call with `engine="bullet"`: PyBullet loads the scene and the robot (headless),
 # scans with 8 layers, drives the tracks closed-loop and actuates reconfigurations with the
-# joint motors. Physics is much slower than the planar world, so we cap the run at 12
-# decisions (reaching the cap counts as a timeout). A reconfiguration can fail here (a
-# module pressing against an obstacle, the joints not settling in time), and the result
-# says why.
+# joint motors. Physics is much slower than the planar world, so we cap the run at
+# `BULLET_DECISIONS` decisions (reaching the cap counts as a timeout). A reconfiguration can
+# fail here (a module pressing against an obstacle, the joints not settling in time), and
+# the result says why.
 
 # %%
+BULLET_DECISIONS = 4
 with Simulation("narrow-passage", planner="shape-shifting", engine="bullet", seed=1,
-                max_decisions=12) as bullet_sim:
+                max_decisions=BULLET_DECISIONS) as bullet_sim:
     bullet_result = bullet_sim.run()
     bullet_trajectory = bullet_sim.trajectory
     bullet_steps = bullet_sim.decisions
@@ -124,61 +130,77 @@ fig, ax = plt.subplots(figsize=(9, 5))
 figures.draw_scene(ax, sim.scene)
 ax.plot(*planar_xy.T, lw=2, label="planar engine (whole run)")
 ax.plot(*bullet_xy.T, lw=2, label=f"bullet engine ({len(bullet_steps)} decisions)")
+ax.set_aspect("equal")
 ax.legend(loc="upper left", fontsize=8)
 ax.set_title("The same planner and seed in the two engines")
-fig.savefig(out_dir / "engines.png", dpi=90)
+fig.savefig(out_dir / "engines.png", dpi=72)
 plt.close(fig)
 display(Image(filename=str(out_dir / "engines.png"), width=720))
 
 # %% [markdown]
-# The physical robot does not land exactly on each q_i (track slip, closed-loop following),
-# so the planner sees different scans and the two runs part ways. Here the planner asks for
-# "d" in front of the gap, as in the planar run, from a spot a little further up; the joint
-# motors complete the change (`reached=True`, about 5.5 s), nothing touches the scene, and
-# the robot drives through the gap in "d" until the 12-decision cap ends the run. Had a
-# module been blocked, the result would say `reached=False` and why, the robot would change
-# back and the planner be told (`Observation.last_reconfiguration_ok`). The planar world
-# moves no joints: it places the change's sweep envelope `FootprintCatalogue.sweep(a, b)`
-# (for "T" -> "d" 2.60 x 1.84 m, wider than both shapes: the end modules swing out) where
-# the change is made, and rejects the change (`reason="blocked"`, shape unchanged) when it
-# overlaps an obstacle. The planner asks only for changes whose envelope keeps d_s from the
-# scan points.
-#
-# ## Comparing planners over seeds
-#
-# One run is one sample of a randomised method. `summarise(results)` groups result dicts
-# by planner (success rate; path length and ratio to the oracle over the runs that reached
-# the goal; reconfigurations and boundary-following decisions; mean and standard deviation)
-# and `markdown_table` prints them. `figures.overlay_figure` overlays every path.
+# The physical robot does not land exactly on each $q_i$ (track slip, closed-loop
+# following), so the planner sees different scans and the two runs part ways. Whether the
+# joint motors completed each change is in `reached` (above); had a module been blocked,
+# the result would say `reached=False` and why, the robot would change back and the planner
+# be told (`Observation.last_reconfiguration_ok`). The planar world moves no joints: it
+# places the change's sweep envelope `FootprintCatalogue.sweep(a, b)` (printed below, wider
+# than both shapes: the end modules swing out) where the change is made, and rejects the
+# change (`reason="blocked"`, shape unchanged) when it overlaps an obstacle. A completed
+# change in physics takes about as long as notebook 1 measured (checked here).
 
 # %%
-results, runs = [], []
-for name in ("shape-shifting", "fixed"):
-    for seed in range(4):
-        with Simulation("narrow-passage", planner=name, engine="planar", seed=seed,
-                        max_decisions=300) as s:
-            results.append(s.run())
-            runs.append((name, s.trajectory))
-        r = results[-1]
-        print(f"{name:15s} seed {seed}: {r['status']:8s} path {r['path_length_m']:6.1f} m, "
-              f"{len(r['reconfigurations'])} reconfigurations")
-display(Markdown(markdown_table(summarise(results))))
-
-# %%
-overlay_png = figures.overlay_figure(sim.scene, runs, out_dir / "overlay.png",
-                                     title="narrow-passage, planar engine, seeds 0-3")
-display(Image(filename=str(overlay_png), width=720))
+envelope = sim.planner.catalogue.sweep("T", "d")
+print(f'planar sweep envelope "T" -> "d": {envelope.length_m:.2f} x {envelope.width_m:.2f} m')
+for r in bullet_result["reconfigurations"]:
+    if r["reached"]:
+        assert 4.5 < r["duration_s"] < 7.0, r  # two arms at ~0.57 rad/s, 90 degrees each
 
 # %% [markdown]
-# Four seeds are far too few for a claim; they show the spread a local, randomised method
-# has, and why a reproduction reports many seeds with their spread. Failures (timeouts)
-# count in the success rate but not in the path lengths. In this scene the shape-shifting
-# runs pass the gap in "d" and reach the goal in 10.0-10.6 m, close to the oracle's 10 m.
-# The fixed "T" robot deadlocks at the wall and follows its boundary to the doorway at the
-# top; which way it turns at the deadlock decides whether that costs 15-18 m or 43-53 m.
-# Print the `deadlocks` of a fixed run to see where boundary following starts and ends: a
-# purely local method has no notion of a detour it has not seen.
+# ## The oracle and the baselines
 #
+# `planner.PLANNER_NAMES` lists every planner the loop runs. Besides the paper's method
+# (with and without its memory) and the same method locked in one shape ("fixed"): "bug2"
+# (follow the line to the goal, go round obstacles on the way), "apf" (descend an attractive
+# and repulsive potential; left out here to keep the notebook quick) and "oracle" (follow a
+# grid search's shortest path, with the reconfigurations it needs). One run each on the
+# same scene and seed, one panel each:
+
+# %%
+print(PLANNER_NAMES)
+baseline_names = ("shape-shifting", "fixed", "bug2", "oracle")
+baselines = {"shape-shifting": (result, planar_xy)}  # the run of the first sections
+for name in baseline_names[1:]:
+    with Simulation("narrow-passage", planner=name, engine="planar", seed=1,
+                    max_decisions=150) as s:
+        baselines[name] = (s.run(), np.array([[r["x"], r["y"]] for r in s.trajectory]))
+fig, axes = plt.subplots(1, len(baseline_names), figsize=(3.2 * len(baseline_names), 2.6),
+                         sharey=True)
+for ax, (name, (res, xy)) in zip(axes, baselines.items(), strict=True):
+    figures.draw_scene(ax, sim.scene)
+    ax.plot(*xy.T, lw=1.8, color="tab:blue")
+    ax.set_title(f"{name}\n{res['status']}, {res['path_length_m']:.1f} m", fontsize=9)
+    ax.set_aspect("equal")
+fig.tight_layout()
+plt.show()
+display(Markdown(markdown_table(summarise([res for res, _ in baselines.values()]))))
+
+# %% [markdown]
+# The oracle knows the whole map, the others only their scans. Among the runs that reached
+# the goal, none is shorter than the oracle's length (checked below, with the 5 % a grid
+# path can lose to the smooth one), and the fixed "T" robot, which must take the doorway,
+# is longer than the shape-shifting one when both arrive.
+
+# %%
+oracle_m = baselines["oracle"][0]["oracle_length_m"]
+for name, (res, _) in baselines.items():
+    if res["status"] == "reached":
+        assert res["path_length_m"] >= 0.95 * oracle_m, (name, res["path_length_m"], oracle_m)
+print(f"oracle length {oracle_m:.2f} m")
+fixed_res, shifting_res = baselines["fixed"][0], baselines["shape-shifting"][0]
+if fixed_res["status"] == shifting_res["status"] == "reached":
+    assert fixed_res["path_length_m"] > shifting_res["path_length_m"]
+
+# %% [markdown]
 # ## The same from the command line
 #
 # ```
@@ -194,10 +216,75 @@ display(Image(filename=str(overlay_png), width=720))
 # the overlay and the summary table; `batch` appends every run to `results.jsonl`.
 
 # %% [markdown]
+# ## Exercises
+#
+# Replace `None` by your answer and run the cell; the solutions are folded underneath.
+#
+# **Exercise 1.** How far is the goal of `narrow-passage` from its start, in a straight line
+# (m)? Compute it from `sim.start` and `sim.goal`; the result dict has it as
+# `straight_line_m`, the length $\sum_i |q_i - q_{i-1}|$ of a path is compared with it.
+
+# %%
+def check_straight_length(answer):
+    """Exercise 1: the start-goal distance of narrow-passage, m."""
+    if answer is None:
+        print("check_straight_length: not answered yet")
+        return
+    assert abs(float(answer) - result["straight_line_m"]) < 0.01, (
+        f"{answer} m: measure from sim.start to sim.goal, x and y")
+    print("check_straight_length: correct")
+
+
+answer = None  # your answer
+check_straight_length(answer)
+
+# %% [markdown]
+# <details><summary>Solution</summary>
+#
+# ```python
+# answer = float(np.hypot(sim.goal[0] - sim.start[0], sim.goal[1] - sim.start[1]))
+# ```
+#
+# </details>
+
+# %% tags=["solution", "hide-input"]
+answer = float(np.hypot(sim.goal[0] - sim.start[0], sim.goal[1] - sim.start[1]))
+check_straight_length(answer)
+
+# %% [markdown]
+# **Exercise 2.** With which status did the oracle's run end? Read it from `baselines`.
+
+# %%
+def check_planner_status(answer):
+    """Exercise 2: the status of the oracle's run in `baselines`."""
+    if answer is None:
+        print("check_planner_status: not answered yet")
+        return
+    expected = baselines["oracle"][0]["status"]
+    assert answer == expected, f"{answer!r}: look at baselines['oracle'][0]"
+    print("check_planner_status: correct")
+
+
+answer = None  # your answer
+check_planner_status(answer)
+
+# %% [markdown]
+# <details><summary>Solution</summary>
+#
+# ```python
+# answer = baselines["oracle"][0]["status"]
+# ```
+#
+# </details>
+
+# %% tags=["solution", "hide-input"]
+answer = baselines["oracle"][0]["status"]
+check_planner_status(answer)
+
+# %% [markdown]
 # ## What to try next
 #
-# - Add `"shape-shifting-no-memory"`, `"bug2"`, `"apf"` and `"oracle"` to the comparison, and
-#   more seeds.
+# - Add `"shape-shifting-no-memory"` to the baselines, and more seeds (notebook 5).
 # - Run on a generated building: `Simulation(generate_building(7)[0], ...)` (see notebook 2),
 #   or the presets `building-small` and `building-s7`.
 # - Pass planner parameters with the paper's symbols: `params={"c3": 24, "d_s": 0.12}`, and

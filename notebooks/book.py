@@ -53,6 +53,10 @@ def sources(names: list[str] | None = None) -> list[Path]:
     return paths
 
 
+HEADLESS_ENV = "AMOEBA_HEADLESS"
+"""Set to "1" in the kernel's environment: interactive cells (sliders) draw fixed values."""
+
+
 def execute_notebook(source: Path, timeout_s: float = CELL_TIMEOUT_S):
     """Read ``source`` (py:percent), execute it in a fresh kernel; return the notebook."""
     import jupytext
@@ -67,6 +71,7 @@ def execute_notebook(source: Path, timeout_s: float = CELL_TIMEOUT_S):
         resources={"metadata": {"path": str(NOTEBOOK_DIR)}},
         # small stored figures: the inline backend's resolution, set before the first cell
         extra_arguments=[f"--InlineBackend.rc={{'figure.dpi': {FIGURE_DPI}}}"])
+    os.environ[HEADLESS_ENV] = "1"  # the kernel inherits it
     try:
         client.execute()
     except CellExecutionError as exc:
