@@ -118,8 +118,9 @@ def stage(src: Path, notebooks: list[Path] | None = None) -> Path:
     (src / "notebooks").mkdir(parents=True)
     for origin, page in PAGES:
         text = (ROOT / origin).read_text()
-        if page == "index.md":  # the top README links notebooks/ and docs/ pictures
+        if page == "index.md":  # the top README's links to the other pages
             text = text.replace("](notebooks/README.md)", "](notebooks/index.md)")
+            text = text.replace("](planner/README.md)", "](planner.md)")
         (src / page).write_text(text)
     shutil.copytree(ROOT / "docs", src / "docs", ignore=shutil.ignore_patterns("_build"))
     if notebooks is None:

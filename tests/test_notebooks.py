@@ -25,10 +25,10 @@ NOTEBOOK_DIR = Path(__file__).resolve().parents[1] / "notebooks"
 NOTEBOOKS = sorted(NOTEBOOK_DIR.glob("[0-9][0-9]_*.py"))
 CELL_TIMEOUT_S = 180
 NOTEBOOK_BUDGET_S = 60.0
-"""CPU time the kernel of one notebook may use (the issue's 60 s; all together 6 min). CPU
-seconds, not wall time, so that other work on a shared machine does not fail the test; the
-wall time is printed with the failure."""
-CPU_CELL = "import time as _time\nprint(f'kernel CPU {_time.process_time():.2f} s')"
+"""CPU time one notebook may use: its kernel and the processes it ran and waited for (the
+batch's workers), in seconds (the issue's 60 s; all together 6 min). CPU, not wall time, so
+that other work on a shared machine does not fail the test; the wall time is printed too."""
+CPU_CELL = "import os as _os\nprint(f'kernel CPU {sum(_os.times()[:4]):.2f} s')"
 
 # A wrong answer for every exercise check (Python expressions, evaluated in the kernel).
 WRONG = {
