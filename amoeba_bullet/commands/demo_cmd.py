@@ -13,10 +13,17 @@ from amoeba_bullet.commands import options
 EPILOG = """examples:
   amoeba-bullet demo --out out/demo
   amoeba-bullet demo --seed 3 --engine planar --out out/demo-planar
+  amoeba-bullet demo --gui                      # the classroom: the run explained live
+  amoeba-bullet demo --gui --scene narrow-passage --paused
 
 writes into OUT: scene/ (the generated building), shape-shifting/ and fixed/ (result.json,
 trajectory.csv, path.png, distance.png each), compare.png (both paths), cloud.ply (the
 shape-shifting run's scans) and summary.json.
+
+--gui opens the classroom demo instead (amoeba_bullet.teach): the shape-shifting run in the
+PyBullet window, each decision drawn (scan points, candidates with their rectangles R_X,
+the chosen step, the state of the paper's Fig. 3, the memory targets); keys: p pause,
+n one decision, r restart, q quit. It needs a display (or xvfb-run) and writes nothing.
 """
 
 
@@ -50,10 +57,53 @@ def register(sub) -> None:
                     "(fast; no point cloud)")
     ap.add_argument("--max-time", type=options.positive_float, default=600.0, metavar="S",
                     help="simulated time budget per run, > 0 (default 600 s)")
+    ap.add_argument("--gui", action="store_true",
+                    help="the classroom demo: run shape-shifting in the PyBullet window with "
+                    "every decision drawn and keys p/n/r/q (needs a display)")
+    ap.add_argument("--paused", action="store_true",
+                    help="with --gui: start paused (n steps one decision)")
     ap.set_defaults(func=run)
 
 
+def run_classroom(args) -> int:
+    """``demo --gui``: the shape-shifting run explained in the PyBullet window."""
+    from amoeba_bullet.errors import UserInputError
+    from amoeba_bullet.simulation import Simulation, load_scene
+    from amoeba_bullet.teach import Classroom
+    from amoeba_bullet.world import display_available
+
+    if not display_available():
+        raise UserInputError("demo --gui needs a display: DISPLAY is not set (run it on a "
+                             "desktop or under xvfb-run, or leave out --gui)")
+    if args.scene == "generate":
+        from amoeba_bullet.scene import generate_building
+
+        params = {k: v for k, v in DEMO_BUILDING.items() if k != "seed"}
+        scene, _ = generate_building(args.building_seed, **params)
+    else:
+        scene = load_scene(args.scene)
+
+    def make_sim():
+        return Simulation(scene, planner="shape-shifting", seed=args.seed, engine="bullet",
+                          max_time_s=args.max_time, gui=True)
+
+    room = Classroom(make_sim, paused=args.paused)
+    print("classroom: p pause/resume, n one decision, r restart, q quit", flush=True)
+    try:
+        room.run()
+    finally:
+        room.sim.close()
+    return 0
+
+
 def run(args) -> int:
+    if args.gui:
+        if args.engine != "bullet":
+            from amoeba_bullet.errors import UserInputError
+
+            raise UserInputError(f"demo --gui runs in physics; --engine {args.engine} was "
+                                 "given (expected bullet, the default)")
+        return run_classroom(args)
     from amoeba_bullet.commands.export_cloud_cmd import export_run_cloud
     from amoeba_bullet.figures import overlay_figure
     from amoeba_bullet.run_output import atomic_write_text, prepare_out_dir, write_run
