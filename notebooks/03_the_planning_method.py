@@ -302,12 +302,13 @@ else:
 
 # %% [markdown]
 # Every candidate towards the wall is abolished: "T" placed there would come within d_s of
-# the wall (a negative D_k: it would overlap it). Most of those to the sides (4-6, 11-13)
+# the wall (a negative D_k: it would overlap it). Several of those to the sides
 # keep D_k > d_s, but turning in place to face them would swing a corner of "T" within
 # `turn_clearance_m` of the wall, so they are abolished too. The best survivor points away
 # from the gap. Repeated, this makes the robot turn back and forth in front of the wall: the
 # deadlock of section C. Unless it can change shape.
-#
+
+# %% [markdown]
 # ## B. Accessibility to Narrow Space, eq. (8)
 #
 # For a candidate abolished in the current shape X **because both sides are blocked**
@@ -385,6 +386,44 @@ ax.plot([], [], ":", color="0.4", label="T -> d envelope at q_{i-1}")
 ax.legend(loc="upper left", fontsize=8)
 ax.set_title("Accessibility to Narrow Space at the gap")
 plt.show()
+
+# %% [markdown]
+# ### Try the gap width
+#
+# The whole Fig. 9 run for another gap width: below about 0.8 m only "d" passes, from
+# about 1.6 m "T" passes too and no reconfiguration is needed (a slider in a running
+# notebook; two fixed widths headless).
+
+# %%
+def gap_run(ax, gap_width_m=0.8, seed=0):
+    """Run shape-shifting through Fig. 9 with the given gap width and draw the path."""
+    world_g = SCENARIOS["fig9"](gap_width_m=gap_width_m)
+    rec = run_episode(world_g.world(), make_planner("shape-shifting", catalogue, params, seed),
+                      world_g.start_pose, world_g.goal, max_decisions=200)
+    draw_world(ax, world_g, xlim=(-1.0, 10.0), ylim=(-3.0, 3.0))
+    ax.plot(*rec.path.T, lw=2, color="tab:blue")
+    ax.set_title(f"gap {gap_width_m:.2f} m: {rec.status}, {rec.reconfigurations} "
+                 f"reconfiguration(s), {rec.path_length_m:.1f} m", fontsize=9)
+    return rec
+
+
+if widgets is not None and os.environ.get("AMOEBA_HEADLESS") != "1":
+    def _redraw_gap(gap_width_m):
+        fig, ax = plt.subplots(figsize=(7, 3.2))
+        gap_run(ax, gap_width_m)
+        plt.show()
+
+    widgets.interact(_redraw_gap, gap_width_m=(0.5, 2.0, 0.05))
+else:
+    fig, axes = plt.subplots(1, 2, figsize=(12, 3.4))
+    narrow_rec, wide_rec = gap_run(axes[0], 0.8), gap_run(axes[1], 1.8)
+    plt.show()
+    assert narrow_rec.reconfigurations >= 1 and wide_rec.reconfigurations == 0
+
+# %%
+assert not admissible[np.abs(np.degrees(cand.headings)) < 45].any()  # section A's claim
+assert n_eq1 == 16 and ok_b[:n_eq1].all()  # section B's: the eq. (1) candidates pass in "T",
+assert (names[n_eq1:] == "d").any() and not ok_b[n_eq1:].any()  # a probe only in "d"
 
 # %% [markdown]
 # The 16 eq. (1) candidates stay in the open and are admissible in "T". The probe just
@@ -468,7 +507,7 @@ def legend(ax):
     ax.plot([], [], "X", color="red", mec="k", label="deadlock")
     ax.legend(loc="lower left", fontsize=7)
 
-
+# %%
 runs = {name: run(name, scenario) for name in ("shape-shifting", "fixed")}
 fig, axes = plt.subplots(1, 2, figsize=(13, 5.2))
 for ax, (name, (_, record)) in zip(axes, runs.items(), strict=True):
@@ -522,7 +561,7 @@ def along_the_run(scenario, record):
                                                     2 * math.pi)))
     return np.array(turn), np.array(clear), np.array(near), np.array(step)
 
-
+# %%
 turn_f, clear_f, _, _ = along_the_run(scenario, fixed_record)
 _, _, near_s, step_s = along_the_run(scenario, runs["shape-shifting"][1])
 bf = np.array([s == "boundary_following" for s in fixed_record.states[:len(clear_f)]])
@@ -556,6 +595,12 @@ plt.show()
 print(f"{int(np.sum(np.abs(turn_f) >= params.deadlock_angle_deg))} heading change(s) "
       f">= phi; {bf.sum()} boundary-following decisions, median clearance "
       f"{np.median(clear_f[bf]):.2f} m")
+
+# %%
+shifting_record = runs["shape-shifting"][1]
+assert shifting_record.deadlocks == 0 and shifting_record.reconfigurations >= 1
+assert fixed_record.deadlocks >= 1
+assert fixed_record.path_length_m > shifting_record.path_length_m
 
 # %% [markdown]
 # The shape-shifting robot never deadlocks: 1.5 m before the wall the gap probe passes in
