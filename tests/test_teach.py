@@ -35,22 +35,20 @@ def make():
 room = Classroom(make, paused=True, render_while_moving=False)
 out = {"gui": room.sim.world.gui}
 cid = room.sim.world.client
-rec = room.step()
+trig = p.KEY_WAS_TRIGGERED
+out["resume"] = room.handle_keys({ord("p"): trig})
+out["paused_after_p"] = room.paused
+out["pause"] = room.handle_keys({ord("p"): trig})
+out["held_key_ignored"] = room.handle_keys({ord("n"): p.KEY_IS_DOWN}) == []
+out["step"] = room.handle_keys({ord("n"): trig})  # one decision, drawn
+out["stepped"] = len(room.sim.decisions)
 out["items"] = len(room._items)
-out["caption"] = room.caption(rec)
+out["caption"] = room.caption(room.sim.decisions[-1])
 w, h, rgb, _, _ = p.getCameraImage(320, 240, renderer=p.ER_BULLET_HARDWARE_OPENGL,
                                    physicsClientId=cid)
 img = np.reshape(np.asarray(rgb, dtype=np.uint8), (h, w, 4))[:, :, :3]
 out["image_std"] = float(img.std())
 out["image_colours"] = int(len(np.unique(img.reshape(-1, 3), axis=0)))
-trig = p.KEY_WAS_TRIGGERED
-n0 = len(room.sim.decisions)
-out["resume"] = room.handle_keys({ord("p"): trig})
-out["paused_after_p"] = room.paused
-out["pause"] = room.handle_keys({ord("p"): trig})
-out["step"] = room.handle_keys({ord("n"): trig})
-out["stepped"] = len(room.sim.decisions) - n0
-out["held_key_ignored"] = room.handle_keys({ord("n"): p.KEY_IS_DOWN}) == []
 out["restart"] = room.handle_keys({ord("r"): trig})
 out["decisions_after_restart"] = len(room.sim.decisions)
 out["restarts"] = room.restarts
