@@ -138,7 +138,8 @@ def build(out: Path = DEFAULT_OUT, notebooks: list[Path] | None = None) -> Path:
     site = out / "site"
     cmd = [sys.executable, "-m", "mkdocs", "build", "--quiet", "--config-file", str(CONFIG),
            "--site-dir", str(site)]
-    done = subprocess.run(cmd, env={**os.environ, "AMOEBA_BOOK_SRC": str(src)},
+    # run in ``out``: mkdocs-jupyter keeps its conversion cache in ./.cache
+    done = subprocess.run(cmd, env={**os.environ, "AMOEBA_BOOK_SRC": str(src)}, cwd=out,
                           capture_output=True, text=True)
     if done.returncode != 0:
         raise BookError(f"mkdocs build failed:\n{done.stderr.strip()}")
