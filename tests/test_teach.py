@@ -119,3 +119,16 @@ def test_caption_names_the_fig3_state():
     text = room.caption(rec)
     assert STATE_LABELS["narrow_space"] in text and "T -> d" in text and "EV" in text
     assert text.endswith("paused")
+
+
+def test_rectangle_corners_follow_the_heading():
+    import math
+
+    import numpy as np
+
+    from amoeba_bullet.teach import _corners
+
+    fp = type("Fp", (), {"length_m": 2.0, "width_m": 1.0, "offset_m": (0.5, 0.0)})()
+    corners = _corners((1.0, 2.0), math.pi / 2, fp)  # facing +y: length along y
+    assert np.allclose(corners.min(axis=0), [0.5, 1.5])
+    assert np.allclose(corners.max(axis=0), [1.5, 3.5])
