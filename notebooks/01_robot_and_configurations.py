@@ -39,6 +39,7 @@
 # Everything runs headless (PyBullet `DIRECT` mode) and is deterministic.
 
 # %%
+import base64
 import io
 import math
 
@@ -46,7 +47,7 @@ import imageio.v2 as imageio
 import matplotlib.pyplot as plt
 import numpy as np
 import pybullet as p
-from IPython.display import Image, display
+from IPython.display import HTML, display
 from matplotlib.patches import Polygon, Rectangle
 
 from amoeba_bullet.configurations import default_catalogue
@@ -238,12 +239,14 @@ fig.suptitle('"T" -> "d" in physics, frame by frame', fontsize=10)
 plt.show()
 
 # %% [markdown]
-# The same frames as an animation (a GIF, shown inline and in the book):
+# The same frames as an animation (a GIF, embedded as HTML so that the book and the
+# repository's notebook viewer show it too):
 
 # %%
 buffer = io.BytesIO()
 imageio.mimsave(buffer, frames, format="GIF", duration=0.4, loop=0)
-display(Image(data=buffer.getvalue(), format="gif"))
+gif = base64.b64encode(buffer.getvalue()).decode()
+display(HTML(f'<img src="data:image/gif;base64,{gif}" alt="T to d in physics, animated">'))
 
 # %% [markdown]
 # The footprint measured in physics (from the link poses PyBullet reports) agrees with the

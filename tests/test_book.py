@@ -45,6 +45,11 @@ def test_book_has_every_notebook_with_its_pictures(site):
         assert images, f"{page.name} shows no picture"
 
 
+def test_animation_is_shown(site):
+    html = (site / "notebooks" / "01_robot_and_configurations.html").read_text()
+    assert re.search(r'<img[^>]+src="data:image/gif;base64,', html), "the GIF is not shown"
+
+
 def test_readme_pictures_are_copied(site):
     html = (site / "index.html").read_text()
     for src in re.findall(r'<img[^>]+src="(docs/[^"]+)"', html):
