@@ -22,6 +22,9 @@ nav:
       - 5. Reproducing Figs. 9-11: notebooks/05_reproducing_figs_9_11.ipynb
       - 6. Your own planner: notebooks/06_your_own_planner.ipynb
   - Planner package: planner.md
+extra_javascript:   # MathJax 3 typesets the $...$ of the READMEs and the notebooks
+  - javascripts/mathjax-config.js
+  - https://cdn.jsdelivr.net/npm/mathjax@3/es5/tex-mml-chtml.js
 markdown_extensions:
   - pymdownx.arithmatex:
       generic: true

@@ -33,6 +33,14 @@ CELL_TIMEOUT_S = 180
 FIGURE_DPI = 72
 """Resolution of the inline figures stored in the committed notebooks (small files)."""
 
+MATHJAX_CONFIG = """window.MathJax = {
+  tex: {inlineMath: [["$", "$"], ["\\\\(", "\\\\)"]],
+        displayMath: [["$$", "$$"], ["\\\\[", "\\\\]"]], processEscapes: true},
+};
+"""
+"""MathJax's configuration: $...$ inline and $$...$$ display maths, as the notebooks write it
+(MathJax skips <pre> and <code>, so code cells are left alone)."""
+
 # the README pages of the book: (source in the repository, page in the book)
 PAGES = (("README.md", "index.md"),
          ("notebooks/README.md", "notebooks/index.md"),
@@ -123,6 +131,8 @@ def stage(src: Path, notebooks: list[Path] | None = None) -> Path:
             text = text.replace("](planner/README.md)", "](planner.md)")
         (src / page).write_text(text)
     shutil.copytree(ROOT / "docs", src / "docs", ignore=shutil.ignore_patterns("_build"))
+    (src / "javascripts").mkdir()
+    (src / "javascripts" / "mathjax-config.js").write_text(MATHJAX_CONFIG)
     if notebooks is None:
         notebooks = [p.with_suffix(".ipynb") for p in sources()]
     for ipynb in notebooks:

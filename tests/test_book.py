@@ -45,6 +45,13 @@ def test_book_has_every_notebook_with_its_pictures(site):
         assert images, f"{page.name} shows no picture"
 
 
+def test_pages_load_mathjax_for_the_equations(site):
+    html = (site / "notebooks" / "03_the_planning_method.html").read_text()
+    assert "mathjax-config.js" in html and "tex-mml-chtml.js" in html
+    assert "$\\lambda = c_1" in html  # the LaTeX is in the page for MathJax to typeset
+    assert (site / "javascripts" / "mathjax-config.js").is_file()
+
+
 def test_animation_is_shown(site):
     html = (site / "notebooks" / "01_robot_and_configurations.html").read_text()
     assert re.search(r'<img[^>]+src="data:image/gif;base64,', html), "the GIF is not shown"
