@@ -37,7 +37,6 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Polygon
 
-from amoeba_bullet.errors import UserInputError
 from amoeba_bullet.simulation import Simulation, planner_catalogue
 from planner import Decision, Planner, PlannerParams, PlannerState, make_planner
 from planner.planar_world import run_episode
@@ -149,22 +148,17 @@ plt.show()
 #
 # ## Running it in physics
 #
-# The same object can drive the PyBullet robot once `Simulation` accepts a planner object
-# (not only a name from `planner.PLANNER_NAMES`). The cell tries, and says so when this
-# version does not.
+# The same object drives the PyBullet robot: `Simulation` takes a planner object (or a class,
+# or `path/to/file.py:Class` on the command line, `amoeba-bullet run --planner ...`) as well
+# as a built-in name, and runs it through the same loop.
 
 # %%
-try:
-    sim = Simulation("narrow-passage", planner=GreedyPlanner(catalogue, params, seed=0),
-                     engine="bullet", seed=0, max_decisions=6)
-except (UserInputError, TypeError, ValueError) as exc:
-    print(f"this version of Simulation takes planner names only ({exc}); run_episode above "
-          "runs the object in the planar world")
-else:
-    with sim:
-        physics = sim.run()
-    print(f"greedy in physics: {physics['status']} after {physics['decisions']} decisions, "
-          f"path {physics['path_length_m']:.2f} m")
+with Simulation("narrow-passage", planner=GreedyPlanner(catalogue, params, seed=0),
+                engine="bullet", seed=0, max_decisions=6) as sim:
+    physics = sim.run()
+print(f"greedy in physics: {physics['status']} after {physics['decisions']} decisions, "
+      f"path {physics['path_length_m']:.2f} m")
+assert physics["decisions"] == 6 and physics["path_length_m"] > 0
 
 # %% [markdown]
 # ## Exercises
