@@ -19,7 +19,9 @@ Every line of ``results.jsonl`` has the fields of ``result.json`` plus ``run_key
 sweep keys (``scene``, ``scene_label``, ``planner``, ``seed``, ``engine`` and the grid
 values under ``grid``). Only the parent process writes the file, one whole line per
 finished run, so a killed batch loses at most the runs in flight; running the same command
-again skips every ``run_key`` already in the file. The key holds everything that decides a
+again skips every ``run_key`` already in the file. A second batch started on a folder
+while one runs there is refused (the folder is locked, see :mod:`amoeba_bullet.locks`), so
+no run is done twice. The key holds everything that decides a
 run (a scene file by name and content digest, planner, seed, engine, grid values, start
 configuration, budgets), so changing any of them runs again instead of reusing old lines.
 A run that raises is appended to ``failed.jsonl`` instead, and the other runs go on.
@@ -317,12 +319,25 @@ def run_batch(spec: dict, out_dir: str | os.PathLike, workers: int | None = None
 
     Returns counts (``other_lines``: lines of the file that belong to no run of this sweep,
     such as another sweep's or ones written before a run's key held its budgets; they are
-    kept and not counted; ``failed``: runs that raised) and the summary rows."""
-    from amoeba_bullet.progress import progress_bar
+    kept and not counted; ``failed``: runs that raised) and the summary rows.
+
+    One batch at a time per folder: ``out_dir`` is locked for the whole batch
+    (:mod:`amoeba_bullet.locks`); a second batch on it raises
+    :class:`~amoeba_bullet.locks.FolderBusyError` naming the holder (pid, host, start)."""
+    from amoeba_bullet import locks
     from amoeba_bullet.run_output import prepare_out_dir
+
+    out = prepare_out_dir(out_dir, lock=False)
+    with locks.held(out, "--out"):
+        return _run_sweep(spec, out, workers, scheduler, progress, connect_timeout_s)
+
+
+def _run_sweep(spec: dict, out: Path, workers: int | None, scheduler: str | None,
+               progress: bool, connect_timeout_s: float) -> dict:
+    """:func:`run_batch` once ``out`` is held."""
+    from amoeba_bullet.progress import progress_bar
     from amoeba_bullet.summary import summarise, write_summary
 
-    out = prepare_out_dir(out_dir)
     workers = int(workers or spec.get("workers") or 2)
     results_path = out / "results.jsonl"
     _repair_tail(results_path)

@@ -8,12 +8,18 @@ from pathlib import Path
 
 import numpy as np
 
+from amoeba_bullet import locks
 from amoeba_bullet.errors import UserInputError
 
 
-def prepare_out_dir(out: str | os.PathLike, label: str = "--out") -> Path:
+def prepare_out_dir(out: str | os.PathLike, label: str = "--out", lock: bool = True) -> Path:
     """Create ``out`` (and parents) or raise a one-line error, starting with ``label``, if
-    it cannot be written."""
+    it cannot be written.
+
+    With ``lock`` (the default) the folder is this process's until it exits (or
+    :func:`amoeba_bullet.locks.release_all`): a second process preparing it is refused with
+    :class:`~amoeba_bullet.locks.FolderBusyError` naming the holder, so two runs never
+    write one folder at once (see :mod:`amoeba_bullet.locks`)."""
     path = Path(out)
     if path.exists() and not path.is_dir():
         raise UserInputError(f"{label} {str(path)!r}: is an existing file, not a folder")
@@ -29,6 +35,8 @@ def prepare_out_dir(out: str | os.PathLike, label: str = "--out") -> Path:
             f"{label} {str(path)!r}: cannot create the folder ({exc.strerror})") from None
     if not path.is_dir() or not os.access(path, os.W_OK):
         raise UserInputError(f"{label} {str(path)!r}: is not a writable folder")
+    if lock and not locks.is_taken(path):
+        locks.take(path, label)
     return path
 
 
@@ -46,7 +54,7 @@ def prepare_out_file(out: str | os.PathLike, suffixes: tuple[str, ...],
     if path.is_dir():
         raise UserInputError(f"{label} {str(path)!r}: is an existing folder, not a file")
     try:
-        prepare_out_dir(path.parent, label)
+        prepare_out_dir(path.parent, label, lock=False)
     except UserInputError as exc:
         raise UserInputError(f"{label} {str(path)!r}: its folder cannot be used ({exc})") from None
     existed = path.exists()
@@ -77,11 +85,18 @@ def write_run(sim, out: str | os.PathLike, figures: bool = True) -> dict:
     """Write every file of a finished :class:`~amoeba_bullet.simulation.Simulation` into
     ``out``; returns the result dict (with ``files``). When ``out`` holds an earlier run
     (its result.json), that run's optional files (scans, figures, animation) are removed
-    first, so the folder never mixes two runs (``export-cloud`` would take the old scans)."""
+    first, so the folder never mixes two runs (``export-cloud`` would take the old scans).
+    The folder is locked while it is written (and stays so when the caller prepared it
+    with :func:`prepare_out_dir`): a folder another process holds is refused."""
+    out = prepare_out_dir(out, lock=False)
+    with locks.held(out):
+        return _write_run(sim, out, figures)
+
+
+def _write_run(sim, out: Path, figures: bool) -> dict:
     from amoeba_bullet.figures import distance_figure, path_figure
     from amoeba_bullet.simulation import write_trajectory_csv
 
-    out = prepare_out_dir(out)
     if (out / "result.json").is_file():  # the folder holds an earlier run
         for name in OPTIONAL_RUN_FILES:
             (out / name).unlink(missing_ok=True)
