@@ -51,6 +51,12 @@ DEFAULT_COLORS = {
 }
 
 
+#: The largest magnitude a number of a scene file may have (metres, degrees, scale): a
+#: 1 km floor is far beyond any rescue scene and still a 100 MB occupancy grid at 0.1 m;
+#: larger values (1e12, 1e300) ran out of memory in the planner's world with a traceback.
+MAX_SCENE_NUMBER = 1e3
+
+
 # --------------------------------------------------------------------------- validation helpers
 def _fail(where: str, expected: str, value: Any = None) -> UserInputError:
     shown = "" if value is None else f" (got {value!r})"
@@ -74,6 +80,9 @@ def _mapping(value: Any, where: str, allowed: tuple[str, ...], required: tuple[s
 def _number(value: Any, where: str, positive: bool = False, nonneg: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise _fail(where, "a finite number", value)
+    if abs(value) > MAX_SCENE_NUMBER:
+        raise _fail(where, f"a number between -{MAX_SCENE_NUMBER:g} and {MAX_SCENE_NUMBER:g}",
+                    value)
     if positive and value <= 0:
         raise _fail(where, "a number > 0", value)
     if nonneg and value < 0:
