@@ -16,8 +16,8 @@ def prepare_out_dir(out: str | os.PathLike, label: str = "--out", lock: bool = T
     """Create ``out`` (and parents) or raise a one-line error, starting with ``label``, if
     it cannot be written.
 
-    With ``lock`` (the default) the folder is this process's until it exits (or
-    :func:`amoeba_bullet.locks.release_all`): a second process preparing it is refused with
+    With ``lock`` (the default) the folder is this process's until it exits or prepares
+    another folder: a second process preparing it is refused with
     :class:`~amoeba_bullet.locks.FolderBusyError` naming the holder, so two runs never
     write one folder at once (see :mod:`amoeba_bullet.locks`)."""
     path = Path(out)
@@ -35,9 +35,25 @@ def prepare_out_dir(out: str | os.PathLike, label: str = "--out", lock: bool = T
             f"{label} {str(path)!r}: cannot create the folder ({exc.strerror})") from None
     if not path.is_dir() or not os.access(path, os.W_OK):
         raise UserInputError(f"{label} {str(path)!r}: is not a writable folder")
-    if lock and not locks.is_taken(path):
-        locks.take(path, label)
+    if lock:
+        _hold_prepared(path, label)
     return path
+
+
+_PREPARED: list[Path] = []  # the folder prepare_out_dir holds for this process
+
+
+def _hold_prepared(path: Path, label: str) -> None:
+    """Hold ``path`` for the process, giving back the folder prepared before it: a command
+    prepares one output folder, so a process running many commands (tests, notebooks)
+    holds one lock, not one per command."""
+    key = path.resolve()
+    if _PREPARED and _PREPARED[0] == key and locks.is_taken(key):
+        return
+    locks.take(path, label)  # first: a refused folder leaves the previous one held
+    if _PREPARED:
+        locks.give_back(_PREPARED.pop())
+    _PREPARED.append(key)
 
 
 def prepare_out_file(out: str | os.PathLike, suffixes: tuple[str, ...],

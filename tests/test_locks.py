@@ -140,3 +140,22 @@ def test_one_process_may_take_a_folder_twice_and_a_batch_releases_it(tmp_path):
         info = run_batch(spec, out, workers=1, progress=False)  # the same process: allowed
         assert info["skipped"] == 1
     assert not locks.is_taken(out)
+
+
+def test_a_process_holds_only_the_folder_it_prepared_last(tmp_path):
+    from amoeba_bullet.run_output import prepare_out_dir
+
+    first, second = tmp_path / "a", tmp_path / "b"
+    prepare_out_dir(first)
+    assert locks.is_taken(first) and (first / locks.LOCK_NAME).exists()
+    prepare_out_dir(first)  # again: still one hold
+    prepare_out_dir(second)
+    assert locks.is_taken(second) and not locks.is_taken(first)
+    assert not (first / locks.LOCK_NAME).exists()
+    holder = _holder(first)  # another process may now take the first folder
+    assert holder.stdout.readline().strip() == "held"
+    _release(holder)
+    prepare_out_dir(tmp_path / "c", lock=False)
+    assert locks.is_taken(second), "an unlocked prepare leaves the held folder alone"
+    locks.release_all()
+    assert not (second / locks.LOCK_NAME).exists()

@@ -291,9 +291,10 @@ def test_generated_buildings_have_a_start_and_goal_the_oracle_connects(oracle_pa
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the generator sizes d-only gaps for the bare 'd' "
-                   "width, so with the planner's safe distance (0.1 m) the oracle finds no "
-                   "way; strict: passes (and so fails here) once the generator leaves room")
+@pytest.mark.xfail(strict=True, reason="the generator checks reachability with half the "
+                   "footprint width and no safety margin; here the only way is a passage the "
+                   "oracle cannot take with the planner's 0.1 m safe distance (strict: once "
+                   "the generator leaves the margin this passes, and must be removed)")
 def test_generated_building_171_is_reachable_with_the_planners_safe_distance(oracle_parts):
     from amoeba_bullet.scene import generate_building
     from planner.oracle import Oracle
