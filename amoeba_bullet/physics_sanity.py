@@ -38,6 +38,14 @@ GROUND_NORMAL_DEG = 30.0
 COUNT_EVERY = 3
 
 
+#: The run status of a run stopped by :class:`PhysicsError`.
+PHYSICS_ERROR = "physics_error"
+
+#: The fields of :meth:`PhysicsMonitor.as_dict` for a run without physics (the planar
+#: engine), which counts its own contacts.
+NOT_MEASURED = {"max_penetration_m": None, "max_tilt_deg": None, "nan_pose": False}
+
+
 class PhysicsError(RuntimeError):
     """The physics produced a non-finite pose or velocity; the run cannot go on."""
 

@@ -115,3 +115,28 @@ def test_a_box_driven_into_a_wall_counts_obstacle_contacts_only(client):
 def test_bad_count_every():
     with pytest.raises(ValueError, match="count_every 0"):
         PhysicsMonitor(0, 0, [], count_every=0)
+
+
+def test_a_non_finite_pose_stops_the_robots_control_loop_at_once():
+    from amoeba_bullet.robot import Robot
+    from amoeba_bullet.world import World
+
+    world = World()
+    try:
+        robot = Robot(world, (0.0, 0.0), 0.0, "T")
+        monitor = PhysicsMonitor(world.client, robot.body, [], [world.floor_id])
+        seen = []
+
+        def break_physics(r):
+            seen.append(monitor.updates)
+            if len(seen) == 30:  # the physics blows up in the 30th control update
+                p.resetBaseVelocity(r.body, [math.nan] * 3, [0, 0, 0],
+                                    physicsClientId=world.client)
+
+        robot.on_control[:] = [break_physics, monitor]
+        with pytest.raises(PhysicsError):
+            robot.drive_to((3.0, 0.0), timeout_s=20.0)
+        assert monitor.nan_update == 30 and len(seen) == 30, "stopped in that very update"
+        assert monitor.max_tilt_deg < 10.0
+    finally:
+        world.close()
