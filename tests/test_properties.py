@@ -295,13 +295,14 @@ def test_generated_buildings_have_a_start_and_goal_the_oracle_connects(oracle_pa
                    "footprint width and no safety margin; here the only way is a passage the "
                    "oracle cannot take with the planner's 0.1 m safe distance (strict: once "
                    "the generator leaves the margin this passes, and must be removed)")
-def test_generated_building_171_is_reachable_with_the_planners_safe_distance(oracle_parts):
+@pytest.mark.parametrize("seed", [12, 171])  # of seeds 0-19, 12 alone; 171 found by hypothesis
+def test_generated_buildings_reachable_with_the_planners_safe_distance(oracle_parts, seed):
     from amoeba_bullet.scene import generate_building
     from planner.oracle import Oracle
 
     fp, safe = oracle_parts
-    scene, _ = generate_building(171)
+    scene, _ = generate_building(seed)
     grid, origin, res = scene.occupancy_grid(0.1)
     path = Oracle(grid, origin, res, fp, safe).plan(tuple(scene.start.xy),
                                                     tuple(scene.goal.xy), fp.travelling)
-    assert path is not None, "seed 171: no way from start to goal with the safe distance"
+    assert path is not None, f"seed {seed}: no way from start to goal with the safe distance"
