@@ -25,9 +25,6 @@ ENGINES = ("bullet", "planar")
 SETTLE_STEPS = 48
 """Physics steps (0.2 s at 240 Hz) the robot settles on its tracks after loading."""
 
-CONTACT_CHECK_EVERY = 3
-"""Control updates between two looks for contacts with the scene (20 Hz at 60 Hz control)."""
-
 DRIVE_TIMEOUT_BASE_S = 10.0
 """Fixed part of the time allowed to drive one segment, s (turning on the spot first)."""
 
@@ -120,7 +117,6 @@ class BulletEngine:
                                     mount=(self.robot.body, self.robot.laser_link))
         self.noisy = noise_std_m > 0
         self.record_points = record_points
-        self._scene_ids = set(self.handle.body_ids)
         self.on_tick: list = []
         self.points: list[np.ndarray] = []
         self.point_times: list[float] = []
@@ -128,25 +124,33 @@ class BulletEngine:
         self.reset()
 
     def reset(self) -> None:
+        from amoeba_bullet.physics_sanity import PhysicsMonitor
+
         self.context.reset()
+        # the monitor first: it stops a control update whose pose is not finite before
+        # anything records that pose
+        self.monitor = PhysicsMonitor(self.world.client, self.robot.body,
+                                      self.handle.body_ids, self.handle.floor_ids)
+        self.robot.on_control.append(self.monitor)
         self.robot.on_control.append(self._on_control)
-        self.contacts_with_scene = 0
-        self._ctrl_count = 0
+        self.physics_error: str | None = None
         self.points.clear()
         self.point_times.clear()
         self.sensor_origins.clear()
 
     def _on_control(self, robot) -> None:
-        self._ctrl_count += 1
         for fn in self.on_tick:
             fn(self)
-        if self._ctrl_count % CONTACT_CHECK_EVERY == 0:
-            import pybullet as p
 
-            for c in p.getContactPoints(bodyA=robot.body, physicsClientId=self.world.client):
-                if c[2] in self._scene_ids:
-                    self.contacts_with_scene += 1
-                    break
+    @property
+    def contacts_with_scene(self) -> int:
+        """Control updates (sampled at 20 Hz) in which the robot touched an obstacle."""
+        return self.monitor.contacts_with_scene
+
+    def sanity(self) -> dict:
+        """Deepest penetration into an obstacle (m), largest tilt (deg), a non-finite pose."""
+        d = self.monitor.as_dict()
+        return {k: d[k] for k in ("max_penetration_m", "max_tilt_deg", "nan_pose")}
 
     # -- the protocol ----------------------------------------------------------------------
     def pose(self) -> tuple[float, float, float]:
@@ -169,6 +173,15 @@ class BulletEngine:
     def act(self, decision, configuration: str) -> Outcome:
         """Reconfigure with the joint motors (when asked), then drive to the target. A
         failed reconfiguration is reversed and the robot does not move on."""
+        from amoeba_bullet.physics_sanity import PhysicsError
+
+        try:
+            return self._act(decision, configuration)
+        except PhysicsError as exc:
+            self.physics_error = str(exc)
+            return Outcome(configuration)
+
+    def _act(self, decision, configuration: str) -> Outcome:
         robot = self.robot
         entry = None
         before = self.pose()[:2]

@@ -25,9 +25,10 @@ import numpy as np
 
 from planner.observation import Decision, Observation, PlannerState, Reason
 
-STATUSES = ("reached", "timeout", "stuck", "tipped_over", "unreachable")
+STATUSES = ("reached", "timeout", "stuck", "tipped_over", "unreachable", "physics_error")
 """How an episode ends: the goal within the tolerance; a budget spent; no progress over
-``stuck_decisions``; the robot tipped over (physics only); the planner said no route exists."""
+``stuck_decisions``; the robot tipped over (physics only); the planner said no route exists;
+the physics broke (a non-finite pose; the run stops at once, physics only)."""
 
 ARRIVAL_SLACK_M = 0.05
 """Added to the planner's ``goal_tolerance_m`` when the loop tests arrival, m: the drive
@@ -47,11 +48,14 @@ class Engine(Protocol):
     ``contacts_with_scene`` counts contacts with obstacles (physics) or stopped collisions
     (planar). ``on_tick`` holds callables the engine calls while it executes a decision
     (physics: at every control update), so the loop can record the trajectory in between.
+    ``physics_error`` is None, or why the physics cannot go on (the loop then stops);
+    ``sanity()`` gives the physics figures of ``result.json`` (None where not measured).
     """
 
     name: str
     contacts_with_scene: int
     on_tick: list
+    physics_error: str | None
 
     def reset(self) -> None: ...
     def pose(self) -> tuple[float, float, float]: ...
@@ -61,6 +65,7 @@ class Engine(Protocol):
     def joint_angles(self, configuration: str) -> np.ndarray: ...
     def tipped_over(self) -> bool: ...
     def true_clearance(self, decision: Decision) -> float | None: ...
+    def sanity(self) -> dict: ...
     def close(self) -> None: ...
 
 
@@ -156,6 +161,10 @@ class EpisodeResult:
     state_counts: dict
     final_configuration: str
     unreachable_reason: str | None = None
+    physics_error: str | None = None
+    max_penetration_m: float | None = None
+    max_tilt_deg: float | None = None
+    nan_pose: bool = False
     # -- not in result.json --------------------------------------------------------------
     path: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)), repr=False)
     headings: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
@@ -174,7 +183,8 @@ class EpisodeResult:
         "path_length_m", "straight_line_m", "oracle_length_m", "decisions", "sim_time_s",
         "wall_time_s", "reconfigurations", "deadlocks", "boundary_following_decisions",
         "memory_returns", "min_clearance_m", "contacts_with_scene", "final_distance_m",
-        "state_counts", "final_configuration", "unreachable_reason",
+        "state_counts", "final_configuration", "unreachable_reason", "physics_error",
+        "max_penetration_m", "max_tilt_deg", "nan_pose",
     )
 
     def to_dict(self) -> dict:
@@ -274,6 +284,9 @@ class Episode:
             rec.reconfiguration = entry
         self._last_ok = out.reconfiguration_ok
         self.configuration = out.configuration
+        if engine.physics_error:
+            self.status = "physics_error"  # the pose is not finite: nothing more to record
+            return rec
         new_pose = engine.pose()
         rec.moved_m = math.dist(new_pose[:2], pose[:2])
         rec.distance_to_goal_m = math.dist(new_pose[:2], self.goal)
@@ -345,7 +358,7 @@ class Episode:
         counts: dict[str, int] = {}
         for s in states:
             counts[s] = counts.get(s, 0) + 1
-        x, y, _ = self.engine.pose()
+        x, y = xy[-1]  # the last recorded pose (finite even after a physics error)
         memory = getattr(self.planner, "memory", None)
         lab = self.labels
         return EpisodeResult(
@@ -375,6 +388,8 @@ class Episode:
             state_counts=counts,
             final_configuration=self.configuration,
             unreachable_reason=self.unreachable_reason,
+            physics_error=self.engine.physics_error,
+            **self.engine.sanity(),
             path=xy,
             headings=np.array([r["yaw"] for r in self.trajectory]),
             configurations=[r["configuration"] for r in self.trajectory],

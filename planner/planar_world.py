@@ -475,10 +475,16 @@ class PlanarEngine:
         self.on_tick: list = []
         self.reset()
 
+    physics_error = None  # no physics to break
+
     def reset(self) -> None:
         self._pose = self.start_pose
         self._time_s = 0.0
         self.contacts_with_scene = 0
+
+    def sanity(self) -> dict:
+        """No physics here: penetration and tilt are not measured."""
+        return {"max_penetration_m": None, "max_tilt_deg": None, "nan_pose": False}
 
     def pose(self) -> tuple[float, float, float]:
         return self._pose

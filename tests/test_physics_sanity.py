@@ -140,3 +140,45 @@ def test_a_non_finite_pose_stops_the_robots_control_loop_at_once():
         assert monitor.max_tilt_deg < 10.0
     finally:
         world.close()
+
+
+@pytest.mark.slow
+def test_a_physics_error_ends_a_bullet_run_with_a_clean_result(monkeypatch):
+    """The loop stops at the update where the pose broke: status physics_error, the reason,
+    figures from the last finite pose, and a result that is valid JSON."""
+    import json
+
+    from amoeba_bullet.simulation import Simulation
+
+    real_update = PhysicsMonitor.update
+
+    def breaking_update(self):
+        real_update(self)
+        if self.updates == 40:
+            self.nan_pose = True
+            raise PhysicsError("the robot's base pose became non-finite (test)")
+
+    monkeypatch.setattr(PhysicsMonitor, "update", breaking_update)
+    with Simulation("narrow-passage", planner="fixed", engine="bullet", max_decisions=20) as sim:
+        result = sim.run()
+    assert result["status"] == "physics_error"
+    assert "non-finite (test)" in result["physics_error"]
+    assert result["nan_pose"] is True
+    assert math.isfinite(result["final_distance_m"])
+    json.loads(json.dumps(result, allow_nan=False))
+
+
+@pytest.mark.slow
+def test_a_bullet_run_reports_its_physics_figures():
+    from amoeba_bullet.simulation import Simulation
+
+    with Simulation("narrow-passage", planner="shape-shifting", engine="bullet",
+                    max_decisions=6) as sim:
+        result = sim.run()
+    assert 0.0 <= result["max_penetration_m"] < 0.02
+    assert 0.0 < result["max_tilt_deg"] < 10.0  # the tracks rock a little, never tip
+    assert result["nan_pose"] is False and result["physics_error"] is None
+    with Simulation("narrow-passage", planner="shape-shifting", engine="planar",
+                    max_decisions=3) as sim:
+        planar = sim.run()
+    assert planar["max_penetration_m"] is None and planar["max_tilt_deg"] is None
