@@ -247,11 +247,13 @@ def _bullet(*, scene, configuration, catalogue, noise_std_m, gui, record_points,
                         record_points=record_points, context=context)
 
 
-def _planar(*, fp_catalogue, planar_world, start, noise_std_m, sweep_tolerance_m, **_):
+def _planar(*, catalogue, fp_catalogue, planar_world, start, noise_std_m, sweep_tolerance_m,
+            **_):
     from planner.planar_world import ScannerLayout
 
     layout = ScannerLayout(noise_sigma_m=noise_std_m) if noise_std_m else None
-    return PlanarEngine(planar_world, fp_catalogue, start, layout, sweep_tolerance_m)
+    return PlanarEngine(planar_world, fp_catalogue, start, layout, sweep_tolerance_m,
+                        joint_angles=lambda name: catalogue[name].joint_vector())
 
 
 _FACTORIES = {"bullet": _bullet, "planar": _planar}

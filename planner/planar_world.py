@@ -458,6 +458,8 @@ class PlanarEngine:
         world: the :class:`PlanarWorld`. catalogue: the planner's footprints (the shapes it
             is checked in). start_pose: (x, y, yaw). layout: the scanner (default 360 beams).
         sweep_tolerance_m: how far a turning footprint may move between checks, m.
+        joint_angles: ``configuration name -> arm angles`` of the robot the world stands in
+            for (the trajectory records them); default none (the planar robot has no joints).
 
     Time advances at :data:`PLANAR_SPEED_M_S` along the driven path plus
     :data:`PLANAR_RECONFIGURATION_S` per reconfiguration; a decision that would overlap an
@@ -468,8 +470,10 @@ class PlanarEngine:
     name = "planar"
 
     def __init__(self, world: PlanarWorld, catalogue, start_pose,
-                 layout: ScannerLayout | None = None, sweep_tolerance_m: float = 0.02) -> None:
+                 layout: ScannerLayout | None = None, sweep_tolerance_m: float = 0.02,
+                 joint_angles=None) -> None:
         self.world, self.catalogue, self.layout = world, catalogue, layout
+        self._joint_angles = joint_angles
         self.sweep_tolerance_m = float(sweep_tolerance_m)
         self.start_pose = tuple(float(v) for v in start_pose)
         self.on_tick: list = []
@@ -519,11 +523,10 @@ class PlanarEngine:
         return Outcome(res.configuration, entry)
 
     def joint_angles(self, configuration: str) -> np.ndarray:
-        """The planar robot has no joints: the shape's nominal arm angles if the catalogue
-        knows them, else none."""
-        fp = self.catalogue[configuration]
-        q = getattr(fp, "joint_vector", None)
-        return np.asarray(q() if callable(q) else [], dtype=float)
+        """The nominal arm angles of the shape (``joint_angles``), else none."""
+        if self._joint_angles is None:
+            return np.zeros(0)
+        return np.asarray(self._joint_angles(configuration), dtype=float)
 
     def tipped_over(self) -> bool:
         return False

@@ -185,3 +185,13 @@ def test_travelling_configuration_reaches_the_planner():
         assert sim.result()["params"]["travelling_configuration"] == "d"
     with pytest.raises(UserInputError, match="travelling_configuration 'Q'"):
         Simulation("narrow-passage", engine="planar", params={"travelling_configuration": "Q"})
+
+
+def test_planar_trajectory_records_the_shapes_arm_angles():
+    with Simulation("narrow-passage", planner="shape-shifting", engine="planar",
+                    max_decisions=12) as sim:
+        sim.run()
+        rows = sim.trajectory
+    by_shape = {r["configuration"]: [r[f"q_{i}"] for i in range(4)] for r in rows}
+    assert by_shape["T"] == pytest.approx([1.5708] * 4, abs=1e-4)
+    assert by_shape["d"] == pytest.approx([0.0] * 4, abs=1e-4)  # it changes to "d" for the gap
