@@ -105,10 +105,8 @@ def check_spec(spec: dict, base_dir: Path = Path(".")) -> dict:
     planners = spec.get("planners")
     if not planners or not isinstance(planners, list):
         raise UserInputError("sweep file: 'planners' must be a non-empty list")
-    for name in planners:
-        if name not in planner_pkg.PLANNER_NAMES:
-            raise UserInputError(f"sweep file: unknown planner {name!r}; valid planners are "
-                                 f"{', '.join(planner_pkg.PLANNER_NAMES)}")
+    planners = [_planner_entry(name, base_dir, planner_pkg.PLANNER_NAMES) for name in planners]
+    out["planners"] = planners
     _no_duplicates("planners", planners)
     seeds = spec.get("seeds", 1)
     if _is_int(seeds) and seeds >= 1:
@@ -165,6 +163,24 @@ def check_spec(spec: dict, base_dir: Path = Path(".")) -> dict:
 
 def _is_int(value) -> bool:
     return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _planner_entry(name, base_dir: Path, builtin: tuple) -> str:
+    """A sweep's planner: a built-in name, ``package.module:Class``, or ``file.py:Class``
+    (a relative file is found from the sweep file's folder and kept as an absolute path)."""
+    if isinstance(name, str) and name in builtin:
+        return name
+    if not isinstance(name, str) or ":" not in name:
+        raise UserInputError(f"sweep file: unknown planner {name!r}; valid planners are "
+                             f"{', '.join(builtin)}, or package.module:Class or "
+                             "file.py:Class")
+    where, _, cls = name.rpartition(":")
+    if where.endswith(".py"):
+        path = Path(where) if Path(where).is_absolute() else Path(base_dir) / where
+        if not path.is_file():
+            raise UserInputError(f"sweep file: planner {name!r}: no file {path}")
+        return f"{path.resolve()}:{cls}"
+    return name
 
 
 def _no_duplicates(key: str, values: list, shown: list | None = None) -> None:

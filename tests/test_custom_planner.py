@@ -122,3 +122,16 @@ def test_the_readme_example_planner_runs(room):
     with Simulation(room, planner=namespace["GoalSeeker"], engine="planar",
                     max_decisions=60) as sim:
         assert sim.run()["status"] == "reached"
+
+
+def test_batch_runs_a_planner_from_a_file(room, tmp_path):
+    from amoeba_bullet.batch import check_spec, run_batch
+
+    spec = check_spec({"scenes": [str(room)], "planners": [f"{HERE}:StraightPlanner"],
+                       "seeds": 2, "engine": "planar", "max_decisions": 40})
+    run_batch(spec, tmp_path / "sweep", workers=1, progress=False)
+    rows = [json.loads(x) for x in (tmp_path / "sweep" / "results.jsonl").read_text()
+            .splitlines()]
+    assert [r["status"] for r in rows] == ["reached", "reached"]
+    with pytest.raises(UserInputError, match="no file"):
+        check_spec({"scenes": [str(room)], "planners": ["nowhere.py:X"]}, base_dir=tmp_path)
