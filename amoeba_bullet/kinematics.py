@@ -40,15 +40,17 @@ def transform(xyz, rpy=(0.0, 0.0, 0.0)) -> np.ndarray:
 
 def axis_angle_matrix(axis: np.ndarray, angle: float) -> np.ndarray:
     """Homogeneous rotation (4, 4) of ``angle`` rad about the unit ``axis``."""
-    x, y, z = axis / np.linalg.norm(axis)
-    c, s, C = math.cos(angle), math.sin(angle), 1 - math.cos(angle)
-    t = np.eye(4)
-    t[:3, :3] = [
-        [c + x * x * C, x * y * C - z * s, x * z * C + y * s],
-        [y * x * C + z * s, c + y * y * C, y * z * C - x * s],
-        [z * x * C - y * s, z * y * C + x * s, c + z * z * C],
-    ]
-    return t
+    x, y, z = (float(v) for v in axis)
+    n = math.sqrt(x * x + y * y + z * z)
+    x, y, z = x / n, y / n, z / n
+    c, s = math.cos(angle), math.sin(angle)
+    C = 1.0 - c
+    return np.array([
+        [c + x * x * C, x * y * C - z * s, x * z * C + y * s, 0.0],
+        [y * x * C + z * s, c + y * y * C, y * z * C - x * s, 0.0],
+        [z * x * C - y * s, z * y * C + x * s, c + z * z * C, 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ])
 
 
 @dataclass(frozen=True)
@@ -152,24 +154,51 @@ class UrdfModel:
         roots = [n for n in shapes if n not in children]
         return cls(name=robot.get("name"), root=roots[0], joints=joints, shapes=shapes)
 
-    def link_poses(self, angles: dict[str, float]) -> dict[str, np.ndarray]:
-        """Every link frame (4, 4) in the root link's frame; joints not named are at 0."""
+    def link_poses(self, angles: dict[str, float],
+                   links: tuple[str, ...] | None = None) -> dict[str, np.ndarray]:
+        """Link frames (4, 4) in the root link's frame; joints not named are at 0.
+
+        Every link by default; with ``links``, only those and the links between them and
+        the root (the joints to walk are worked out once per set of links and kept)."""
         poses = {self.root: np.eye(4)}
-        pending = list(self.joints.values())
+        for j in self._joint_order(links):
+            t = poses[j.parent] @ j.origin
+            if j.kind in ("revolute", "continuous"):
+                t = t @ axis_angle_matrix(j.axis, angles.get(j.name, 0.0))
+            poses[j.child] = t
+        return poses
+
+    def _joint_order(self, links: tuple[str, ...] | None) -> list[Joint]:
+        """The joints to walk, parents before children, for the frames of ``links`` (all
+        links when None)."""
+        cache = self.__dict__.setdefault("_order_cache", {})
+        key = None if links is None else tuple(links)
+        if key in cache:
+            return cache[key]
+        order, known, pending = [], {self.root}, list(self.joints.values())
         while pending:
             rest = []
             for j in pending:
-                if j.parent not in poses:
+                if j.parent in known:
+                    order.append(j)
+                    known.add(j.child)
+                else:
                     rest.append(j)
-                    continue
-                t = poses[j.parent] @ j.origin
-                if j.kind in ("revolute", "continuous"):
-                    t = t @ axis_angle_matrix(j.axis, angles.get(j.name, 0.0))
-                poses[j.child] = t
             if len(rest) == len(pending):
                 raise ValueError("URDF joints do not form a tree")
             pending = rest
-        return poses
+        if key is not None:
+            by_child = {j.child: j for j in order}
+            need: set[str] = set()
+            for link in key:
+                if link != self.root and link not in by_child:
+                    raise ValueError(f"unknown link {link!r}")
+                while link in by_child and link not in need:
+                    need.add(link)
+                    link = by_child[link].parent
+            order = [j for j in order if j.child in need]
+        cache[key] = order
+        return order
 
 
 def _origin(el) -> np.ndarray:

@@ -170,6 +170,15 @@ class Robot:
                 self.wheels.names.append(name)
                 self.wheels.module.append(name.split("_wheel_")[0])
         self.laser_link = self.link_index["laser_link"]
+        # Each road wheel's frame in its module's frame is fixed (its own joint spins about
+        # its axle, which moves neither its centre nor its rolling direction): the wheel
+        # geometry of a shape needs the module frames only.
+        model = self.catalogue.model
+        wheel_joints = [model.joints[n] for n in self.wheels.names]
+        self._wheel_parent = [j.parent for j in wheel_joints]
+        self._wheel_modules = tuple(dict.fromkeys(self._wheel_parent))
+        self._wheel_origin = np.array([j.origin[:, 3] for j in wheel_joints])  # (n, 4)
+        self._wheel_x = np.array([j.origin[:3, 0] for j in wheel_joints])  # (n, 3)
         self._setup_dynamics()
         # Spawn in the requested shape (placement before the first step, not actuation).
         for j, q in zip(self.arm_idx, start_cfg.joint_vector(), strict=True):
@@ -213,17 +222,22 @@ class Robot:
     def _wheel_geometry(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Road-wheel centres (n, 2) and rolling directions (n, 2) in the body frame at arm
         angles ``q`` (rad), by forward kinematics of the URDF."""
-        poses = self.catalogue.model.link_poses(dict(zip(ARM_JOINTS, q, strict=True)))
-        ts = [poses[name.removesuffix("_joint")] for name in self.wheels.names]
-        pos = np.array([[t[0, 3], t[1, 3]] for t in ts])
-        fwd = np.array([[t[0, 0], t[1, 0]] for t in ts])
+        poses = self.catalogue.model.link_poses(dict(zip(ARM_JOINTS, q, strict=True)),
+                                                self._wheel_modules)
+        mats = np.stack([poses[m][:2] for m in self._wheel_parent])  # (n, 2, 4)
+        pos = np.einsum("nij,nj->ni", mats, self._wheel_origin)
+        fwd = np.einsum("nij,nj->ni", mats[:, :, :3], self._wheel_x)
         return pos, fwd
 
     def _compute_track_map(self, q: np.ndarray | None = None) -> np.ndarray:
         """Matrix (n_wheels, 2) from body twist (v m/s forward, w rad/s about the wheels'
         centroid) to road-wheel speeds (rad/s)."""
         q = self.arm_angles() if q is None else q
-        pos, fwd = self._wheel_geometry(q)
+        return self._track_map_of(*self._wheel_geometry(q))
+
+    def _track_map_of(self, pos: np.ndarray, fwd: np.ndarray) -> np.ndarray:
+        """The track map (see :meth:`_compute_track_map`) of road wheels at body-frame
+        centres ``pos`` (n, 2) rolling along ``fwd`` (n, 2)."""
         # The yaw rate turns the body about the centroid c of its road wheels, so that the
         # track forces of an asymmetric shape balance; for symmetric shapes c is the origin.
         # The velocity of a wheel centre for twist (v, w) is then (v - w (y - cy), w (x - cx)).
@@ -235,8 +249,13 @@ class Robot:
     def _joint_motion_wheel_speeds(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
         """Wheel speeds (rad/s) that let every module roll with the motion the arm joint
         velocities ``qdot`` (rad/s) give it, the centre module standing still."""
+        return self._joint_motion_from(self._wheel_geometry(q), q, qdot)
+
+    def _joint_motion_from(self, geometry: tuple[np.ndarray, np.ndarray], q: np.ndarray,
+                           qdot: np.ndarray) -> np.ndarray:
+        """:meth:`_joint_motion_wheel_speeds` given the wheel geometry at ``q``."""
         eps = 1e-3
-        pos0, fwd = self._wheel_geometry(q)
+        pos0, fwd = geometry
         pos1, _ = self._wheel_geometry(q + eps * qdot)
         vel = (pos1 - pos0) / eps
         return np.einsum("ij,ij->i", vel, fwd) / self.geometry.wheel_radius
@@ -488,8 +507,9 @@ class Robot:
                 for cb in self.on_control:
                     cb(self)
                 lag = float(np.max(np.abs(sp - self.arm_angles())))
-                pushing = self._scene_contacts(rp.blocked_force_n)
-                touched |= self._scene_contacts()
+                forces = self._scene_contact_forces()  # one contact query for both sets
+                pushing = {b for b, f in forces if f > rp.blocked_force_n}
+                touched |= {b for b, f in forces if f > 0.0}
                 pressed_s = pressed_s + dt_ctrl if pushing else 0.0
                 if (lag > rp.blocked_error_rad or pressed_s > rp.blocked_time_s
                         or (touched and self._pushed_away((x0, y0, yaw0)))):
@@ -538,8 +558,9 @@ class Robot:
         along = dx * math.cos(yaw) + dy * math.sin(yaw)
         v = float(np.clip(2.0 * along, -0.2, 0.2))
         w = float(np.clip(3.0 * wrap_angle(hold[2] - yaw), -0.4, 0.4))
-        track = self._compute_track_map(q)
-        speeds = track @ np.array([v, w]) + self._joint_motion_wheel_speeds(q, qdot)
+        geometry = self._wheel_geometry(q)  # one forward kinematics for both terms
+        track = self._track_map_of(*geometry)
+        speeds = track @ np.array([v, w]) + self._joint_motion_from(geometry, q, qdot)
         self._command_wheels(np.clip(speeds, -self.geometry.wheel_max_speed,
                                      self.geometry.wheel_max_speed))
 
@@ -554,10 +575,15 @@ class Robot:
     def _scene_contacts(self, min_force_n: float = 0.0) -> set[int]:
         """Bodies other than the robot and the floor touching the robot with a normal force
         above ``min_force_n`` (N)."""
-        return {
-            c[2] for c in p.getContactPoints(bodyA=self.body, physicsClientId=self.cid)
-            if c[2] not in (self.body, self.world.floor_id) and c[9] > min_force_n
-        }
+        return {b for b, f in self._scene_contact_forces() if f > min_force_n}
+
+    def _scene_contact_forces(self) -> list[tuple[int, float]]:
+        """(body, normal force N) of every contact point of a body other than the robot
+        and the floor with the robot."""
+        skip = (self.body, self.world.floor_id)
+        return [(c[2], c[9])
+                for c in p.getContactPoints(bodyA=self.body, physicsClientId=self.cid)
+                if c[2] not in skip]
 
     def _blocked_reason(self, touched: set[int]) -> str:
         others = self._scene_contacts() | touched

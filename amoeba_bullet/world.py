@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 from dataclasses import dataclass
 
 import pybullet as p
@@ -74,6 +75,10 @@ class World:
             p.changeDynamics(self.floor_id, -1, lateralFriction=self.params.floor_friction,
                              physicsClientId=cid)
         self.sim_time_s = 0.0
+        #: Wall-clock seconds spent inside ``stepSimulation`` and the number of steps taken,
+        #: counted by :meth:`step` (what ``amoeba-bullet bench`` divides the loop's time by).
+        self.step_wall_s = 0.0
+        self.steps = 0
 
     @property
     def dt(self) -> float:
@@ -81,8 +86,12 @@ class World:
 
     def step(self, n: int = 1) -> None:
         """Advance the physics by ``n`` fixed time steps."""
+        cid, step = self.client, p.stepSimulation
+        t0 = time.perf_counter()
         for _ in range(n):
-            p.stepSimulation(physicsClientId=self.client)
+            step(physicsClientId=cid)
+        self.step_wall_s += time.perf_counter() - t0
+        self.steps += n
         self.sim_time_s += n * self.params.time_step_s
 
     def close(self) -> None:

@@ -132,3 +132,26 @@ def test_transition_envelope_holds_both_shapes():
         assert env.length_m >= fp.length_m - 1e-6 and env.width_m >= fp.width_m - 1e-6
     # The end modules swing out beyond both end shapes on the way.
     assert env.width_m > cat["T"].footprint.width_m + 0.3
+
+
+def test_wheel_geometry_matches_the_full_forward_kinematics(world):
+    """The road wheels from the module frames alone equal the wheel links of the whole
+    URDF's forward kinematics, at any arm angles."""
+    from amoeba_bullet.robot_model import ARM_JOINTS
+
+    robot = Robot(world, configuration="T")
+    model = robot.catalogue.model
+    rng = np.random.default_rng(3)
+    for _ in range(10):
+        q = rng.uniform(-1.75, 1.75, 4)
+        poses = model.link_poses(dict(zip(ARM_JOINTS, q, strict=True)))
+        links = [poses[n.removesuffix("_joint")] for n in robot.wheels.names]
+        pos, fwd = robot._wheel_geometry(q)
+        assert np.allclose(pos, [t[:2, 3] for t in links], atol=1e-12)
+        assert np.allclose(fwd, [t[:2, 0] for t in links], atol=1e-12)
+    sub = model.link_poses({"front_arm_base": 0.4}, ("front_module",))
+    assert set(sub) == {"centre_module", "front_arm", "front_module"}
+    full = model.link_poses({"front_arm_base": 0.4})
+    assert np.allclose(sub["front_module"], full["front_module"])
+    with pytest.raises(ValueError, match="unknown link 'nose'"):
+        model.link_poses({}, ("nose",))
