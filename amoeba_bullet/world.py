@@ -19,10 +19,21 @@ import pybullet_data
 class PhysicsParams:
     """Physics settings shared by every world."""
 
-    time_step_s: float = 1.0 / 240.0
+    #: 120 Hz: the cost of a step hardly depends on its length (0.2 ms at rest either
+    #: way), so twice the step is nearly twice the speed; the 60 Hz track and arm control
+    #: runs every second step.
+    time_step_s: float = 1.0 / 120.0
     gravity_m_s2: float = 9.81
-    solver_iterations: int = 50
+    #: Sequential-impulse iterations per step. 10 keep the tracked drive, the turns on the
+    #: spot and all nine reconfigurations within the tolerances of the tests (joint errors
+    #: 0.005 rad at the end of a move against 0.003 rad with 50 at 240 Hz).
+    solver_iterations: int = 10
     floor_friction: float = 1.0
+    #: Distance (m) within which Bullet keeps a contact point and merges a new one into it.
+    #: Bullet's own 0.02 m lets a rolling road wheel collect up to four points at 120 Hz
+    #: (72 floor points for 18 wheels instead of 18), each another constraint for the
+    #: solver: driving cost twice as much. Bullet holds it per process, not per client.
+    contact_breaking_threshold_m: float = 0.04
 
 
 def display_available() -> bool:
@@ -63,6 +74,7 @@ class World:
             fixedTimeStep=self.params.time_step_s,
             numSolverIterations=self.params.solver_iterations,
             deterministicOverlappingPairs=1,
+            contactBreakingThreshold=self.params.contact_breaking_threshold_m,
             physicsClientId=cid,
         )
         p.setGravity(0, 0, -self.params.gravity_m_s2, physicsClientId=cid)
@@ -75,9 +87,11 @@ class World:
             p.changeDynamics(self.floor_id, -1, lateralFriction=self.params.floor_friction,
                              physicsClientId=cid)
         self.sim_time_s = 0.0
-        #: Wall-clock seconds spent inside ``stepSimulation`` and the number of steps taken,
-        #: counted by :meth:`step` (what ``amoeba-bullet bench`` divides the loop's time by).
+        #: Wall-clock and CPU seconds spent inside ``stepSimulation`` and the number of
+        #: steps taken, counted by :meth:`step` (``amoeba-bullet bench`` divides the loop's
+        #: time by them).
         self.step_wall_s = 0.0
+        self.step_cpu_s = 0.0
         self.steps = 0
 
     @property
@@ -87,10 +101,11 @@ class World:
     def step(self, n: int = 1) -> None:
         """Advance the physics by ``n`` fixed time steps."""
         cid, step = self.client, p.stepSimulation
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for _ in range(n):
             step(physicsClientId=cid)
         self.step_wall_s += time.perf_counter() - t0
+        self.step_cpu_s += time.process_time() - c0
         self.steps += n
         self.sim_time_s += n * self.params.time_step_s
 

@@ -33,6 +33,18 @@ def test_reconfigure_moves_joints_with_motors_not_teleport(world):
     assert robot.configuration == "d"
 
 
+#: The robot's behaviour with the physics settings of before the speed work (240 Hz, 50
+#: solver iterations, Bullet's 0.02 m contact breaking threshold), measured on the same
+#: code; the tests below hold the present settings to them. Reconfiguration: simulated
+#: seconds of each move of ``configs --actuate`` (from the previous shape; all reached
+#: with 0.003 rad joint error). Turning on the spot by 90 degrees: seconds (the other
+#: shapes took 2.6-2.8 s). Driving 3 m then turning 90 degrees: 0.024 m / 1.3 deg (T) and
+#: 0.029 m / 2.0 deg (d) off.
+BEFORE_RECONFIGURATION_S = {"T": 4.0, "d": 5.53, "Tm": 5.53, "pL": 8.28, "pR": 5.53,
+                            "bL": 5.53, "bR": 5.53, "C": 4.3, "S": 1.55}
+BEFORE_TURN_90_S = {"T": 2.75, "d": 11.03, "Tm": 2.77, "C": 2.8, "S": 2.77}
+
+
 @pytest.mark.slow
 def test_all_nine_reached_with_measured_footprints():
     from amoeba_bullet.commands.configs_cmd import actuate_all
@@ -44,6 +56,8 @@ def test_all_nine_reached_with_measured_footprints():
         assert r["max_joint_error_rad"] < 0.02, r
         for k in ("length_m", "width_m"):
             assert abs(r["measured_footprint"][k] - r["footprint"][k]) < 0.03, r
+        # as fast as before: the arms follow their speed-limited set-points
+        assert abs(r["duration_s"] - BEFORE_RECONFIGURATION_S[r["name"]]) < 0.25, r
 
 
 def test_reconfiguration_blocked_by_an_obstacle_is_reported(world):
@@ -120,6 +134,10 @@ def test_turn_in_place_both_ways(configuration):
             assert res.reached, (configuration, sign, res)
             x2, y2, _ = robot.pose()
             assert math.hypot(x2 - x, y2 - y) < 0.3
+            # no slower than the follower's turn timeouts assume, and at most 1.5 times
+            # as long as before (d turns by sliding its long tracks: it is the slow one)
+            assert res.duration_s < (math.pi / 2) / robot.drive_params.min_turn_rate_rad_s
+            assert res.duration_s < 1.5 * BEFORE_TURN_90_S[configuration], res
 
 
 def test_transition_envelope_holds_both_shapes():
