@@ -26,6 +26,11 @@ from amoeba_bullet.robot_model import ARM_JOINTS, DEFAULT_GEOMETRY, URDF_PATH, R
 from amoeba_bullet.world import World
 
 
+def clamp(x: float, lo: float, hi: float) -> float:
+    """``x`` limited to [lo, hi] (a float; np.clip costs ~20 times as much on a scalar)."""
+    return float(min(hi, max(lo, x)))
+
+
 def wrap_angle(a: float) -> float:
     """Angle wrapped to [-pi, pi), rad."""
     return (a + math.pi) % (2 * math.pi) - math.pi
@@ -302,7 +307,7 @@ class Robot:
         """Road-wheel speeds (rad/s) for body twist (v m/s, w rad/s), scaled down together
         when any wheel would exceed its speed limit."""
         s = self._track_map @ np.array([v, w])
-        peak = np.max(np.abs(s)) if len(s) else 0.0
+        peak = float(np.abs(s).max()) if len(s) else 0.0
         if peak > self.geometry.wheel_max_speed:
             s *= self.geometry.wheel_max_speed / peak
         return s
@@ -315,7 +320,7 @@ class Robot:
         n = len(speeds)
         p.setJointMotorControlArray(
             self.body, self.wheels.indices, p.VELOCITY_CONTROL,
-            targetVelocities=list(map(float, speeds)),
+            targetVelocities=speeds.tolist(),
             forces=[self.geometry.wheel_effort] * n,
             physicsClientId=self.cid,
         )
@@ -370,8 +375,7 @@ class Robot:
             reverse = abs(err) > math.radians(100) and dist < 0.4
             if reverse:
                 err = wrap_angle(err + math.pi)
-            w = float(np.clip(dp.heading_gain * err, -dp.max_yaw_rate_rad_s,
-                              dp.max_yaw_rate_rad_s))
+            w = clamp(dp.heading_gain * err, -dp.max_yaw_rate_rad_s, dp.max_yaw_rate_rad_s)
             if abs(err) > math.radians(dp.turn_in_place_deg):
                 v = 0.0
             else:
@@ -431,8 +435,7 @@ class Robot:
             # so that the robot ends on the planned heading.
             fade = min(1.0, remaining / 0.2)
             err = wrap_angle(heading - yaw) - fade * math.atan(cross / lookahead_m)
-            w = float(np.clip(dp.heading_gain * err, -dp.max_yaw_rate_rad_s,
-                              dp.max_yaw_rate_rad_s))
+            w = clamp(dp.heading_gain * err, -dp.max_yaw_rate_rad_s, dp.max_yaw_rate_rad_s)
             v = min(dp.max_speed_m_s, dp.speed_gain * remaining + 0.05) * max(math.cos(err), 0)
             self.set_twist(v, w)
             self._advance()
@@ -450,7 +453,7 @@ class Robot:
             err = wrap_angle(yaw_target - yaw)
             # Hold the start position along the current heading while turning.
             along = (hold[0] - x) * math.cos(yaw) + (hold[1] - y) * math.sin(yaw)
-            v = float(np.clip(1.5 * along, -0.15, 0.15))
+            v = clamp(1.5 * along, -0.15, 0.15)
             t = self.world.sim_time_s
             if abs(err) < tol:
                 settled += 1
@@ -462,8 +465,7 @@ class Robot:
             if t - t0 > timeout_s:
                 self.stop()
                 return DriveResult(False, t - t0, 0.0, math.degrees(err), reason="timeout")
-            w = float(np.clip(dp.heading_gain * err, -dp.max_yaw_rate_rad_s,
-                              dp.max_yaw_rate_rad_s))
+            w = clamp(dp.heading_gain * err, -dp.max_yaw_rate_rad_s, dp.max_yaw_rate_rad_s)
             # Skid-steer needs some yaw rate to break static friction; keep at least 0.15.
             if abs(w) < 0.15:
                 w = math.copysign(0.15, err)
@@ -556,8 +558,8 @@ class Robot:
         x, y, yaw = self.pose()
         dx, dy = hold[0] - x, hold[1] - y
         along = dx * math.cos(yaw) + dy * math.sin(yaw)
-        v = float(np.clip(2.0 * along, -0.2, 0.2))
-        w = float(np.clip(3.0 * wrap_angle(hold[2] - yaw), -0.4, 0.4))
+        v = clamp(2.0 * along, -0.2, 0.2)
+        w = clamp(3.0 * wrap_angle(hold[2] - yaw), -0.4, 0.4)
         geometry = self._wheel_geometry(q)  # one forward kinematics for both terms
         track = self._track_map_of(*geometry)
         speeds = track @ np.array([v, w]) + self._joint_motion_from(geometry, q, qdot)
