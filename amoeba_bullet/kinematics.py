@@ -63,7 +63,16 @@ class Shape:
     origin: np.ndarray
 
     def outline_points(self) -> np.ndarray:
-        """Points (N, 3) in the link frame whose top view bounds the shape."""
+        """Points (N, 3) in the link frame whose top view bounds the shape (computed once
+        per shape and kept, read-only: footprints ask for them thousands of times)."""
+        pts = self.__dict__.get("_outline")
+        if pts is None:
+            pts = self._outline_points()
+            pts.flags.writeable = False
+            object.__setattr__(self, "_outline", pts)
+        return pts
+
+    def _outline_points(self) -> np.ndarray:
         if self.kind == "box":
             sx, sy, sz = (0.5 * s for s in self.size)
             pts = np.array([[x, y, z] for x in (-sx, sx) for y in (-sy, sy) for z in (-sz, sz)])
