@@ -31,6 +31,7 @@ COMMAND_MODULES = (
     "amoeba_bullet.commands.compare_cmd",
     "amoeba_bullet.commands.batch_cmd",
     "amoeba_bullet.commands.export_cloud_cmd",
+    "amoeba_bullet.commands.bench_cmd",
 )
 
 

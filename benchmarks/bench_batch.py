@@ -1,20 +1,11 @@
 """Batch throughput: runs per minute with 1 and 2 local worker processes, planar and bullet
 engines. Prints figures; not a test."""
 
-import tempfile
-import time
-
-from amoeba_bullet.batch import check_spec, run_batch
+from amoeba_bullet.bench import batch_runs_per_min
 
 
 def measure(engine: str, workers: int, seeds: int, max_decisions: int) -> float:
-    spec = check_spec({"scenes": ["narrow-passage"], "planners": ["shape-shifting", "fixed"],
-                       "seeds": seeds, "engine": engine, "max_decisions": max_decisions})
-    with tempfile.TemporaryDirectory() as out:
-        t0 = time.perf_counter()
-        info = run_batch(spec, out, workers=workers, progress=False)
-        dt = time.perf_counter() - t0
-    return info["ran"] / dt * 60.0
+    return batch_runs_per_min(engine, workers, seeds, max_decisions)
 
 
 if __name__ == "__main__":

@@ -12,6 +12,7 @@ import time
 
 import numpy as np
 
+from amoeba_bullet.bench import decision_latency as bench_latency
 from planner import make_planner
 from planner.claims import HEADER, run_many
 from planner.planar_world import PlanarWorld, run_episode
@@ -21,23 +22,9 @@ CATALOGUE = example_catalogue()
 
 
 def decision_latency(repeats: int = 300) -> tuple[float, float, int]:
-    """Median and 90th percentile latency (ms) of one decide() with 360 points, c3 = 16."""
-    # the Fig. 9 wall in a smaller walled field, so that all 360 beams hit within 8 m
-    world = PlanarWorld(list(fig9_narrow_gap().polygons), (-2.0, -4.5, 7.5, 4.5))
-    goal = (7.0, 0.0)
-    out = []
-    counts = set()
-    for pose in [(3.0, 0.1, 0.0), (1.0, 0.0, 0.0), (3.2, -1.5, 1.6)]:
-        obs = world.observe(pose, "T", goal)
-        counts.add(len(obs.obstacle_points))
-        pl = make_planner("shape-shifting", CATALOGUE, {"c3": 16}, seed=0)
-        pl.reset(pose, goal, "T")
-        for _ in range(repeats // 3):
-            t = time.perf_counter()
-            pl.decide(obs)
-            out.append(time.perf_counter() - t)
-    if counts != {360}:
-        raise RuntimeError(f"expected 360 obstacle points at every pose, got {sorted(counts)}")
+    """Median and 90th percentile latency (ms) of one decide() of the paper's planner with
+    360 points, c3 = 16 (:func:`amoeba_bullet.bench.decision_latency`)."""
+    out = bench_latency("shape-shifting", repeats, CATALOGUE)
     return 1e3 * statistics.median(out), 1e3 * float(np.percentile(out, 90)), 360
 
 

@@ -25,6 +25,7 @@ import time
 import numpy as np
 import pybullet as p
 
+from amoeba_bullet.bench import compare_scan
 from amoeba_bullet.scanner import LaserScanner, ScannerParams
 from amoeba_bullet.scene import (
     Box,
@@ -39,40 +40,11 @@ from amoeba_bullet.scene.generator import concrete_chunk
 
 def compare_row(label, cid, scanner, repeats, pose=None) -> None:
     """Print one row: ``scanner.scan(pose)`` against rayTestBatch on the same rays with the
-    same thread count and ray mask, interleaved."""
-    params = scanner.params
-    frame = scanner.sensor_frame(pose)
-    dirs = params.directions() @ frame[:3]
-    start = frame[3] + dirs * params.range_min_m
-    end = frame[3] + dirs * params.range_max_m
-    kw = {} if scanner.ray_mask == -1 else {"collisionFilterMask": scanner.ray_mask}
-
-    def raw():
-        for k in range(0, len(start), 16383):
-            p.rayTestBatch(
-                start[k : k + 16383],
-                end[k : k + 16383],
-                numThreads=params.threads,
-                physicsClientId=cid,
-                **kw,
-            )
-
-    raw()
-    scanner.scan(pose=pose)
-    raw_t, scan_t = [], []
-    for _ in range(repeats):  # interleaved, so load changes hit both alike
-        t0 = time.perf_counter()
-        raw()
-        t1 = time.perf_counter()
-        scanner.scan(pose=pose)
-        t2 = time.perf_counter()
-        raw_t.append(t1 - t0)
-        scan_t.append(t2 - t1)
-    raw_ms, scan_ms = 1e3 * statistics.median(raw_t), 1e3 * statistics.median(scan_t)
-    added_us = 1e6 * statistics.median(s - r for r, s in zip(raw_t, scan_t, strict=True))
+    same thread count and ray mask, interleaved (:func:`amoeba_bullet.bench.compare_scan`)."""
+    r = compare_scan(cid, scanner, repeats, pose)
     print(
-        f"{label:>26} {params.threads:>7} {raw_ms:8.3f} {scan_ms:9.3f} "
-        f"{100 * (scan_ms / raw_ms - 1):7.1f}% {added_us:8.1f}"
+        f"{label:>26} {r['threads']:>7} {r['raw_ms']:8.3f} {r['scan_ms']:9.3f} "
+        f"{100 * (r['ratio'] - 1):7.1f}% {r['added_us']:8.1f}"
     )
 
 
