@@ -26,6 +26,7 @@ measuring functions.
 
 from __future__ import annotations
 
+import gc
 import os
 import platform
 import statistics
@@ -56,15 +57,16 @@ class BenchSettings:
 
     repeats: int = 3
     route_s: float = 120.0  # simulated seconds of the physics route at most
-    loop_decisions: int = 30  # decisions of the bullet-engine run
-    scan_repeats: int = 200
+    loop_decisions: int = 20  # decisions of each bullet-engine run
+    scan_repeats: int = 100
     plan_repeats: int = 150
-    planar_decisions: int = 300  # decision budget per planar run
-    planar_seeds: int = 3
-    batch_seeds: int = 4
+    planar_decisions: int = 200  # decision budget per planar run
+    planar_seeds: int = 2
+    batch_seeds: int = 3
     batch_engine: str = "bullet"
-    batch_decisions: int = 12
-    rss_runs: int = 30
+    batch_decisions: int = 8
+    rss_runs: int = 15
+    rss_warmup: int = 2
     quick: bool = False
 
     @classmethod
@@ -74,8 +76,8 @@ class BenchSettings:
     @classmethod
     def quick_settings(cls) -> BenchSettings:
         return cls(repeats=2, route_s=3.0, loop_decisions=1, scan_repeats=5, plan_repeats=6,
-                   planar_decisions=10, planar_seeds=1, batch_seeds=2, batch_engine="planar",
-                   batch_decisions=20, rss_runs=2, quick=True)
+                   planar_decisions=10, planar_seeds=1, batch_seeds=1, batch_engine="planar",
+                   batch_decisions=20, rss_runs=1, rss_warmup=1, quick=True)
 
 
 def spread(values: list[float], digits: int = 4) -> dict:
@@ -383,7 +385,7 @@ def rss_mb() -> float:
 
 def measure_rss(settings: BenchSettings, scene=None) -> dict:
     """Resident memory growth over short bullet runs that share one loaded world (as batch
-    workers run them), after two warm-up runs; per 100 runs."""
+    workers run them), after warm-up runs: MB per run (least-squares slope) x 100."""
     from amoeba_bullet.simulation import BulletContext, Simulation
 
     scene = scene or bench_scene()
@@ -395,13 +397,19 @@ def measure_rss(settings: BenchSettings, scene=None) -> dict:
                             max_decisions=2, context=ctx) as sim:
                 sim.run()
 
-        one(0)
-        one(1)
+        for k in range(settings.rss_warmup):
+            one(k)
         for rep in range(settings.repeats):
-            before = rss_mb()
+            # the slope of a line through the RSS after every run: one reading swings by
+            # megabytes as the allocator keeps or returns freed arrays
+            gc.collect()
+            samples = [rss_mb()]
             for k in range(settings.rss_runs):
                 one(k + rep)
-            growth.append((rss_mb() - before) * 100.0 / settings.rss_runs)
+                gc.collect()
+                samples.append(rss_mb())
+            slope = np.polyfit(np.arange(len(samples)), samples, 1)[0]
+            growth.append(100.0 * float(slope))
     finally:
         ctx.close()
     return {"rss_growth_mb_per_100_runs": spread(growth, 2), "rss_mb": round(rss_mb(), 1)}

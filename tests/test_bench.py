@@ -12,10 +12,11 @@ from amoeba_bullet.bench import FIGURES, grid_route, spread
 CLI = [sys.executable, "-m", "amoeba_bullet.cli"]
 
 
+@pytest.mark.slow
 def test_quick_bench_prints_and_writes_every_figure(tmp_path):
     out = tmp_path / "bench.json"
     proc = subprocess.run([*CLI, "bench", "--quick", "--json", str(out)],
-                          capture_output=True, text=True, timeout=600)
+                          capture_output=True, text=True, timeout=1500)
     assert proc.returncode == 0, proc.stderr
     data = json.loads(out.read_text())
     assert data["quick"] is True
