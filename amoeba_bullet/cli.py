@@ -32,6 +32,7 @@ COMMAND_MODULES = (
     "amoeba_bullet.commands.batch_cmd",
     "amoeba_bullet.commands.export_cloud_cmd",
     "amoeba_bullet.commands.study_cmd",
+    "amoeba_bullet.commands.bench_cmd",
 )
 
 

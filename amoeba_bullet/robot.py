@@ -26,6 +26,11 @@ from amoeba_bullet.robot_model import ARM_JOINTS, DEFAULT_GEOMETRY, URDF_PATH, R
 from amoeba_bullet.world import World
 
 
+def clamp(x: float, lo: float, hi: float) -> float:
+    """``x`` limited to [lo, hi] (a float; np.clip costs ~20 times as much on a scalar)."""
+    return float(min(hi, max(lo, x)))
+
+
 def wrap_angle(a: float) -> float:
     """Angle wrapped to [-pi, pi), rad."""
     return (a + math.pi) % (2 * math.pi) - math.pi
@@ -170,6 +175,15 @@ class Robot:
                 self.wheels.names.append(name)
                 self.wheels.module.append(name.split("_wheel_")[0])
         self.laser_link = self.link_index["laser_link"]
+        # Each road wheel's frame in its module's frame is fixed (its own joint spins about
+        # its axle, which moves neither its centre nor its rolling direction): the wheel
+        # geometry of a shape needs the module frames only.
+        model = self.catalogue.model
+        wheel_joints = [model.joints[n] for n in self.wheels.names]
+        self._wheel_parent = [j.parent for j in wheel_joints]
+        self._wheel_modules = tuple(dict.fromkeys(self._wheel_parent))
+        self._wheel_origin = np.array([j.origin[:, 3] for j in wheel_joints])  # (n, 4)
+        self._wheel_x = np.array([j.origin[:3, 0] for j in wheel_joints])  # (n, 3)
         self._setup_dynamics()
         # Spawn in the requested shape (placement before the first step, not actuation).
         for j, q in zip(self.arm_idx, start_cfg.joint_vector(), strict=True):
@@ -213,17 +227,22 @@ class Robot:
     def _wheel_geometry(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Road-wheel centres (n, 2) and rolling directions (n, 2) in the body frame at arm
         angles ``q`` (rad), by forward kinematics of the URDF."""
-        poses = self.catalogue.model.link_poses(dict(zip(ARM_JOINTS, q, strict=True)))
-        ts = [poses[name.removesuffix("_joint")] for name in self.wheels.names]
-        pos = np.array([[t[0, 3], t[1, 3]] for t in ts])
-        fwd = np.array([[t[0, 0], t[1, 0]] for t in ts])
+        poses = self.catalogue.model.link_poses(dict(zip(ARM_JOINTS, q, strict=True)),
+                                                self._wheel_modules)
+        mats = np.stack([poses[m][:2] for m in self._wheel_parent])  # (n, 2, 4)
+        pos = np.einsum("nij,nj->ni", mats, self._wheel_origin)
+        fwd = np.einsum("nij,nj->ni", mats[:, :, :3], self._wheel_x)
         return pos, fwd
 
     def _compute_track_map(self, q: np.ndarray | None = None) -> np.ndarray:
         """Matrix (n_wheels, 2) from body twist (v m/s forward, w rad/s about the wheels'
         centroid) to road-wheel speeds (rad/s)."""
         q = self.arm_angles() if q is None else q
-        pos, fwd = self._wheel_geometry(q)
+        return self._track_map_of(*self._wheel_geometry(q))
+
+    def _track_map_of(self, pos: np.ndarray, fwd: np.ndarray) -> np.ndarray:
+        """The track map (see :meth:`_compute_track_map`) of road wheels at body-frame
+        centres ``pos`` (n, 2) rolling along ``fwd`` (n, 2)."""
         # The yaw rate turns the body about the centroid c of its road wheels, so that the
         # track forces of an asymmetric shape balance; for symmetric shapes c is the origin.
         # The velocity of a wheel centre for twist (v, w) is then (v - w (y - cy), w (x - cx)).
@@ -235,8 +254,13 @@ class Robot:
     def _joint_motion_wheel_speeds(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
         """Wheel speeds (rad/s) that let every module roll with the motion the arm joint
         velocities ``qdot`` (rad/s) give it, the centre module standing still."""
+        return self._joint_motion_from(self._wheel_geometry(q), q, qdot)
+
+    def _joint_motion_from(self, geometry: tuple[np.ndarray, np.ndarray], q: np.ndarray,
+                           qdot: np.ndarray) -> np.ndarray:
+        """:meth:`_joint_motion_wheel_speeds` given the wheel geometry at ``q``."""
         eps = 1e-3
-        pos0, fwd = self._wheel_geometry(q)
+        pos0, fwd = geometry
         pos1, _ = self._wheel_geometry(q + eps * qdot)
         vel = (pos1 - pos0) / eps
         return np.einsum("ij,ij->i", vel, fwd) / self.geometry.wheel_radius
@@ -283,7 +307,7 @@ class Robot:
         """Road-wheel speeds (rad/s) for body twist (v m/s, w rad/s), scaled down together
         when any wheel would exceed its speed limit."""
         s = self._track_map @ np.array([v, w])
-        peak = np.max(np.abs(s)) if len(s) else 0.0
+        peak = float(np.abs(s).max()) if len(s) else 0.0
         if peak > self.geometry.wheel_max_speed:
             s *= self.geometry.wheel_max_speed / peak
         return s
@@ -296,7 +320,7 @@ class Robot:
         n = len(speeds)
         p.setJointMotorControlArray(
             self.body, self.wheels.indices, p.VELOCITY_CONTROL,
-            targetVelocities=list(map(float, speeds)),
+            targetVelocities=speeds.tolist(),
             forces=[self.geometry.wheel_effort] * n,
             physicsClientId=self.cid,
         )
@@ -351,8 +375,7 @@ class Robot:
             reverse = abs(err) > math.radians(100) and dist < 0.4
             if reverse:
                 err = wrap_angle(err + math.pi)
-            w = float(np.clip(dp.heading_gain * err, -dp.max_yaw_rate_rad_s,
-                              dp.max_yaw_rate_rad_s))
+            w = clamp(dp.heading_gain * err, -dp.max_yaw_rate_rad_s, dp.max_yaw_rate_rad_s)
             if abs(err) > math.radians(dp.turn_in_place_deg):
                 v = 0.0
             else:
@@ -412,8 +435,7 @@ class Robot:
             # so that the robot ends on the planned heading.
             fade = min(1.0, remaining / 0.2)
             err = wrap_angle(heading - yaw) - fade * math.atan(cross / lookahead_m)
-            w = float(np.clip(dp.heading_gain * err, -dp.max_yaw_rate_rad_s,
-                              dp.max_yaw_rate_rad_s))
+            w = clamp(dp.heading_gain * err, -dp.max_yaw_rate_rad_s, dp.max_yaw_rate_rad_s)
             v = min(dp.max_speed_m_s, dp.speed_gain * remaining + 0.05) * max(math.cos(err), 0)
             self.set_twist(v, w)
             self._advance()
@@ -431,7 +453,7 @@ class Robot:
             err = wrap_angle(yaw_target - yaw)
             # Hold the start position along the current heading while turning.
             along = (hold[0] - x) * math.cos(yaw) + (hold[1] - y) * math.sin(yaw)
-            v = float(np.clip(1.5 * along, -0.15, 0.15))
+            v = clamp(1.5 * along, -0.15, 0.15)
             t = self.world.sim_time_s
             if abs(err) < tol:
                 settled += 1
@@ -443,8 +465,7 @@ class Robot:
             if t - t0 > timeout_s:
                 self.stop()
                 return DriveResult(False, t - t0, 0.0, math.degrees(err), reason="timeout")
-            w = float(np.clip(dp.heading_gain * err, -dp.max_yaw_rate_rad_s,
-                              dp.max_yaw_rate_rad_s))
+            w = clamp(dp.heading_gain * err, -dp.max_yaw_rate_rad_s, dp.max_yaw_rate_rad_s)
             # Skid-steer needs some yaw rate to break static friction; keep at least 0.15.
             if abs(w) < 0.15:
                 w = math.copysign(0.15, err)
@@ -488,8 +509,9 @@ class Robot:
                 for cb in self.on_control:
                     cb(self)
                 lag = float(np.max(np.abs(sp - self.arm_angles())))
-                pushing = self._scene_contacts(rp.blocked_force_n)
-                touched |= self._scene_contacts()
+                forces = self._scene_contact_forces()  # one contact query for both sets
+                pushing = {b for b, f in forces if f > rp.blocked_force_n}
+                touched |= {b for b, f in forces if f > 0.0}
                 pressed_s = pressed_s + dt_ctrl if pushing else 0.0
                 if (lag > rp.blocked_error_rad or pressed_s > rp.blocked_time_s
                         or (touched and self._pushed_away((x0, y0, yaw0)))):
@@ -536,10 +558,11 @@ class Robot:
         x, y, yaw = self.pose()
         dx, dy = hold[0] - x, hold[1] - y
         along = dx * math.cos(yaw) + dy * math.sin(yaw)
-        v = float(np.clip(2.0 * along, -0.2, 0.2))
-        w = float(np.clip(3.0 * wrap_angle(hold[2] - yaw), -0.4, 0.4))
-        track = self._compute_track_map(q)
-        speeds = track @ np.array([v, w]) + self._joint_motion_wheel_speeds(q, qdot)
+        v = clamp(2.0 * along, -0.2, 0.2)
+        w = clamp(3.0 * wrap_angle(hold[2] - yaw), -0.4, 0.4)
+        geometry = self._wheel_geometry(q)  # one forward kinematics for both terms
+        track = self._track_map_of(*geometry)
+        speeds = track @ np.array([v, w]) + self._joint_motion_from(geometry, q, qdot)
         self._command_wheels(np.clip(speeds, -self.geometry.wheel_max_speed,
                                      self.geometry.wheel_max_speed))
 
@@ -554,11 +577,15 @@ class Robot:
     def _scene_contacts(self, min_force_n: float = 0.0) -> set[int]:
         """Bodies other than the robot and the floor touching the robot with a normal force
         above ``min_force_n`` (N)."""
+        return {b for b, f in self._scene_contact_forces() if f > min_force_n}
+
+    def _scene_contact_forces(self) -> list[tuple[int, float]]:
+        """(body, normal force N) of every contact point of a body other than the robot
+        and the floor bodies with the robot."""
         floors = self.world.floor_ids or (self.world.floor_id,)
-        return {
-            c[2] for c in p.getContactPoints(bodyA=self.body, physicsClientId=self.cid)
-            if c[2] != self.body and c[2] not in floors and c[9] > min_force_n
-        }
+        return [(c[2], c[9])
+                for c in p.getContactPoints(bodyA=self.body, physicsClientId=self.cid)
+                if c[2] != self.body and c[2] not in floors]
 
     def _blocked_reason(self, touched: set[int]) -> str:
         others = self._scene_contacts() | touched
