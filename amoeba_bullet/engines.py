@@ -22,8 +22,8 @@ from planner.planar_world import PlanarEngine
 
 ENGINES = ("bullet", "planar")
 
-SETTLE_STEPS = 48
-"""Physics steps (0.2 s at 240 Hz) the robot settles on its tracks after loading."""
+SETTLE_S = 0.2
+"""Simulated time the robot settles on its tracks after loading, s."""
 
 DRIVE_TIMEOUT_BASE_S = 10.0
 """Fixed part of the time allowed to drive one segment, s (turning on the spot first)."""
@@ -73,7 +73,7 @@ class BulletContext:
                              physicsClientId=self.world.client)
         self.robot = Robot(self.world, start[:2], start[2], configuration,
                            catalogue=catalogue or default_catalogue())
-        self.world.step(SETTLE_STEPS)
+        self.world.step(max(1, round(SETTLE_S / self.world.dt)))
         self.state_id = p.saveState(physicsClientId=self.world.client)
 
     def reset(self) -> None:

@@ -45,13 +45,23 @@ def planner_catalogue(cat: ConfigurationCatalogue | None = None,
                       names: tuple[str, ...] | None = None, travelling: str = "T"):
     """The planner's footprint catalogue built from the robot's configurations (``names``,
     default all), with the area every reconfiguration between them sweeps; ``travelling``
-    is the shape the planner prefers (``travelling_configuration``)."""
+    is the shape the planner prefers (``travelling_configuration``). Built once per
+    catalogue, shapes and travelling shape in a process (the sweeps take 1-2 s)."""
+    cat = cat or default_catalogue()
+    names = tuple(names or cat.names)
+    if travelling not in names:
+        raise UserInputError(f"travelling_configuration {travelling!r}: expected one of "
+                             f"{', '.join(names)}")
+    return _planner_catalogue(_Hashed(cat, str(id(cat))), names, travelling)
+
+
+@functools.lru_cache(maxsize=ORACLE_CACHE_SIZE)
+def _planner_catalogue(hashed_cat, names: tuple[str, ...], travelling: str):
     import inspect
 
     from planner.footprint import Footprint, FootprintCatalogue
 
-    cat = cat or default_catalogue()
-    names = tuple(names or cat.names)
+    cat = hashed_cat.value
     fps = [Footprint(c.name, c.code, c.footprint.length_m, c.footprint.width_m,
                      c.footprint.offset_m) for c in cat if c.name in names]
     kw = {}
@@ -64,9 +74,6 @@ def planner_catalogue(cat: ConfigurationCatalogue | None = None,
                     sweeps[(a, b)] = Footprint(f"{a}->{b}", cat[b].code, e.length_m,
                                                e.width_m, e.offset_m)
         kw["sweeps"] = sweeps
-    if travelling not in names:
-        raise UserInputError(f"travelling_configuration {travelling!r}: expected one of "
-                             f"{', '.join(names)}")
     return FootprintCatalogue(fps, travelling=travelling, narrow="d", **kw)
 
 
