@@ -63,7 +63,6 @@ def check_spec(spec: dict, base_dir: Path = Path(".")) -> dict:
     """Check a sweep (the sweep file's mapping; paths relative to ``base_dir``) and return
     it completed: scene paths resolved, seeds as a list, the parameter grid as lists."""
     import planner as planner_pkg
-    from amoeba_bullet.scene import resolve_scene
 
     if not isinstance(spec, dict):
         raise UserInputError(f"sweep: expected a mapping of keys, got {type(spec).__name__}")
@@ -72,6 +71,36 @@ def check_spec(spec: dict, base_dir: Path = Path(".")) -> dict:
             raise UserInputError(f"sweep file: unknown key {key!r}; valid keys are "
                                  f"{', '.join(SPEC_KEYS)}")
     out = dict(spec)
+    out.update(_check_scenes(spec, base_dir))
+    planners = spec.get("planners")
+    if not planners or not isinstance(planners, list):
+        raise UserInputError("sweep file: 'planners' must be a non-empty list")
+    planners = [_planner_entry(name, base_dir, planner_pkg.PLANNER_NAMES) for name in planners]
+    out["planners"] = planners
+    _no_duplicates("planners", planners)
+    out["seeds"] = _check_seeds(spec.get("seeds", 1))
+    out.update(_check_budgets(spec))
+    cfg = spec.get("configuration")
+    if cfg is not None:
+        from amoeba_bullet.configurations import default_catalogue
+
+        names = default_catalogue().names
+        if cfg not in names:
+            raise UserInputError(f"sweep file: configuration {cfg!r}; valid names are "
+                                 f"{', '.join(names)}")
+    engine = spec.get("engine", "planar")
+    if engine not in ("bullet", "planar"):
+        raise UserInputError(f"sweep file: engine {engine!r}; expected bullet or planar")
+    out["engine"] = engine
+    out["params"] = _check_grid(spec.get("params") or {})
+    return out
+
+
+def _check_scenes(spec: dict, base_dir: Path) -> dict:
+    """The sweep's ``scenes`` resolved to files (and their names as given) and its
+    ``generator_seeds`` checked."""
+    from amoeba_bullet.scene import resolve_scene
+
     scenes = spec.get("scenes") or []
     gen = spec.get("generator_seeds") or []
     if not isinstance(scenes, list) or not isinstance(gen, list):
@@ -95,28 +124,28 @@ def check_spec(spec: dict, base_dir: Path = Path(".")) -> dict:
                 f"to the sweep file's folder) nor a preset; presets: "
                 f"{', '.join(preset_names())}") from None
     _no_duplicates("scenes", [str(Path(r).resolve()) for r in resolved], scenes)
-    out["scenes"] = resolved
-    out["scene_names"] = [str(s) for s in scenes]
     for g in gen:
-        if isinstance(g, bool) or not isinstance(g, int) or g < 0:
+        if not _is_int(g) or g < 0:
             raise UserInputError(f"sweep file: generator_seeds entry {g!r} is not an integer "
                                  ">= 0")
     _no_duplicates("generator_seeds", gen)
-    planners = spec.get("planners")
-    if not planners or not isinstance(planners, list):
-        raise UserInputError("sweep file: 'planners' must be a non-empty list")
-    planners = [_planner_entry(name, base_dir, planner_pkg.PLANNER_NAMES) for name in planners]
-    out["planners"] = planners
-    _no_duplicates("planners", planners)
-    seeds = spec.get("seeds", 1)
+    return {"scenes": resolved, "scene_names": [str(s) for s in scenes]}
+
+
+def _check_seeds(seeds) -> list:
+    """A count of seeds (0..N-1) or a list of seeds, as a list."""
     if _is_int(seeds) and seeds >= 1:
-        out["seeds"] = list(range(seeds))
-    elif isinstance(seeds, list) and seeds and all(_is_int(s) and s >= 0 for s in seeds):
+        return list(range(seeds))
+    if isinstance(seeds, list) and seeds and all(_is_int(s) and s >= 0 for s in seeds):
         _no_duplicates("seeds", seeds)
-        out["seeds"] = seeds
-    else:
-        raise UserInputError(f"sweep file: 'seeds' {seeds!r} must be a count >= 1 or a list "
-                             "of integers >= 0")
+        return seeds
+    raise UserInputError(f"sweep file: 'seeds' {seeds!r} must be a count >= 1 or a list "
+                         "of integers >= 0")
+
+
+def _check_budgets(spec: dict) -> dict:
+    """``max_time_s``, ``max_decisions`` and ``workers``, those given or defaulted."""
+    out = {}
     for key, default, kind, low in (("max_time_s", 600.0, "a number", 0.0),
                                     ("max_decisions", 600, "an integer", 0),
                                     ("workers", None, "an integer", 0)):
@@ -128,19 +157,13 @@ def check_spec(spec: dict, base_dir: Path = Path(".")) -> dict:
         if not number or value <= low:
             raise UserInputError(f"sweep file: {key} {value!r}: expected {kind} > {low:g}")
         out[key] = value
-    cfg = spec.get("configuration")
-    if cfg is not None:
-        from amoeba_bullet.configurations import default_catalogue
+    return out
 
-        names = default_catalogue().names
-        if cfg not in names:
-            raise UserInputError(f"sweep file: configuration {cfg!r}; valid names are "
-                                 f"{', '.join(names)}")
-    engine = spec.get("engine", "planar")
-    if engine not in ("bullet", "planar"):
-        raise UserInputError(f"sweep file: engine {engine!r}; expected bullet or planar")
-    out["engine"] = engine
-    params = spec.get("params") or {}
+
+def _check_grid(params) -> dict:
+    """The parameter grid: every key to a list of values, each combination valid."""
+    from planner.params import PlannerParams
+
     if not isinstance(params, dict):
         raise UserInputError("sweep file: 'params' must map parameter names to lists")
     grid = {}
@@ -150,19 +173,16 @@ def check_spec(spec: dict, base_dir: Path = Path(".")) -> dict:
             raise UserInputError(f"sweep file: params {key!r} has no values")
         _no_duplicates(f"params {key!r}", [json.dumps(v) for v in values], values)
         grid[str(key)] = values
-    from planner.params import PlannerParams
-
     for combo in _grid(grid):
         try:
             PlannerParams.from_mapping(combo).validate()
         except ValueError as exc:
             raise UserInputError(f"sweep file: params {combo}: {exc}") from None
-    out["params"] = grid
-    return out
+    return grid
 
 
 def _is_int(value) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool)
+    return isinstance(value, int) and not isinstance(value, bool)  # not numpy's: YAML ints
 
 
 def _planner_entry(name, base_dir: Path, builtin: tuple) -> str:
