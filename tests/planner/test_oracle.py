@@ -1,0 +1,169 @@
+"""The lattice oracle: its plans obey the motion model and execute in the planar world."""
+
+import math
+
+import numpy as np
+import pytest
+
+from planner import make_planner
+from planner.footprint import Footprint, FootprintCatalogue
+from planner.lattice import heading_steps, kernel, rect_square_distance
+from planner.oracle import Oracle, OraclePath, plan_moves
+from planner.planar_world import PlanarWorld, run_episode
+from planner.scenarios import box, fig9_narrow_gap, wall_with_gap
+
+
+def two_shapes() -> FootprintCatalogue:
+    """A travelling shape T and a long narrow d (the simulation's sizes, rounded)."""
+    return FootprintCatalogue([Footprint("T", "00", 0.67, 1.08),
+                               Footprint("d", "01", 2.56, 0.32)], travelling="T")
+
+
+def run_oracle(world, cat, start, goal, cfg="T", **kw):
+    planner = make_planner("oracle", cat, world=world, **kw)
+    return planner, run_episode(world, planner, start, goal, cfg, max_decisions=400)
+
+
+def test_heading_steps_are_lattice_vectors_counter_clockwise():
+    for n in (8, 16, 32):
+        steps = heading_steps(n)
+        ang = np.unwrap(np.arctan2(steps[:, 1], steps[:, 0]))
+        assert len(steps) == n and np.all(np.diff(ang) > 0) and ang[-1] - ang[0] < 2 * math.pi
+    with pytest.raises(ValueError, match="headings must be one of"):
+        heading_steps(12)
+
+
+def test_rect_square_distance_matches_sampled_geometry():
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        cx, cy, th = rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-math.pi, math.pi)
+        hx, hy, sx, sy = rng.uniform(0.05, 0.6), rng.uniform(0.05, 0.6), *rng.uniform(-1.5, 1.5, 2)
+        d = float(rect_square_distance(cx, cy, th, hx, hy, sx, sy, 0.05))
+        # brute force: points of the square against the rectangle
+        u = np.linspace(-0.05, 0.05, 41)
+        px, py = np.meshgrid(sx + u, sy + u)
+        lx = (px - cx) * math.cos(th) + (py - cy) * math.sin(th)
+        ly = -(px - cx) * math.sin(th) + (py - cy) * math.cos(th)
+        qx, qy = np.maximum(np.abs(lx) - hx, 0), np.maximum(np.abs(ly) - hy, 0)
+        brute = float(np.hypot(qx, qy).min())
+        assert d <= brute + 1e-9 and brute - d < 0.004
+
+
+def test_kernel_covers_the_footprint_cells():
+    fp = Footprint("d", "01", 2.56, 0.32)
+    kern, k = kernel(fp, 0.0, 0.0, 0.1)
+    rows, cols = np.nonzero(kern)
+    # cells whose squares reach within 0 of +-1.28 m along x (|i| 0.1 - 0.05 <= 1.28: 27)
+    # and +-0.16 m across (5)
+    assert cols.max() - cols.min() + 1 == 27 and rows.max() - rows.min() + 1 == 5
+
+
+def test_open_field_path_is_near_the_straight_line():
+    world = PlanarWorld([], (-1.0, -3.0, 11.0, 3.0))
+    oracle = Oracle.from_world(world, two_shapes())
+    # a goal off every lattice heading: the path zig-zags between neighbouring headings
+    path = oracle.plan((0.5, 0.0, 0.0), (9.5, 1.7), "T")
+    straight = math.dist((0.5, 0.0), (9.5, 1.7)) - oracle.goal_tolerance
+    assert straight - 1e-6 <= path.length_m <= 1.01 * straight + 0.05
+    assert path.reconfigurations == 0
+
+
+def test_long_shape_cannot_turn_into_a_side_corridor():
+    # an L-shaped corridor 0.8 m wide: d fits along each leg but cannot turn at the corner
+    polys = [box(0.0, 0.8, 6.0, 5.0), box(6.8, 0.8, 8.0, 8.0), box(0.0, -1.0, 8.0, 0.0),
+             box(0.0, 5.0, 6.0, 8.0)]
+    world = PlanarWorld(polys, (0.0, -1.0, 8.0, 8.0))
+    cat = two_shapes()
+    oracle = Oracle.from_world(world, cat)
+    assert oracle.plan((2.0, 0.4, 0.0), (6.4, 6.0), "d", ["d"]) is None
+    # the 2-D inflation of the former oracle called it reachable: the corridor is wide enough
+    assert 0.8 > cat["d"].width_m + 2 * 0.1
+
+
+def test_reconfiguration_needs_room_for_the_sweep():
+    # T in a corridor 1.4 m wide that narrows to a 0.6 m gap: d passes the gap, but the
+    # change T -> d sweeps 2.56 x 1.08 m, so it is made only where the corridor has room
+    cat = two_shapes()
+    polys = [box(0.0, 0.7, 12.0, 3.0), box(0.0, -3.0, 12.0, -0.7)]
+    polys += wall_with_gap(6.0, 0.2, -0.7, 0.7, 0.0, 0.6)
+    world = PlanarWorld(polys, (0.0, -3.0, 12.0, 3.0))
+    oracle = Oracle.from_world(world, cat)
+    path = oracle.plan((1.5, 0.0, 0.0), (10.5, 0.0), "T")
+    assert path is not None and "d" in path.configurations
+    env = cat.sweep("T", "d")
+    k = path.configurations.index("d")
+    pos, head = path.points[k], path.headings[k]
+    assert world.clearance(pos, env, head) >= oracle.margin - 1e-9
+    planner, rec = run_oracle(world, cat, (1.5, 0.0, 0.0), (10.5, 0.0))
+    assert rec.status == "reached" and rec.reconfigurations >= 1
+
+
+def test_every_state_of_the_plan_keeps_the_margin_in_the_true_geometry():
+    sc = fig9_narrow_gap()
+    world = sc.world()
+    cat = two_shapes()
+    oracle = Oracle.from_world(world, cat)
+    path = oracle.plan(sc.start_pose, sc.goal, "T")
+    assert path is not None and "d" in path.configurations
+    for p, h, c in zip(path.points[1:], path.headings[1:], path.configurations[1:],
+                       strict=True):
+        assert world.clearance(p, cat[c], h) >= oracle.margin - 1e-9
+
+
+def test_plan_executes_in_the_planar_world():
+    sc = fig9_narrow_gap()
+    world = sc.world()
+    cat = two_shapes()
+    planner, rec = run_oracle(world, cat, sc.start_pose, sc.goal)
+    assert rec.status == "reached"
+    assert rec.min_clearance_m > 0
+    assert rec.path_length_m == pytest.approx(planner.path.length_m, abs=1e-6)
+    assert planner.replans == 0
+    # far fewer decisions than lattice states: straight steps and turns are merged
+    assert rec.decisions < len(planner.path.points) / 3
+
+
+def test_closed_room_is_unreachable():
+    cat = two_shapes()
+    polys = [box(5.0, -3.0, 5.3, 3.0), box(8.0, -3.0, 8.3, 3.0), box(5.0, 2.7, 8.3, 3.0),
+             box(5.0, -3.0, 8.3, -2.7)]
+    world = PlanarWorld(polys, (-1.0, -4.0, 10.0, 4.0))
+    oracle = Oracle.from_world(world, cat)
+    assert oracle.reachable((1.0, 0.0, 0.0), (6.6, 0.0)) == {"T": False, "d": False,
+                                                              "any": False}
+    _, rec = run_oracle(world, cat, (1.0, 0.0, 0.0), (6.6, 0.0))
+    assert rec.status == "unreachable" and "oracle" in rec.unreachable_reason
+    assert rec.decisions == 1
+
+
+def test_reachable_per_shape_and_for_the_shape_shifting_robot():
+    sc = fig9_narrow_gap()
+    oracle = Oracle.from_world(sc.world(), two_shapes())
+    # both can go round the wall; only d passes the gap; the gap makes the way shorter
+    assert oracle.reachable(sc.start_pose, sc.goal) == {"T": True, "d": True, "any": True}
+    with_d = oracle.path_length(sc.start_pose, sc.goal, "T")
+    t_only = oracle.path_length(sc.start_pose, sc.goal, "T", ["T"])
+    assert with_d < t_only < math.inf
+
+
+def test_plan_moves_merge_turns_and_drives():
+    pts = np.array([[0, 0], [0, 0], [0, 0], [0.1, 0.1], [0.2, 0.2], [0.2, 0.2], [0.2, 0.2]])
+    heads = np.array([0.0, 0.2, math.pi / 4, math.pi / 4, math.pi / 4, math.pi / 4,
+                      math.pi / 4])
+    cfgs = ["T", "T", "T", "T", "T", "T", "d"]
+    moves = plan_moves(OraclePath(pts.astype(float), cfgs, 0.28, 1, heads))
+    assert [(m.target, round(m.heading, 3), m.configuration) for m in moves] == [
+        ((0.2, 0.2), round(math.pi / 4, 3), "T"), ((0.2, 0.2), round(math.pi / 4, 3), "d")]
+
+
+def test_bad_arguments():
+    world = PlanarWorld([], (0.0, 0.0, 5.0, 5.0))
+    with pytest.raises(ValueError, match="safe_distance_m must be > 0"):
+        Oracle.from_world(world, two_shapes(), safe_distance_m=0.0)
+    with pytest.raises(ValueError, match="turn_cost_m_per_rad must be a finite number >= 0"):
+        Oracle.from_world(world, two_shapes(), turn_cost_m_per_rad=-1)
+    oracle = Oracle.from_world(world, two_shapes())
+    with pytest.raises(ValueError, match="start must be"):
+        oracle.plan((1.0, 1.0, 0.0, 4.0), (4.0, 4.0))
+    with pytest.raises(ValueError, match="unknown configuration 'X'"):
+        oracle.plan((1.0, 1.0), (4.0, 4.0), "X")
