@@ -19,6 +19,28 @@ from planner.reaching_goal import motion_admissible
 BF = PlannerState.BOUNDARY_FOLLOWING
 RG = PlannerState.REACHING_GOAL
 
+HIT_LEAVE_M = 1.5
+"""Bug2: the robot has left the hit point once it was this far from it, m."""
+
+HIT_RETURN_M = 1.0
+"""Bug2: meeting the m-line again within this of the hit point after leaving it, the
+followed boundary has closed on itself without a leave point: the goal is unreachable
+(Lumelsky & Stepanov). Not zero: the robot keeps turning room from the boundary, so its
+loop passes beside the hit point, not through it, m."""
+
+LEAVE_WINDOW_M = 1.0
+"""Bug2: after meeting the m-line closer to the goal than the hit point, the robot leaves
+as soon as a step towards the goal is admissible (the turn there may not be), within this
+distance of the meeting point along the boundary, m."""
+
+TOWARDS_OFFSETS = np.radians([0.0, 15.0, -15.0, 30.0, -30.0, 45.0, -45.0])
+"""Bug2's motion "towards the goal" (along the m-line, and leaving the boundary): the
+bearing first, then these offsets, rad: a robot with a footprint beside a wall may be
+unable to turn all the way to the bearing where it meets the m-line."""
+
+APF_PROGRESS_M = 0.1
+"""APF: an improvement of the best goal distance smaller than this is no progress, m."""
+
 
 
 def _positive(name: str, value, upper: float = math.inf) -> None:
@@ -58,10 +80,11 @@ class _SingleShape(Planner):
         self.decision_count += 1
         return dec
 
-    def _stay(self, obs, reason) -> Decision:
+    def _stay(self, obs, reason, unreachable: str | None = None) -> Decision:
         dec = Decision(target_xy=(obs.pose[0], obs.pose[1]), configuration=obs.configuration,
                        state=self.state, heading_rad=obs.pose[2], reason=reason,
-                       target_goal=tuple(self.goal), index=self.decision_count)
+                       target_goal=tuple(self.goal), index=self.decision_count,
+                       unreachable=unreachable)
         self.decision_count += 1
         return dec
 
@@ -80,8 +103,21 @@ class Bug2Planner(_SingleShape):
         super().reset(start_pose, goal_xy, configuration)
         self.start = np.asarray(start_pose[:2], dtype=float)
         self.hit_distance: float | None = None
+        self.hit_point: np.ndarray | None = None
+        self._left_hit = False
+        self._leave_at: np.ndarray | None = None
         self.left_line = False
         self._prev_side: float | None = None
+
+    def _turn_room(self) -> float:
+        """Footprint clearance at which the robot can turn in place whichever way, m: the
+        followed boundary is kept this far where possible, so that the robot can leave it
+        towards the goal where it meets the m-line."""
+        fp = self.catalogue[self.home]
+        inner = min(fp.half_extent_m[0] - abs(fp.offset_m[0]),
+                    fp.half_extent_m[1] - abs(fp.offset_m[1]))
+        return fp.bounding_radius_m - inner + self.params.turn_clearance_m + \
+            self.params.sweep_tolerance_m
 
     def _side(self, q) -> float:
         a, b = self.start, self.goal
@@ -102,14 +138,27 @@ class Bug2Planner(_SingleShape):
         step = min(self.step_m, dist)
         bearing = math.atan2(self.goal[1] - q[1], self.goal[0] - q[0])
         if self.state == BF:
+            gone = math.dist(q, self.hit_point)
+            self._left_hit = self._left_hit or gone > HIT_LEAVE_M
             on_line = self._on_m_line(q)
+            if self._left_hit and on_line and gone < HIT_RETURN_M:
+                self._record(BF, Reason.UNREACHABLE.value, q)
+                return self._stay(obs, Reason.UNREACHABLE.value,
+                                  "bug2: the followed boundary closed on itself (back at the "
+                                  "hit point without a leave point)")
             self._prev_side = self._side(q)
             self.left_line = self.left_line or not on_line
-            if (self.left_line and on_line and dist < self.hit_distance - 1e-6):
-                pos, body, d, ok = self._evaluate(obs, np.array([bearing]), step)
-                if ok[0]:
+            if self.left_line and on_line and dist < self.hit_distance - 1e-6:
+                self._leave_at = q.copy()
+            if self._leave_at is not None and math.dist(q, self._leave_at) > LEAVE_WINDOW_M:
+                self._leave_at = None
+            if self._leave_at is not None:
+                pos, body, d, ok = self._evaluate(obs, bearing + TOWARDS_OFFSETS, step)
+                if ok.any():
+                    i = int(np.argmax(ok))
                     self._record(RG, Reason.ESCAPED.value, q)
-                    return self._decision(obs, pos[0], body[0], d[0], Reason.ESCAPED.value)
+                    self._last = float(bearing + TOWARDS_OFFSETS[i])
+                    return self._decision(obs, pos[i], body[i], d[i], Reason.ESCAPED.value)
             # keep the boundary on the right: sweep from "right of the last motion" leftwards
             # and take the first heading whose longer probe step is free (hugs the boundary)
             motion = obs.pose[2] if self._last is None else self._last
@@ -117,16 +166,23 @@ class Bug2Planner(_SingleShape):
             pos, body, d, ok = self._evaluate(obs, heads, step)
             _, _, _, probe_ok = self._evaluate(obs, heads, step + self.follow_m)
             ok = ok & probe_ok
+            roomy = ok & (d >= self._turn_room())
+            if roomy.any():
+                ok = roomy
             if not ok.any():
                 return self._stay(obs, "no_admissible_candidate")
             i = int(np.argmax(ok))
             self._last = float(heads[i])
             return self._decision(obs, pos[i], body[i], d[i])
-        pos, body, d, ok = self._evaluate(obs, np.array([bearing]), step)
-        if ok[0]:
-            self._last = bearing
-            return self._decision(obs, pos[0], body[0], d[0])
+        pos, body, d, ok = self._evaluate(obs, bearing + TOWARDS_OFFSETS, step)
+        if ok.any():
+            i = int(np.argmax(ok))
+            self._last = float(bearing + TOWARDS_OFFSETS[i])
+            return self._decision(obs, pos[i], body[i], d[i])
         self.hit_distance = dist
+        self.hit_point = q.copy()
+        self._left_hit = False
+        self._leave_at = None
         self.left_line = False
         self._prev_side = self._side(q)
         self._record(BF, Reason.DEADLOCK.value, q)
@@ -144,12 +200,19 @@ class APFPlanner(_SingleShape):
     local minimum, as the method does."""
 
     name = "apf"
+    _best = math.inf
+    _best_at = 0
 
     def __init__(self, catalogue, params=None, seed: int = 0, configuration: str | None = None,
                  step_m: float = 0.3, heading_resolution_deg: float = 10.0,
-                 influence_m: float = 1.0, repulsion: float = 0.05) -> None:
+                 influence_m: float = 1.0, repulsion: float = 0.05,
+                 progress_window: int = 40) -> None:
         super().__init__(catalogue, params, seed, configuration, step_m, heading_resolution_deg)
         _positive("influence_m", influence_m)
+        if isinstance(progress_window, bool) or not isinstance(progress_window, numbers.Integral) \
+                or progress_window < 1:
+            raise ValueError(f"progress_window must be an integer >= 1, got {progress_window!r}")
+        self.progress_window = int(progress_window)
         if isinstance(repulsion, bool) or not (isinstance(repulsion, numbers.Real)
                                                 and math.isfinite(repulsion) and repulsion >= 0):
             raise ValueError(f"repulsion must be a finite number >= 0, got {repulsion!r}")
@@ -161,6 +224,12 @@ class APFPlanner(_SingleShape):
         dist = math.dist(q, self.goal)
         if dist <= self.params.goal_tolerance_m:
             return self._stay(obs, Reason.GOAL_REACHED.value)
+        if self.decision_count == 0 or dist < self._best - APF_PROGRESS_M:
+            self._best, self._best_at = dist, self.decision_count
+        elif self.decision_count - self._best_at >= self.progress_window:
+            return self._stay(obs, Reason.UNREACHABLE.value,
+                              f"apf: local minimum (no progress to the goal in "
+                              f"{self.progress_window} decisions)")
         force = (self.goal - q) / max(dist, 1e-9)
         pts = obs.obstacle_points
         if len(pts):

@@ -115,6 +115,22 @@ def kernel(footprint: Footprint, headings, margin_m: float, resolution_m: float,
     return (d <= margin_m).any(axis=0), k
 
 
+def kernels(footprint: Footprint, headings, margin_m: float, resolution_m: float,
+            delta_xy=(0.0, 0.0)) -> tuple[np.ndarray, int]:
+    """:func:`kernel` of one heading each, for many headings at once: ((K, 2k+1, 2k+1), k)."""
+    r = float(resolution_m)
+    th = np.atleast_1d(np.asarray(headings, dtype=float))[:, None, None]
+    k = int(math.ceil((footprint.bounding_radius_m + margin_m + r) / r)) + 1
+    off = np.arange(-k, k + 1) * r
+    sx = off[None, None, :] - delta_xy[0]
+    sy = off[None, :, None] - delta_xy[1]
+    ox, oy = footprint.offset_m
+    cx = np.cos(th) * ox - np.sin(th) * oy
+    cy = np.sin(th) * ox + np.cos(th) * oy
+    hx, hy = footprint.half_extent_m
+    return rect_square_distance(cx, cy, th, hx, hy, sx, sy, 0.5 * r) <= margin_m, k
+
+
 class RowPrefix:
     """Row prefix sums of a padded occupancy grid: any kernel's collision mask in one pass
     per kernel row run. Cells outside the grid count as occupied."""
@@ -216,9 +232,11 @@ class Lattice:
         self._masks: dict = {}
 
     # ------------------------------------------------------------------------------------
-    def _mask(self, footprint, headings, margin, delta, cache, where=None) -> np.ndarray:
-        """Free mask of one kernel (cached by the kernel's cells and ``where``)."""
-        kern, k = kernel(footprint, headings, margin, self.r, delta)
+    def _mask(self, footprint, headings, margin, delta, cache, where=None,
+              given=None) -> np.ndarray:
+        """Free mask of one kernel (cached by the kernel's cells and ``where``); ``given``:
+        the kernel and its half size, already computed."""
+        kern, k = given or kernel(footprint, headings, margin, self.r, delta)
         key = (kern.tobytes(), kern.shape, None if where is None else where.tobytes())
         hit = cache.get(key)
         if hit is None:
@@ -238,8 +256,9 @@ class Lattice:
         turn = np.zeros((S, H, ny, nx), dtype=bool)
         for s, name in enumerate(self.names):
             fp = self.catalogue[name]
+            kerns, k = kernels(fp, self.thetas, self.margin, self.r, key)
             for h in range(H):
-                free[s, h] = self._mask(fp, self.thetas[h], self.margin, key, cache)
+                free[s, h] = self._mask(fp, None, None, key, cache, given=(kerns[h], k))
             for h in range(H):
                 t0 = self.thetas[h]
                 gap = (self.thetas[(h + 1) % H] - t0) % (2 * math.pi)
@@ -255,8 +274,9 @@ class Lattice:
                     continue
                 env = self.catalogue.sweep(na, nb)
                 both = free[a] & free[b]
+                kerns, k = kernels(env, self.thetas, self.margin, self.r, key)
                 sweep[(a, b)] = np.stack([
-                    both[h] & self._mask(env, self.thetas[h], self.margin, key, cache, both[h])
+                    both[h] & self._mask(env, None, None, key, cache, both[h], (kerns[h], k))
                     for h in range(H)])
         out = LatticeMasks(free, turn, sweep)
         self._masks[key] = out

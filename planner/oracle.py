@@ -249,6 +249,7 @@ class Oracle:
             start_configuration: the start shape (default: any shape free at the start).
             configurations: the shapes the path may use (default all).
         """
+        self.cell(goal_xy, "goal")
         found = self._search(start_xy, start_configuration, configurations)
         if found is None:
             return None

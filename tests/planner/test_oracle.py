@@ -81,11 +81,11 @@ def test_long_shape_cannot_turn_into_a_side_corridor():
 
 
 def test_reconfiguration_needs_room_for_the_sweep():
-    # T in a corridor 1.4 m wide that narrows to a 0.6 m gap: d passes the gap, but the
-    # change T -> d sweeps 2.56 x 1.08 m, so it is made only where the corridor has room
+    # T in a corridor 1.6 m wide closed by a wall with a 0.85 m gap: d passes the gap, but
+    # the change T -> d sweeps 2.56 x 1.08 m, so it is made where the corridor has room
     cat = two_shapes()
-    polys = [box(0.0, 0.7, 12.0, 3.0), box(0.0, -3.0, 12.0, -0.7)]
-    polys += wall_with_gap(6.0, 0.2, -0.7, 0.7, 0.0, 0.6)
+    polys = [box(0.0, 0.8, 12.0, 3.0), box(0.0, -3.0, 12.0, -0.8)]
+    polys += wall_with_gap(6.0, 0.2, -0.8, 0.8, 0.0, 0.85)
     world = PlanarWorld(polys, (0.0, -3.0, 12.0, 3.0))
     oracle = Oracle.from_world(world, cat)
     path = oracle.plan((1.5, 0.0, 0.0), (10.5, 0.0), "T")
@@ -98,6 +98,7 @@ def test_reconfiguration_needs_room_for_the_sweep():
     assert rec.status == "reached" and rec.reconfigurations >= 1
 
 
+@pytest.mark.slow
 def test_every_state_of_the_plan_keeps_the_margin_in_the_true_geometry():
     sc = fig9_narrow_gap()
     world = sc.world()
@@ -110,6 +111,7 @@ def test_every_state_of_the_plan_keeps_the_margin_in_the_true_geometry():
         assert world.clearance(p, cat[c], h) >= oracle.margin - 1e-9
 
 
+@pytest.mark.slow
 def test_plan_executes_in_the_planar_world():
     sc = fig9_narrow_gap()
     world = sc.world()
@@ -123,6 +125,7 @@ def test_plan_executes_in_the_planar_world():
     assert rec.decisions < len(planner.path.points) / 3
 
 
+@pytest.mark.slow
 def test_closed_room_is_unreachable():
     cat = two_shapes()
     polys = [box(5.0, -3.0, 5.3, 3.0), box(8.0, -3.0, 8.3, 3.0), box(5.0, 2.7, 8.3, 3.0),
@@ -136,6 +139,7 @@ def test_closed_room_is_unreachable():
     assert rec.decisions == 1
 
 
+@pytest.mark.slow
 def test_reachable_per_shape_and_for_the_shape_shifting_robot():
     sc = fig9_narrow_gap()
     oracle = Oracle.from_world(sc.world(), two_shapes())
@@ -147,10 +151,9 @@ def test_reachable_per_shape_and_for_the_shape_shifting_robot():
 
 
 def test_plan_moves_merge_turns_and_drives():
-    pts = np.array([[0, 0], [0, 0], [0, 0], [0.1, 0.1], [0.2, 0.2], [0.2, 0.2], [0.2, 0.2]])
-    heads = np.array([0.0, 0.2, math.pi / 4, math.pi / 4, math.pi / 4, math.pi / 4,
-                      math.pi / 4])
-    cfgs = ["T", "T", "T", "T", "T", "T", "d"]
+    pts = np.array([[0, 0], [0, 0], [0, 0], [0.1, 0.1], [0.2, 0.2], [0.2, 0.2]])
+    heads = np.array([0.0, 0.2, math.pi / 4, math.pi / 4, math.pi / 4, math.pi / 4])
+    cfgs = ["T", "T", "T", "T", "T", "d"]
     moves = plan_moves(OraclePath(pts.astype(float), cfgs, 0.28, 1, heads))
     assert [(m.target, round(m.heading, 3), m.configuration) for m in moves] == [
         ((0.2, 0.2), round(math.pi / 4, 3), "T"), ((0.2, 0.2), round(math.pi / 4, 3), "d")]

@@ -175,8 +175,10 @@ def test_numpy_integer_seed_same_as_int():
     ("shape-shifting-no-memory", "allowed_configurations"),
     ("fixed", "configuration"),
     ("bug2", "configuration, step_m, heading_resolution_deg"),
-    ("apf", "configuration, step_m, heading_resolution_deg, influence_m, repulsion"),
-    ("oracle", "grid, origin_xy, resolution_m, world, step_m, reconfiguration_cost_m"),
+    ("apf", "configuration, step_m, heading_resolution_deg, influence_m, repulsion, "
+            "progress_window"),
+    ("oracle", "grid, origin_xy, resolution_m, world, step_m, reconfiguration_cost_m, "
+               "headings, turn_cost_m_per_rad"),
 ])
 def test_unknown_option_names_the_options_taken(name, takes):
     assert ", ".join(planner_options(name)) == takes
