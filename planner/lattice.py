@@ -4,25 +4,26 @@ The robot's motions are the ones :meth:`planner.planar_world.PlanarWorld.step` e
 turn in place, reconfigure in place, drive straight forwards or backwards along its axis.
 The lattice is made of
 
-- positions: the centres of the occupancy grid's cells, shifted by one sub-cell offset so
-  that the start position is a lattice point exactly;
-- headings: ``n`` directions of integer cell steps (16: the 8 compass directions plus the
-  (2, 1) knight steps; 32: also (4, 1) and (4, 3)), so that a drive along a heading ends on
-  a lattice point again and the robot faces exactly the lattice heading;
+- positions: every ``stride``-th cell centre of the occupancy grid (the lattice spacing is
+  ``stride`` cells, so a fine grid keeps the obstacles exact while the search stays small);
+- headings: ``n`` directions of integer lattice steps (16: the 8 compass directions plus
+  the (2, 1) knight steps; 32: also (4, 1) and (4, 3)), so that a drive along a heading
+  ends on a lattice point again and the robot faces exactly the lattice heading;
 - shapes: the catalogue's configurations.
 
-Edges: a drive one step (the heading's cell vector) forwards or backwards; a turn in place
-to the neighbouring heading; a reconfiguration in place. A state is free when its footprint,
-grown by a margin, overlaps no occupied cell (a cell counts as a whole square, so the true
-clearance is never smaller than the margin); a turn when every footprint it sweeps is free;
-a reconfiguration when the catalogue's sweep envelope (``FootprintCatalogue.sweep``) is
-free at that heading. A drive step is shorter than every footprint, so the area it sweeps
-is the union of its two end footprints: both ends free make it free.
+Edges: a drive one step (the heading's lattice vector) forwards or backwards; a turn in
+place to the neighbouring heading; a reconfiguration in place. A state is free when its
+footprint, grown by a margin, overlaps no occupied cell (each cell counted as a whole
+square, so the true clearance is never smaller than the margin); a turn when the convex
+hull of the footprints it sweeps is free; a reconfiguration when the catalogue's sweep
+envelope (``FootprintCatalogue.sweep``) is free at that heading. A drive step is shorter
+than every footprint, so the area it sweeps is the union of its two end footprints: both
+ends free make it free.
 
-Each (shape, heading) mask is one pass over the grid: the footprint's kernel (the cells it
-touches, grown by the margin) is split into row runs and each run is a difference of row
-prefix sums, so the cost does not grow with the kernel's width. The search is Dijkstra
-(``scipy.sparse.csgraph``) over the free states.
+Each (shape, heading) mask is one pass over the lattice points: the kernel (the cells the
+grown footprint touches) is a convex polygon, so each of its rows is one run of cells, and
+each run is a difference of row prefix sums of the grid; the cost does not grow with the
+kernel's width. The search is Dijkstra (``scipy.sparse.csgraph``) over the states.
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
+from scipy.spatial import ConvexHull
 
 from planner.footprint import Footprint
 
@@ -41,17 +43,20 @@ HEADING_STEPS = {
     16: ((1, 0), (2, 1), (1, 1), (1, 2)),
     32: ((1, 0), (4, 1), (2, 1), (4, 3), (1, 1), (3, 4), (1, 2), (1, 4)),
 }
-"""Cell steps (di, dj) of the headings in the first quadrant, per heading count; the other
-quadrants are these turned by 90 deg. With 32 the largest angle between neighbours is
+"""Lattice steps (di, dj) of the headings in the first quadrant, per heading count; the
+other quadrants are these turned by 90 deg. With 32 the largest angle between neighbours is
 14.0 deg, with 16 26.6 deg."""
 
 TURN_SAMPLE_M = 0.02
 """A turn's footprints are sampled so that no part moves more than this between samples;
-the margin of each sample is grown by half of it (every pose in between is covered), m."""
+their hull is grown by half of it (every pose in between is covered), m."""
+
+DISC_SIDES = 16
+"""The margin disc is replaced by the regular polygon of this many sides around it."""
 
 
 def heading_steps(count: int) -> np.ndarray:
-    """The (di, dj) cell steps of ``count`` headings, counter-clockwise from +x, (count, 2)."""
+    """The (di, dj) steps of ``count`` headings, counter-clockwise from +x, (count, 2)."""
     if count not in HEADING_STEPS:
         raise ValueError(f"headings must be one of {sorted(HEADING_STEPS)}, got {count!r}")
     quad = np.array(HEADING_STEPS[count], dtype=int)
@@ -62,78 +67,69 @@ def heading_steps(count: int) -> np.ndarray:
     return np.vstack(out)
 
 
-def _box_distance(px, py, hx, hy):
-    """Distance of local points to an axis-aligned box centred at 0 (0 inside)."""
-    qx = np.maximum(np.abs(px) - hx, 0.0)
-    qy = np.maximum(np.abs(py) - hy, 0.0)
-    return np.sqrt(qx * qx + qy * qy)
-
-
-def rect_square_distance(cx, cy, theta, hx, hy, sx, sy, half):
-    """Distance between rectangles (centre (cx, cy), heading ``theta``, half extents hx, hy)
-    and axis-aligned squares (centre (sx, sy), half side ``half``), broadcast; 0 when they
-    overlap. Separating axes for the overlap, else the nearest corner of either one."""
-    c, s = np.cos(theta), np.sin(theta)
-    dx, dy = sx - cx, sy - cy
-    ac, as_ = np.abs(c), np.abs(s)
-    overlap = ((np.abs(dx) <= half + ac * hx + as_ * hy)
-               & (np.abs(dy) <= half + as_ * hx + ac * hy)
-               & (np.abs(dx * c + dy * s) <= hx + half * (ac + as_))
-               & (np.abs(-dx * s + dy * c) <= hy + half * (ac + as_)))
-    best = None
-    for ex, ey in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
-        # a square's corner against the rectangle (in its frame)
-        qx, qy = dx + ex * half, dy + ey * half
-        d1 = _box_distance(qx * c + qy * s, -qx * s + qy * c, hx, hy)
-        # a rectangle's corner against the square
-        rx = -dx + ex * hx * c - ey * hy * s
-        ry = -dy + ex * hx * s + ey * hy * c
-        d2 = _box_distance(rx, ry, half, half)
-        d = np.minimum(d1, d2)
-        best = d if best is None else np.minimum(best, d)
-    return np.where(overlap, 0.0, best)
-
-
-def kernel(footprint: Footprint, headings, margin_m: float, resolution_m: float,
-           delta_xy=(0.0, 0.0)) -> tuple[np.ndarray, int]:
-    """The cells within ``margin_m`` of the footprint placed at any of ``headings`` (rad) on a
-    lattice point that lies ``delta_xy`` (m) from its cell's centre: (bool kernel (2k+1,
-    2k+1) indexed [dj + k, di + k], k)."""
-    r = float(resolution_m)
-    headings = np.atleast_1d(np.asarray(headings, dtype=float))
-    reach = footprint.bounding_radius_m + margin_m + r
-    k = int(math.ceil(reach / r)) + 1
-    off = np.arange(-k, k + 1) * r
-    sx = off[None, None, :] - delta_xy[0]
-    sy = off[None, :, None] - delta_xy[1]
-    th = headings[:, None, None]
-    ox, oy = footprint.offset_m
-    cx = np.cos(th) * ox - np.sin(th) * oy
-    cy = np.sin(th) * ox + np.cos(th) * oy
+def footprint_corners(footprint: Footprint, headings, extend_back_m: float = 0.0
+                      ) -> np.ndarray:
+    """Corners of the footprint (lengthened back by ``extend_back_m``) at each heading,
+    relative to the reference point, (4 K, 2) m."""
     hx, hy = footprint.half_extent_m
-    d = rect_square_distance(cx, cy, th, hx, hy, sx, sy, 0.5 * r)
-    return (d <= margin_m).any(axis=0), k
-
-
-def kernels(footprint: Footprint, headings, margin_m: float, resolution_m: float,
-            delta_xy=(0.0, 0.0)) -> tuple[np.ndarray, int]:
-    """:func:`kernel` of one heading each, for many headings at once: ((K, 2k+1, 2k+1), k)."""
-    r = float(resolution_m)
-    th = np.atleast_1d(np.asarray(headings, dtype=float))[:, None, None]
-    k = int(math.ceil((footprint.bounding_radius_m + margin_m + r) / r)) + 1
-    off = np.arange(-k, k + 1) * r
-    sx = off[None, None, :] - delta_xy[0]
-    sy = off[None, :, None] - delta_xy[1]
     ox, oy = footprint.offset_m
-    cx = np.cos(th) * ox - np.sin(th) * oy
-    cy = np.sin(th) * ox + np.cos(th) * oy
-    hx, hy = footprint.half_extent_m
-    return rect_square_distance(cx, cy, th, hx, hy, sx, sy, 0.5 * r) <= margin_m, k
+    hx, ox = hx + 0.5 * abs(extend_back_m), ox - 0.5 * extend_back_m
+    local = np.array([[ox + hx, oy + hy], [ox - hx, oy + hy], [ox - hx, oy - hy],
+                      [ox + hx, oy - hy]])
+    th = np.atleast_1d(np.asarray(headings, dtype=float))
+    c, s = np.cos(th)[:, None], np.sin(th)[:, None]
+    x = c * local[None, :, 0] - s * local[None, :, 1]
+    y = s * local[None, :, 0] + c * local[None, :, 1]
+    return np.stack([x.ravel(), y.ravel()], axis=1)
+
+
+def grown_hull(points: np.ndarray, margin_m: float, half_cell_m: float) -> np.ndarray:
+    """Vertices (counter-clockwise) of hull(points) + disc(margin) + square(half cell): the
+    cell centres inside it are the cells whose squares come within the margin of the hull.
+    The disc is replaced by the regular polygon around it (``DISC_SIDES``)."""
+    a = np.arange(DISC_SIDES) * (2 * math.pi / DISC_SIDES)
+    rad = margin_m / math.cos(math.pi / DISC_SIDES)
+    disc = np.stack([rad * np.cos(a), rad * np.sin(a)], axis=1)
+    h = half_cell_m
+    square = np.array([[h, h], [-h, h], [-h, -h], [h, -h]])
+    grow = (disc[:, None, :] + square[None, :, :]).reshape(-1, 2)
+    pts = np.asarray(points, dtype=float)
+    pts = pts[ConvexHull(pts).vertices] if len(pts) > 3 else pts
+    cloud = (pts[:, None, :] + grow[None, :, :]).reshape(-1, 2)
+    return cloud[ConvexHull(cloud).vertices]
+
+
+def polygon_runs(vertices: np.ndarray, resolution_m: float, delta_xy=(0.0, 0.0)
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Cells (centres k r - delta, k integer) inside a convex polygon, as row runs:
+    (row offsets dj, first column offset, last column offset), int arrays."""
+    r = float(resolution_m)
+    v = np.asarray(vertices, dtype=float) + np.asarray(delta_xy, dtype=float)
+    w = np.roll(v, -1, axis=0)
+    j_lo = int(math.ceil(v[:, 1].min() / r - 1e-9))
+    j_hi = int(math.floor(v[:, 1].max() / r + 1e-9))
+    rows = np.arange(j_lo, j_hi + 1)
+    y = rows[:, None] * r
+    dy = w[None, :, 1] - v[None, :, 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (y - v[None, :, 1]) / dy
+    ok = (t >= -1e-9) & (t <= 1 + 1e-9) & (np.abs(dy) > 1e-12)
+    x = v[None, :, 0] + np.clip(t, 0, 1) * (w[None, :, 0] - v[None, :, 0])
+    # horizontal edges on a row line: both of their ends count
+    flat = (np.abs(dy) <= 1e-12) & (np.abs(y - v[None, :, 1]) <= 1e-9)
+    lo = np.minimum(np.where(ok, x, np.inf).min(axis=1),
+                    np.where(flat, np.minimum(v[None, :, 0], w[None, :, 0]), np.inf).min(axis=1))
+    hi = np.maximum(np.where(ok, x, -np.inf).max(axis=1),
+                    np.where(flat, np.maximum(v[None, :, 0], w[None, :, 0]), -np.inf).max(axis=1))
+    b0 = np.ceil(lo / r - 1e-9)
+    b1 = np.floor(hi / r + 1e-9)
+    keep = np.isfinite(lo) & (b1 >= b0)
+    return rows[keep], b0[keep].astype(int), b1[keep].astype(int)
 
 
 class RowPrefix:
-    """Row prefix sums of a padded occupancy grid: any kernel's collision mask in one pass
-    per kernel row run. Cells outside the grid count as occupied."""
+    """Row prefix sums of a padded occupancy grid: a kernel's collision test at many cells,
+    one vectorised step per kernel row. Cells outside the grid count as occupied."""
 
     def __init__(self, occupied: np.ndarray, pad: int) -> None:
         occ = np.pad(np.asarray(occupied, dtype=bool), pad, constant_values=True)
@@ -141,51 +137,32 @@ class RowPrefix:
         self.shape = occupied.shape
         self.sums = np.zeros((occ.shape[0], occ.shape[1] + 1), dtype=np.int32)
         np.cumsum(occ, axis=1, out=self.sums[:, 1:])
+        self.flat = self.sums.ravel()
+        self.width = self.sums.shape[1]
 
-    @staticmethod
-    def runs(kern: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The kernel's row runs: (row a, first column, one past the last), arrays."""
-        padded = np.zeros((kern.shape[0], kern.shape[1] + 2), dtype=np.int8)
-        padded[:, 1:-1] = kern
-        step = np.diff(padded, axis=1)
-        a0, b0 = np.nonzero(step == 1)
-        _, b1 = np.nonzero(step == -1)
-        return a0, b0, b1
-
-    def blocked(self, kern: np.ndarray, k: int, where: np.ndarray | None = None) -> np.ndarray:
-        """(ny, nx) bool: the kernel placed at each cell touches an occupied cell; with
-        ``where`` (bool (ny, nx)) only those cells are tested (the others read True)."""
-        ny, nx = self.shape
+    def blocked_at(self, runs, jj: np.ndarray, ii: np.ndarray) -> np.ndarray:
+        """Whether the kernel ``runs`` placed at grid cells (jj, ii) touches an occupied
+        cell, bool like ``jj``."""
+        rows, b0, b1 = runs
         p = self.pad
-        if k > p:
-            raise ValueError(f"kernel half size {k} exceeds the grid padding {p}")
-        if where is not None:
-            jj, ii = np.nonzero(where)
-            hit = np.zeros(len(jj), dtype=bool)
-            flat = self.sums.ravel()
-            width = self.sums.shape[1]
-            base = (jj + p - k) * width + (ii + p - k)
-            for a, b0, b1 in zip(*self.runs(kern), strict=True):
-                row = base + a * width
-                hit |= flat[row + b1] > flat[row + b0]
-            out = np.ones((ny, nx), dtype=bool)
-            out[jj, ii] = hit
-            return out
-        out = np.zeros((ny, nx), dtype=bool)
-        for a, b0, b1 in zip(*self.runs(kern), strict=True):
-            rows = self.sums[p + a - k:p + a - k + ny]
-            out |= rows[:, p + b1 - k:p + b1 - k + nx] > rows[:, p + b0 - k:p + b0 - k + nx]
-        return out
+        if len(rows) and (max(abs(rows).max(), abs(b0).max(), abs(b1).max()) >= p):
+            raise ValueError("kernel larger than the grid padding")
+        base = (np.asarray(jj) + p) * self.width + (np.asarray(ii) + p)
+        hit = np.zeros(base.shape, dtype=bool)
+        for a, c0, c1 in zip(rows.tolist(), b0.tolist(), b1.tolist(), strict=True):
+            row = base + a * self.width
+            hit |= self.flat[row + c1 + 1] > self.flat[row + c0]
+        return hit
 
 
 @dataclass
 class LatticeMasks:
-    """Free masks of one lattice (one sub-cell offset).
+    """Free masks of a lattice.
 
     Attributes:
-        free: (S, H, ny, nx) the state's footprint is free.
-        turn: (S, H, ny, nx) the turn from heading h to h + 1 is free (both ends too).
-        sweep: {(a, b): (H, ny, nx)} the change a -> b is free (both shapes too).
+        free: (S, H, NY, NX) the state's footprint is free.
+        turn: (S, H, NY, NX) the turn from heading h to h + 1 is free (both ends too).
+        sweep: {(a, b): (H, NY, NX)} the change a -> b is free (both shapes too).
     """
 
     free: np.ndarray
@@ -204,124 +181,158 @@ class Lattice:
         names: the shapes of the lattice (a subset of the catalogue, in order).
         margin_m: the clearance every footprint, turn and sweep keeps to occupied cells, m.
         headings: 8, 16 or 32.
+        stride: lattice spacing in grid cells (an integer >= 1).
     """
 
     def __init__(self, grid, origin_xy, resolution_m: float, catalogue, names,
-                 margin_m: float, headings: int = 32) -> None:
+                 margin_m: float, headings: int = 32, stride: int = 1) -> None:
         self.grid = np.asarray(grid, dtype=bool)
         self.origin = (float(origin_xy[0]), float(origin_xy[1]))
         self.r = float(resolution_m)
+        if isinstance(stride, bool) or int(stride) != stride or stride < 1:
+            raise ValueError(f"stride must be an integer >= 1, got {stride!r}")
+        self.stride = int(stride)
+        self.spacing = self.r * self.stride
         self.catalogue = catalogue
         self.names = list(names)
         self.margin = float(margin_m)
         self.steps = heading_steps(headings)
         self.H = len(self.steps)
         self.thetas = np.arctan2(self.steps[:, 1], self.steps[:, 0])
-        self.step_m = self.r * np.hypot(self.steps[:, 0], self.steps[:, 1])
-        longest = max(self.step_m)
+        self.step_m = self.spacing * np.hypot(self.steps[:, 0], self.steps[:, 1])
+        longest = float(self.step_m.max())
         for n in self.names:
-            fp = catalogue[n]
-            if fp.length_m < longest:
-                raise ValueError(f"configuration {n!r} is {fp.length_m:.3f} m long, shorter "
-                                 f"than the lattice's longest drive step {longest:.3f} m; "
-                                 f"use a finer resolution_m or fewer headings")
+            if catalogue[n].length_m < longest:
+                raise ValueError(f"configuration {n!r} is {catalogue[n].length_m:.3f} m long, "
+                                 f"shorter than the lattice's longest drive step "
+                                 f"{longest:.3f} m; use a finer lattice or fewer headings")
+        ny, nx = self.grid.shape
+        self.first = self.stride // 2
+        self.shape = (max((ny - self.first + self.stride - 1) // self.stride, 1),
+                      max((nx - self.first + self.stride - 1) // self.stride, 1))
         radius = max(catalogue.sweep(a, b).bounding_radius_m
                      for a in self.names for b in self.names)
-        pad = int(math.ceil((radius + self.margin + TURN_SAMPLE_M) / self.r)) + 4
+        pad = int(math.ceil((radius + self.margin + TURN_SAMPLE_M + 1.0) / self.r)) + 4
         self.prefix = RowPrefix(self.grid, pad)
-        self._masks: dict = {}
+        self._masks: LatticeMasks | None = None
+        self._edges: dict = {}
 
     # ------------------------------------------------------------------------------------
-    def _mask(self, footprint, headings, margin, delta, cache, where=None,
-              given=None) -> np.ndarray:
-        """Free mask of one kernel (cached by the kernel's cells and ``where``); ``given``:
-        the kernel and its half size, already computed."""
-        kern, k = given or kernel(footprint, headings, margin, self.r, delta)
-        key = (kern.tobytes(), kern.shape, None if where is None else where.tobytes())
-        hit = cache.get(key)
-        if hit is None:
-            hit = ~self.prefix.blocked(kern, k, where)
-            cache[key] = hit
-        return hit
+    def point(self, J, I):  # noqa: E741 (lattice row and column)
+        """Positions (x, y) of lattice points (J, I), m: arrays like J."""
+        jf = self.first + self.stride * np.asarray(J)
+        i_f = self.first + self.stride * np.asarray(I)
+        return (self.origin[0] + (i_f + 0.5) * self.r, self.origin[1] + (jf + 0.5) * self.r)
 
-    def masks(self, delta=(0.0, 0.0)) -> LatticeMasks:
-        """The free masks for lattice points ``delta`` (m) from the cell centres (cached)."""
-        key = (round(float(delta[0]), 9), round(float(delta[1]), 9))
-        if key in self._masks:
-            return self._masks[key]
-        cache: dict = {}
+    def fine(self, J, I):  # noqa: E741
+        """Grid cells (j, i) of lattice points (J, I)."""
+        return self.first + self.stride * np.asarray(J), self.first + self.stride * np.asarray(I)
+
+    def runs(self, corners: np.ndarray, margin: float, delta=(0.0, 0.0)):
+        """Row runs of the cells within ``margin`` of the hull of ``corners`` (relative to
+        a point ``delta`` from its cell's centre)."""
+        return polygon_runs(grown_hull(corners, margin, 0.5 * self.r), self.r, delta)
+
+    def free_at(self, corners: np.ndarray, where: np.ndarray | None = None,
+                margin: float | None = None) -> np.ndarray:
+        """(NY, NX) bool: the hull of ``corners`` placed at each lattice point keeps the
+        margin (only the points of ``where`` are tested; the others read False)."""
+        m = self.margin if margin is None else margin
+        runs = self.runs(corners, m)
+        out = np.zeros(self.shape, dtype=bool)
+        if where is None:
+            J, I = np.indices(self.shape)  # noqa: E741
+            J, I = J.ravel(), I.ravel()  # noqa: E741
+        else:
+            J, I = np.nonzero(where)  # noqa: E741
+        jf, i_f = self.fine(J, I)
+        out[J, I] = ~self.prefix.blocked_at(runs, jf, i_f)
+        return out
+
+    def pose_free(self, xy, corners: np.ndarray, margin: float | None = None) -> bool:
+        """Whether the hull of ``corners`` placed at the point ``xy`` (any position) keeps
+        the margin."""
+        m = self.margin if margin is None else margin
+        i = math.floor((xy[0] - self.origin[0]) / self.r)
+        j = math.floor((xy[1] - self.origin[1]) / self.r)
+        delta = (xy[0] - self.origin[0] - (i + 0.5) * self.r,
+                 xy[1] - self.origin[1] - (j + 0.5) * self.r)
+        runs = polygon_runs(grown_hull(corners, m, 0.5 * self.r), self.r, delta)
+        return not bool(self.prefix.blocked_at(runs, np.array([j]), np.array([i]))[0])
+
+    def turn_corners(self, footprint: Footprint, h0: float, turn: float) -> np.ndarray:
+        """Corners of the footprint sampled along a turn from ``h0`` by ``turn`` rad."""
+        n = max(int(math.ceil(abs(turn) * footprint.bounding_radius_m / TURN_SAMPLE_M)), 1)
+        return footprint_corners(footprint, h0 + turn * np.arange(n + 1) / n)
+
+    def masks(self) -> LatticeMasks:
+        """The free masks (computed once)."""
+        if self._masks is not None:
+            return self._masks
         S, H = len(self.names), self.H
-        ny, nx = self.grid.shape
-        free = np.zeros((S, H, ny, nx), dtype=bool)
-        turn = np.zeros((S, H, ny, nx), dtype=bool)
+        free = np.zeros((S, H, *self.shape), dtype=bool)
+        turn = np.zeros((S, H, *self.shape), dtype=bool)
         for s, name in enumerate(self.names):
             fp = self.catalogue[name]
-            kerns, k = kernels(fp, self.thetas, self.margin, self.r, key)
             for h in range(H):
-                free[s, h] = self._mask(fp, None, None, key, cache, given=(kerns[h], k))
+                free[s, h] = self.free_at(footprint_corners(fp, self.thetas[h]))
             for h in range(H):
-                t0 = self.thetas[h]
-                gap = (self.thetas[(h + 1) % H] - t0) % (2 * math.pi)
-                n = max(int(math.ceil(gap * fp.bounding_radius_m / TURN_SAMPLE_M)), 1)
-                samples = t0 + gap * np.arange(n + 1) / n
+                gap = (self.thetas[(h + 1) % H] - self.thetas[h]) % (2 * math.pi)
                 ends = free[s, h] & free[s, (h + 1) % H]
-                turn[s, h] = ends & self._mask(fp, samples, self.margin + 0.5 * TURN_SAMPLE_M,
-                                               key, cache, ends)
+                turn[s, h] = self.free_at(self.turn_corners(fp, self.thetas[h], gap), ends,
+                                          self.margin + 0.5 * TURN_SAMPLE_M)
         sweep = {}
         for a, na in enumerate(self.names):
             for b, nb in enumerate(self.names):
-                if a == b:
-                    continue
-                env = self.catalogue.sweep(na, nb)
-                both = free[a] & free[b]
-                kerns, k = kernels(env, self.thetas, self.margin, self.r, key)
-                sweep[(a, b)] = np.stack([
-                    both[h] & self._mask(env, None, None, key, cache, both[h], (kerns[h], k))
-                    for h in range(H)])
-        out = LatticeMasks(free, turn, sweep)
-        self._masks[key] = out
-        return out
+                if a != b:
+                    env = self.catalogue.sweep(na, nb)
+                    both = free[a] & free[b]
+                    sweep[(a, b)] = np.stack([
+                        self.free_at(footprint_corners(env, self.thetas[h]), both[h])
+                        for h in range(H)])
+        self._masks = LatticeMasks(free, turn, sweep)
+        return self._masks
 
     # ------------------------------------------------------------------------------------
-    def state_index(self, s, h, j, i):
-        """Flat index of states (shape s, heading h, row j, column i)."""
-        ny, nx = self.grid.shape
-        return ((np.asarray(s) * self.H + h) * ny + j) * nx + i
+    def state_index(self, s, h, J, I):  # noqa: E741
+        """Flat index of states (shape s, heading h, lattice row J, column I)."""
+        NY, NX = self.shape
+        return ((np.asarray(s) * self.H + h) * NY + J) * NX + I
 
     def decode(self, index):
-        """(s, h, j, i) of flat state indices."""
-        ny, nx = self.grid.shape
+        """(s, h, J, I) of flat state indices."""
+        NY, NX = self.shape
         index = np.asarray(index)
-        i = index % nx
-        j = (index // nx) % ny
-        h = (index // (nx * ny)) % self.H
-        s = index // (nx * ny * self.H)
-        return s, h, j, i
+        return (index // (NX * NY * self.H), (index // (NX * NY)) % self.H,
+                (index // NX) % NY, index % NX)
 
-    def edges(self, masks: LatticeMasks, shapes, turn_cost_m_per_rad: float,
-              reconfiguration_cost_m: float):
-        """(source, target, cost) arrays of the lattice's edges among ``shapes`` (indices)."""
-        ny, nx = self.grid.shape
+    @property
+    def n_states(self) -> int:
+        return len(self.names) * self.H * self.shape[0] * self.shape[1]
+
+    def edges(self, shapes, turn_cost_m_per_rad: float, reconfiguration_cost_m: float):
+        """(source, target, cost) arrays of the lattice's edges among ``shapes`` (indices),
+        cached."""
+        key = (tuple(shapes), turn_cost_m_per_rad, reconfiguration_cost_m)
+        if key in self._edges:
+            return self._edges[key]
+        masks = self.masks()
+        NY, NX = self.shape
         src, dst, cost = [], [], []
 
         def add(a_idx, b_idx, c, both=True):
-            src.append(a_idx)
-            dst.append(b_idx)
-            cost.append(np.full(len(a_idx), c))
-            if both:
-                src.append(b_idx)
-                dst.append(a_idx)
-                cost.append(np.full(len(a_idx), c))
+            for x, y in ((a_idx, b_idx), (b_idx, a_idx)) if both else ((a_idx, b_idx),):
+                src.append(x)
+                dst.append(y)
+                cost.append(np.full(len(x), c))
 
         for s in shapes:
             for h in range(self.H):
                 di, dj = (int(v) for v in self.steps[h])
                 f = masks.free[s, h]
-                # drive: (j, i) -> (j + dj, i + di), both ends free (forwards; reversed: back)
-                j0, j1 = max(0, -dj), ny - max(0, dj)
-                i0, i1 = max(0, -di), nx - max(0, di)
-                ok = f[j0:j1, i0:i1] & f[j0 + dj:j1 + dj, i0 + di:i1 + di]
-                jj, ii = np.nonzero(ok)
+                j0, j1 = max(0, -dj), NY - max(0, dj)
+                i0, i1 = max(0, -di), NX - max(0, di)
+                jj, ii = np.nonzero(f[j0:j1, i0:i1] & f[j0 + dj:j1 + dj, i0 + di:i1 + di])
                 jj, ii = jj + j0, ii + i0
                 add(self.state_index(s, h, jj, ii), self.state_index(s, h, jj + dj, ii + di),
                     float(self.step_m[h]))
@@ -334,26 +345,24 @@ class Lattice:
                 hh, jj, ii = np.nonzero(m)
                 add(self.state_index(a, hh, jj, ii), self.state_index(b, hh, jj, ii),
                     reconfiguration_cost_m, both=False)
-        if not src:
-            return np.zeros(0, int), np.zeros(0, int), np.zeros(0)
-        return np.concatenate(src), np.concatenate(dst), np.concatenate(cost)
+        out = ((np.concatenate(src), np.concatenate(dst), np.concatenate(cost)) if src
+               else (np.zeros(0, int), np.zeros(0, int), np.zeros(0)))
+        self._edges[key] = out
+        return out
 
-    def shortest(self, masks: LatticeMasks, shapes, starts: dict, turn_cost_m_per_rad: float,
+    def shortest(self, shapes, starts: dict, turn_cost_m_per_rad: float,
                  reconfiguration_cost_m: float):
         """Dijkstra from a virtual start node joined to the states ``starts`` ({flat index:
         cost}); returns (distance to every state (inf where unreached), predecessor array,
         the virtual node's index)."""
-        n_states = len(self.names) * self.H * self.grid.size
-        src, dst, cost = self.edges(masks, shapes, turn_cost_m_per_rad,
-                                    reconfiguration_cost_m)
-        start = n_states
+        n = self.n_states
+        src, dst, cost = self.edges(shapes, turn_cost_m_per_rad, reconfiguration_cost_m)
         keys = np.fromiter(starts.keys(), dtype=np.int64, count=len(starts))
         vals = np.fromiter(starts.values(), dtype=float, count=len(starts))
-        src = np.concatenate([src, np.full(len(keys), start)])
+        src = np.concatenate([src, np.full(len(keys), n)])
         dst = np.concatenate([dst, keys])
-        # zero-cost edges would vanish from a sparse matrix: a tiny positive cost instead
-        cost = np.concatenate([cost, np.maximum(vals, 1e-12)])
-        cost = np.maximum(cost, 1e-12)
-        graph = csr_matrix((cost, (src, dst)), shape=(n_states + 1, n_states + 1))
-        dist, pred = dijkstra(graph, directed=True, indices=start, return_predecessors=True)
-        return dist, pred, start
+        # a zero cost would vanish from the sparse matrix: a tiny positive one instead
+        cost = np.maximum(np.concatenate([cost, vals]), 1e-12)
+        graph = csr_matrix((cost, (src, dst)), shape=(n + 1, n + 1))
+        dist, pred = dijkstra(graph, directed=True, indices=n, return_predecessors=True)
+        return dist, pred, n

@@ -19,8 +19,8 @@ import numpy as np
 
 from planner.base import Planner
 from planner.footprint import as_catalogue
-from planner.geometry import wrap_angle
-from planner.lattice import Lattice, kernel
+from planner.geometry import body_heading, wrap_angle
+from planner.lattice import TURN_SAMPLE_M, Lattice, footprint_corners
 from planner.observation import Decision, Observation, PlannerState, Reason
 
 DEFAULT_HEADINGS = 32
@@ -43,6 +43,21 @@ REPLAN_HEADING_RAD = math.radians(3.0)
 MIN_MARGIN_FRACTION = 0.25
 """The clearance kept to occupied cells is d_s - resolution / 2, but at least this fraction
 of d_s (a grid coarser than d_s)."""
+
+START_REACH = 2
+"""The start joins the lattice points up to this many lattice steps around it (a farther
+point is reached at a smaller angle to the current heading, needing a smaller turn)."""
+
+START_LINE_M = 1.0
+"""... and the lattice points nearest the line of its heading up to this far ahead and
+behind (joined by a small turn where the room is tight), m."""
+
+START_MARGIN_FRACTION = 0.25
+"""When no way out of the start keeps the margin, the start manoeuvre (turn, drive to the
+nearest lattice point, turn to a heading bin) keeps this fraction of it."""
+
+DEFAULT_LATTICE_M = 0.1
+"""Lattice spacing, m: the nearest whole number of grid cells (at least one)."""
 
 MAX_REPLANS = 20
 """Re-plans after which the planner gives up (reports the goal unreachable from here)."""
@@ -99,13 +114,15 @@ class Oracle:
         headings: heading bins, 8, 16 or 32.
         turn_cost_m_per_rad: cost of turning in place, m per rad.
         goal_tolerance_m: the plan ends at the first lattice point this near the goal, m.
+        lattice_m: lattice spacing, m (rounded to whole grid cells, at least one).
     """
 
     def __init__(self, grid, origin_xy, resolution_m: float, catalogue,
                  safe_distance_m: float = 0.1, reconfiguration_cost_m: float = 1.0,
                  configurations=None, headings: int = DEFAULT_HEADINGS,
                  turn_cost_m_per_rad: float = DEFAULT_TURN_COST_M_PER_RAD,
-                 goal_tolerance_m: float = DEFAULT_GOAL_TOLERANCE_M) -> None:
+                 goal_tolerance_m: float = DEFAULT_GOAL_TOLERANCE_M,
+                 lattice_m: float = DEFAULT_LATTICE_M) -> None:
         occ = np.asarray(grid, dtype=bool)
         if occ.ndim != 2 or occ.size == 0:
             raise ValueError(f"grid must be a non-empty 2-D array, got shape {occ.shape}")
@@ -137,8 +154,12 @@ class Oracle:
         # squares keeps at least that to the obstacles, d_s on average (README, "Oracle")
         self.margin = max(self.safe_distance - 0.5 * self.resolution,
                           MIN_MARGIN_FRACTION * self.safe_distance)
+        if isinstance(lattice_m, bool) or not isinstance(lattice_m, numbers.Real) or \
+                not lattice_m > 0:
+            raise ValueError(f"lattice_m must be a number > 0, got {lattice_m!r}")
+        stride = max(int(round(lattice_m / self.resolution)), 1)
         self.lattice = Lattice(occ, self.origin, self.resolution, self.catalogue, self.names,
-                               self.margin, headings)
+                               self.margin, headings, stride)
         self._searches: dict = {}
 
     @classmethod
@@ -165,29 +186,66 @@ class Oracle:
         return np.array([self.origin[0] + (i + 0.5) * self.resolution,
                          self.origin[1] + (j + 0.5) * self.resolution])
 
-    def _start_edges(self, masks, j0, i0, delta, shapes, heading) -> dict:
-        """{state index: cost} of the lattice states the start pose joins: every free
-        heading bin at no cost when the heading is unknown, else the two bins either side of
-        it, reached by a turn whose swept footprints keep the margin."""
+    def _start_edges(self, pose, shapes, heading, margin) -> dict:
+        """{state index: (cost, body heading of the drive)} of the lattice states the start
+        pose joins: a turn towards one of the lattice points around it (the square of
+        2 ``START_REACH`` points a side; forwards or backwards, the smaller turn), the
+        straight drive there and a turn to the heading bin either side; each swept hull
+        keeps ``margin``. Without a start heading the turn at the start is free."""
         lat = self.lattice
-        out = {}
-        for s in shapes:
-            if heading is None:
-                for h in np.flatnonzero(masks.free[s, :, j0, i0]):
-                    out[int(lat.state_index(s, h, j0, i0))] = 0.0
-                continue
-            fp = self.catalogue[self.names[s]]
-            diff = wrap_angle(lat.thetas - heading)
-            for h in (int(np.argmin(np.where(diff >= 0, diff, np.inf))),
-                      int(np.argmax(np.where(diff <= 0, diff, -np.inf)))):
-                if not masks.free[s, h, j0, i0]:
-                    continue
-                turn = float(diff[h])
-                n = max(int(math.ceil(abs(turn) * fp.bounding_radius_m / 0.02)), 1)
-                samples = heading + turn * np.arange(n + 1) / n
-                kern, k = kernel(fp, samples, self.margin + 0.01, self.resolution, delta)
-                if not lat.prefix.blocked(kern, k, _one(self.grid.shape, j0, i0))[j0, i0]:
-                    out[int(lat.state_index(s, h, j0, i0))] = self.turn_cost * abs(turn)
+        masks = lat.masks()
+        x, y = float(pose[0]), float(pose[1])
+        u = ((x - self.origin[0]) / self.resolution - 0.5 - lat.first) / lat.stride
+        v = ((y - self.origin[1]) / self.resolution - 0.5 - lat.first) / lat.stride
+        out: dict = {}
+        NY, NX = lat.shape
+        turn_margin = margin + 0.5 * TURN_SAMPLE_M
+        cands = {(J, I) for J in range(math.floor(v) - START_REACH + 1,
+                                       math.floor(v) + START_REACH + 1)
+                 for I in range(math.floor(u) - START_REACH + 1, math.floor(u) + START_REACH + 1)}
+        if heading is not None:  # and the points near the line of the current heading
+            along = np.arange(-START_LINE_M, START_LINE_M + 1e-9, 0.5 * lat.spacing)
+            cands |= {(round(v + a * math.sin(heading) / lat.spacing),
+                       round(u + a * math.cos(heading) / lat.spacing)) for a in along}
+        for J, I in sorted(cands):  # noqa: E741
+            if 0 <= J < NY and 0 <= I < NX:
+                px, py = (float(c) for c in lat.point(J, I))
+                dist = math.hypot(px - x, py - y)
+                for s in shapes:
+                    fp = self.catalogue[self.names[s]]
+                    if dist < 1e-9:
+                        betas = [heading] if heading is not None else list(lat.thetas)
+                    elif heading is None:
+                        phi = math.atan2(py - y, px - x)
+                        betas = [phi, wrap_angle(phi + math.pi)]
+                    else:
+                        betas = [body_heading(math.atan2(py - y, px - x), heading)[0]]
+                    for beta in betas:
+                        cost = dist
+                        if heading is not None and abs(wrap_angle(beta - heading)) > 1e-12:
+                            t0 = wrap_angle(beta - heading)
+                            if not lat.pose_free((x, y), lat.turn_corners(fp, heading, t0),
+                                                 turn_margin):
+                                continue
+                            cost += self.turn_cost * abs(t0)
+                        if dist >= 1e-9:
+                            c0 = footprint_corners(fp, beta)
+                            hull = np.vstack([c0, c0 + [px - x, py - y]])
+                            if not lat.pose_free((x, y), hull, margin):
+                                continue
+                        diff = wrap_angle(lat.thetas - beta)
+                        for h in {int(np.argmin(np.where(diff >= -1e-12, diff, np.inf))),
+                                  int(np.argmax(np.where(diff <= 1e-12, diff, -np.inf)))}:
+                            if not masks.free[s, h, J, I]:
+                                continue
+                            t1 = float(diff[h])
+                            if abs(t1) > 1e-12 and not lat.pose_free(
+                                    (px, py), lat.turn_corners(fp, beta, t1), turn_margin):
+                                continue
+                            idx = int(lat.state_index(s, h, J, I))
+                            total = cost + self.turn_cost * abs(t1)
+                            if idx not in out or total < out[idx][0]:
+                                out[idx] = (total, float(beta))
         return out
 
     def _search(self, start, start_configuration, configurations):
@@ -196,8 +254,7 @@ class Oracle:
         if pose.size not in (2, 3) or not np.isfinite(pose).all():
             raise ValueError(f"start must be (x, y) or (x, y, heading), got {start!r}")
         heading = float(pose[2]) if pose.size == 3 else None
-        j0, i0 = self.cell(pose, "start")
-        delta = (float(pose[0] - self.centre(j0, i0)[0]), float(pose[1] - self.centre(j0, i0)[1]))
+        self.cell(pose, "start")
         use = configurations or self.names
         for n in list(use) + ([start_configuration] if start_configuration else []):
             if n not in self.names:
@@ -208,34 +265,41 @@ class Oracle:
         first = [s for s in first if s in shapes]
         key = (tuple(pose), tuple(shapes), tuple(first))
         if key not in self._searches:
-            masks = self.lattice.masks(delta)
-            starts = self._start_edges(masks, j0, i0, delta, first, heading)
+            starts = self._start_edges(pose, first, heading, self.margin)
+            if not starts:  # no way out keeping the margin: a quarter of it at the start
+                starts = self._start_edges(pose, first, heading,
+                                           START_MARGIN_FRACTION * self.margin)
             if not starts:
                 self._searches[key] = None
             else:
-                dist, pred, node = self.lattice.shortest(masks, shapes, starts, self.turn_cost,
-                                                         self.reconfiguration_cost)
-                self._searches[key] = (dist, pred, node, delta, pose, heading)
+                dist, pred, node = self.lattice.shortest(
+                    shapes, {k: c for k, (c, _) in starts.items()}, self.turn_cost,
+                    self.reconfiguration_cost)
+                self._searches[key] = (dist, pred, node, starts, pose, heading)
             if len(self._searches) > 16:
                 self._searches.pop(next(iter(self._searches)))
         return self._searches[key]
 
-    def _goal_points(self, goal_xy, delta) -> tuple[np.ndarray, np.ndarray]:
-        """Rows and columns of the lattice points within the goal tolerance (else the one
-        nearest the goal)."""
-        gj, gi = self.cell(goal_xy, "goal")
-        r = self.resolution
-        k = int(math.ceil(self.goal_tolerance / r)) + 1
-        ny, nx = self.grid.shape
-        jj, ii = np.meshgrid(np.arange(max(gj - k, 0), min(gj + k + 1, ny)),
-                             np.arange(max(gi - k, 0), min(gi + k + 1, nx)), indexing="ij")
-        x = self.origin[0] + (ii + 0.5) * r + delta[0]
-        y = self.origin[1] + (jj + 0.5) * r + delta[1]
+    def _goal_states(self, goal_xy, shapes) -> np.ndarray:
+        """Indices of the states at the lattice points within the goal tolerance (else at
+        the one nearest the goal)."""
+        self.cell(goal_xy, "goal")
+        lat = self.lattice
+        k = int(math.ceil(self.goal_tolerance / lat.spacing)) + 2
+        gx = ((goal_xy[0] - self.origin[0]) / self.resolution - 0.5 - lat.first) / lat.stride
+        gy = ((goal_xy[1] - self.origin[1]) / self.resolution - 0.5 - lat.first) / lat.stride
+        NY, NX = lat.shape
+        J, I = np.meshgrid(np.arange(max(round(gy) - k, 0), min(round(gy) + k + 1, NY)),  # noqa: E741
+                           np.arange(max(round(gx) - k, 0), min(round(gx) + k + 1, NX)),
+                           indexing="ij")
+        x, y = lat.point(J, I)
         d = np.hypot(x - goal_xy[0], y - goal_xy[1])
         near = d <= self.goal_tolerance * (1 - 1e-9)
         if not near.any():
             near = d == d.min()
-        return jj[near], ii[near]
+        s, h = np.meshgrid(shapes, np.arange(lat.H), indexing="ij")
+        return lat.state_index(s.reshape(-1, 1), h.reshape(-1, 1), J[near][None, :],
+                               I[near][None, :]).ravel()
 
     def plan(self, start_xy, goal_xy, start_configuration: str | None = None,
              configurations=None) -> OraclePath | None:
@@ -243,7 +307,7 @@ class Oracle:
 
         Args:
             start_xy: (x, y) or the start pose (x, y, heading); without a heading the robot
-                may start in any heading bin free at the start.
+                may start in any heading.
             goal_xy: (x, y); the path ends at the first lattice point within the goal
                 tolerance.
             start_configuration: the start shape (default: any shape free at the start).
@@ -253,31 +317,34 @@ class Oracle:
         found = self._search(start_xy, start_configuration, configurations)
         if found is None:
             return None
-        dist, pred, node, delta, pose, heading = found
+        dist, pred, node, starts, pose, heading = found
         lat = self.lattice
-        gj, gi = self._goal_points(goal_xy, delta)
         shapes = sorted(self.names.index(n) for n in (configurations or self.names))
-        s, h = np.meshgrid(shapes, np.arange(lat.H), indexing="ij")
-        idx = lat.state_index(s.reshape(-1, 1), h.reshape(-1, 1), gj[None, :], gi[None, :])
-        idx = idx.ravel()
-        best = idx[np.argmin(dist[idx])]
+        idx = self._goal_states(goal_xy, shapes)
+        best = int(idx[np.argmin(dist[idx])])
         if not np.isfinite(dist[best]):
             return None
         chain = []
-        cur = int(best)
+        cur = best
         while cur != node and cur >= 0:
             chain.append(cur)
             cur = int(pred[cur])
         chain.reverse()
         ss, hh, jj, ii = lat.decode(np.array(chain))
-        r = self.resolution
-        pts = np.stack([self.origin[0] + (ii + 0.5) * r + delta[0],
-                        self.origin[1] + (jj + 0.5) * r + delta[1]], axis=1)
-        heads = lat.thetas[hh]
-        first_heading = heads[0] if heading is None else heading
-        pts = np.vstack([pose[None, :2], pts])
-        heads = np.concatenate([[first_heading], heads])
-        cfgs = [self.names[ss[0]]] + [self.names[k] for k in ss]
+        x, y = lat.point(jj, ii)
+        beta = starts[chain[0]][1]
+        first_heading = beta if heading is None else heading
+        # start pose, the turn towards the first lattice point, the drive there, the lattice
+        lattice_pts = np.stack([x, y], axis=1)
+        pts = np.vstack([[pose[:2]], [pose[:2]], lattice_pts[:1], lattice_pts])
+        heads = np.concatenate([[first_heading, beta, beta], lat.thetas[hh]])
+        cfgs = [self.names[ss[0]]] * 3 + [self.names[k] for k in ss]
+        keep = np.ones(len(pts), dtype=bool)
+        for k in range(1, len(pts)):  # drop states repeating the previous one
+            keep[k] = not (np.allclose(pts[k], pts[k - 1]) and abs(wrap_angle(
+                heads[k] - heads[k - 1])) < 1e-12 and cfgs[k] == cfgs[k - 1])
+        pts, heads = pts[keep], heads[keep]
+        cfgs = [c for c, k in zip(cfgs, keep, strict=True) if k]
         length = float(np.hypot(*np.diff(pts, axis=0).T).sum())
         recon = sum(1 for a, b in zip(cfgs[:-1], cfgs[1:], strict=True) if a != b)
         return OraclePath(pts, cfgs, length, recon, heads, float(dist[best]))
@@ -305,13 +372,6 @@ class Oracle:
         """Configurations used along the best path with reconfigurations (empty if none)."""
         path = self.plan(start_xy, goal_xy, start_configuration)
         return [] if path is None else list(dict.fromkeys(path.configurations))
-
-
-def _one(shape, j, i) -> np.ndarray:
-    """A (ny, nx) mask with one cell set."""
-    m = np.zeros(shape, dtype=bool)
-    m[j, i] = True
-    return m
 
 
 # ----------------------------------------------------------------------------------------

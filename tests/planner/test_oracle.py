@@ -7,7 +7,7 @@ import pytest
 
 from planner import make_planner
 from planner.footprint import Footprint, FootprintCatalogue
-from planner.lattice import heading_steps, kernel, rect_square_distance
+from planner.lattice import footprint_corners, grown_hull, heading_steps, polygon_runs
 from planner.oracle import Oracle, OraclePath, plan_moves
 from planner.planar_world import PlanarWorld, run_episode
 from planner.scenarios import box, fig9_narrow_gap, wall_with_gap
@@ -33,29 +33,31 @@ def test_heading_steps_are_lattice_vectors_counter_clockwise():
         heading_steps(12)
 
 
-def test_rect_square_distance_matches_sampled_geometry():
+def test_kernel_holds_the_cells_within_the_margin():
     rng = np.random.default_rng(0)
-    for _ in range(200):
-        cx, cy, th = rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-math.pi, math.pi)
-        hx, hy, sx, sy = rng.uniform(0.05, 0.6), rng.uniform(0.05, 0.6), *rng.uniform(-1.5, 1.5, 2)
-        d = float(rect_square_distance(cx, cy, th, hx, hy, sx, sy, 0.05))
-        # brute force: points of the square against the rectangle
-        u = np.linspace(-0.05, 0.05, 41)
-        px, py = np.meshgrid(sx + u, sy + u)
-        lx = (px - cx) * math.cos(th) + (py - cy) * math.sin(th)
-        ly = -(px - cx) * math.sin(th) + (py - cy) * math.cos(th)
-        qx, qy = np.maximum(np.abs(lx) - hx, 0), np.maximum(np.abs(ly) - hy, 0)
-        brute = float(np.hypot(qx, qy).min())
-        assert d <= brute + 1e-9 and brute - d < 0.004
-
-
-def test_kernel_covers_the_footprint_cells():
-    fp = Footprint("d", "01", 2.56, 0.32)
-    kern, k = kernel(fp, 0.0, 0.0, 0.1)
-    rows, cols = np.nonzero(kern)
-    # cells whose squares reach within 0 of +-1.28 m along x (|i| 0.1 - 0.05 <= 1.28: 27)
-    # and +-0.16 m across (5)
-    assert cols.max() - cols.min() + 1 == 27 and rows.max() - rows.min() + 1 == 5
+    fp = Footprint("C", "1", 1.6, 0.7, (0.2, 0.1))
+    r, margin = 0.05, 0.07
+    u = np.linspace(-r / 2, r / 2, 9)
+    for _ in range(10):
+        th, delta = rng.uniform(-math.pi, math.pi), rng.uniform(-r / 2, r / 2, 2)
+        rows, b0, b1 = polygon_runs(grown_hull(footprint_corners(fp, th), margin, r / 2), r,
+                                    delta)
+        inside = {(int(a), int(b)) for a, lo, hi in zip(rows, b0, b1, strict=True)
+                  for b in range(lo, hi + 1)}
+        # brute force: cells (centres k r - delta) whose square, sampled, comes within the
+        # margin of the rectangle
+        for a in range(-25, 26):
+            for b in range(-25, 26):
+                px, py = np.meshgrid(b * r - delta[0] + u, a * r - delta[1] + u)
+                lx = px * math.cos(th) + py * math.sin(th) - fp.offset_m[0]
+                ly = -px * math.sin(th) + py * math.cos(th) - fp.offset_m[1]
+                qx = np.maximum(np.abs(lx) - fp.length_m / 2, 0)
+                qy = np.maximum(np.abs(ly) - fp.width_m / 2, 0)
+                d = float(np.hypot(qx, qy).min())
+                if d <= margin - 1e-6:
+                    assert (a, b) in inside  # never missed (conservative)
+                if (a, b) in inside:
+                    assert d <= 1.03 * margin + 0.01  # and not much more
 
 
 def test_open_field_path_is_near_the_straight_line():
