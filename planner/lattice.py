@@ -14,8 +14,9 @@ The lattice is made of
 Edges: a drive one step (the heading's lattice vector) forwards or backwards; a turn in
 place to the neighbouring heading; a reconfiguration in place. A state is free when its
 footprint, grown by a margin, overlaps no occupied cell (each cell counted as a whole
-square, so the true clearance is never smaller than the margin); a turn when the convex
-hull of the footprints it sweeps is free; a reconfiguration when the catalogue's sweep
+square, so the true clearance is never smaller than the margin); a turn when the
+footprints sampled along it are free (each row of the kernel from the first to the last
+cell any sample holds); a reconfiguration when the catalogue's sweep
 envelope (``FootprintCatalogue.sweep``) is free at that heading. A drive step is shorter
 than every footprint, so the area it sweeps is the union of its two end footprints: both
 ends free make it free.
@@ -49,7 +50,11 @@ other quadrants are these turned by 90 deg. With 32 the largest angle between ne
 
 TURN_SAMPLE_M = 0.02
 """A turn's footprints are sampled so that no part moves more than this between samples;
-their hull is grown by half of it (every pose in between is covered), m."""
+their margin is grown by half of it (every pose in between is covered), m."""
+
+DENSE_FRACTION = 0.15
+"""A mask asked for at more than this fraction of the lattice is computed for all of it
+(strided views are cheaper than gathers there)."""
 
 DISC_SIDES = 16
 """The margin disc is replaced by the regular polygon of this many sides around it."""
@@ -83,29 +88,88 @@ def footprint_corners(footprint: Footprint, headings, extend_back_m: float = 0.0
     return np.stack([x.ravel(), y.ravel()], axis=1)
 
 
+def _lowest_first(poly: np.ndarray) -> np.ndarray:
+    """A counter-clockwise polygon's vertices starting at the lowest (then leftmost)."""
+    k = int(np.lexsort((poly[:, 0], poly[:, 1]))[0])
+    return np.roll(poly, -k, axis=0)
+
+
+def minkowski_sum(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Vertices of the Minkowski sum of two convex counter-clockwise polygons: their edges
+    merged by direction, from the sum of their lowest vertices."""
+    p, q = _lowest_first(p), _lowest_first(q)
+    edges = np.vstack([np.roll(p, -1, axis=0) - p, np.roll(q, -1, axis=0) - q])
+    ang = np.mod(np.arctan2(edges[:, 1], edges[:, 0]), 2 * math.pi)
+    edges = edges[np.argsort(ang, kind="stable")]
+    return p[0] + q[0] + np.vstack([[0.0, 0.0], np.cumsum(edges[:-1], axis=0)])
+
+
+_GROW_CACHE: dict = {}
+
+
+def _grow_polygon(margin_m: float, half_cell_m: float) -> np.ndarray:
+    """disc(margin) + square(half cell), the disc as the regular polygon around it,
+    counter-clockwise from its lowest vertex (cached)."""
+    key = (round(margin_m, 12), round(half_cell_m, 12))
+    grow = _GROW_CACHE.get(key)
+    if grow is None:
+        a = (np.arange(DISC_SIDES) + 0.5) * (2 * math.pi / DISC_SIDES)
+        rad = margin_m / math.cos(math.pi / DISC_SIDES)
+        disc = np.stack([rad * np.cos(a), rad * np.sin(a)], axis=1)
+        h = half_cell_m
+        square = np.array([[h, -h], [h, h], [-h, h], [-h, -h]])
+        grow = _lowest_first(minkowski_sum(disc, square) if margin_m > 0 else square)
+        _GROW_CACHE[key] = grow
+    return grow
+
+
 def grown_hull(points: np.ndarray, margin_m: float, half_cell_m: float) -> np.ndarray:
     """Vertices (counter-clockwise) of hull(points) + disc(margin) + square(half cell): the
     cell centres inside it are the cells whose squares come within the margin of the hull.
     The disc is replaced by the regular polygon around it (``DISC_SIDES``)."""
-    a = np.arange(DISC_SIDES) * (2 * math.pi / DISC_SIDES)
-    rad = margin_m / math.cos(math.pi / DISC_SIDES)
-    disc = np.stack([rad * np.cos(a), rad * np.sin(a)], axis=1)
-    h = half_cell_m
-    square = np.array([[h, h], [-h, h], [-h, -h], [h, -h]])
-    grow = (disc[:, None, :] + square[None, :, :]).reshape(-1, 2)
+    grow = _grow_polygon(margin_m, half_cell_m)
     pts = np.asarray(points, dtype=float)
-    pts = pts[ConvexHull(pts).vertices] if len(pts) > 3 else pts
-    cloud = (pts[:, None, :] + grow[None, :, :]).reshape(-1, 2)
-    return cloud[ConvexHull(cloud).vertices]
+    if len(pts) != 4:
+        pts = pts[ConvexHull(pts).vertices]
+    elif ((pts[1, 0] - pts[0, 0]) * (pts[2, 1] - pts[1, 1])
+          - (pts[1, 1] - pts[0, 1]) * (pts[2, 0] - pts[1, 0])) < 0:  # a rectangle: CCW
+        pts = pts[::-1]
+    return minkowski_sum(pts, grow)
+
+
+def grown_rectangles(corners: np.ndarray, margin_m: float, half_cell_m: float
+                     ) -> np.ndarray:
+    """:func:`grown_hull` of K rectangles at once: corners (K, 4, 2) counter-clockwise ->
+    vertices (K, V, 2)."""
+    grow = _grow_polygon(margin_m, half_cell_m)
+    c = np.asarray(corners, dtype=float)
+    edges_r = np.roll(c, -1, axis=1) - c
+    edges_g = np.roll(grow, -1, axis=0) - grow
+    edges = np.concatenate([edges_r, np.broadcast_to(edges_g, (len(c), *edges_g.shape))],
+                           axis=1)
+    ang = np.mod(np.arctan2(edges[..., 1], edges[..., 0]), 2 * math.pi)
+    order = np.argsort(ang, axis=1, kind="stable")
+    edges = np.take_along_axis(edges, order[..., None], axis=1)
+    low = np.lexsort((c[..., 0], c[..., 1]), axis=-1)[:, 0]
+    start = c[np.arange(len(c)), low] + grow[0]
+    out = np.concatenate([np.zeros((len(c), 1, 2)), np.cumsum(edges[:, :-1], axis=1)], axis=1)
+    return out + start[:, None, :]
 
 
 def polygon_runs(vertices: np.ndarray, resolution_m: float, delta_xy=(0.0, 0.0)
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Cells (centres k r - delta, k integer) inside a convex polygon, as row runs:
-    (row offsets dj, first column offset, last column offset), int arrays."""
+    (row offsets dj, first column offset, last column offset), int arrays. ``vertices``
+    (V, 2), or (K, V, 2) for K polygons: each row's run then goes from the first to the
+    last cell any of them holds."""
     r = float(resolution_m)
     v = np.asarray(vertices, dtype=float) + np.asarray(delta_xy, dtype=float)
-    w = np.roll(v, -1, axis=0)
+    v = v.reshape(-1, 2) if v.ndim == 2 else v
+    if v.ndim == 3:  # all polygons' edges together (each edge from its own polygon)
+        w = np.roll(v, -1, axis=1).reshape(-1, 2)
+        v = v.reshape(-1, 2)
+    else:
+        w = np.roll(v, -1, axis=0)
     j_lo = int(math.ceil(v[:, 1].min() / r - 1e-9))
     j_hi = int(math.floor(v[:, 1].max() / r + 1e-9))
     rows = np.arange(j_lo, j_hi + 1)
@@ -127,6 +191,12 @@ def polygon_runs(vertices: np.ndarray, resolution_m: float, delta_xy=(0.0, 0.0)
     return rows[keep], b0[keep].astype(int), b1[keep].astype(int)
 
 
+def _ccw(quad: np.ndarray) -> bool:
+    """Whether a quadrilateral's corners run counter-clockwise."""
+    return ((quad[1, 0] - quad[0, 0]) * (quad[2, 1] - quad[1, 1])
+            - (quad[1, 1] - quad[0, 1]) * (quad[2, 0] - quad[1, 0])) > 0
+
+
 class RowPrefix:
     """Row prefix sums of a padded occupancy grid: a kernel's collision test at many cells,
     one vectorised step per kernel row. Cells outside the grid count as occupied."""
@@ -139,6 +209,22 @@ class RowPrefix:
         np.cumsum(occ, axis=1, out=self.sums[:, 1:])
         self.flat = self.sums.ravel()
         self.width = self.sums.shape[1]
+
+    def blocked_grid(self, runs, first: int, stride: int, shape) -> np.ndarray:
+        """:meth:`blocked_at` for the cells (first + stride J, first + stride I) of a
+        lattice of ``shape`` (NY, NX), with strided views instead of gathers."""
+        rows, b0, b1 = runs
+        p = self.pad
+        NY, NX = shape
+        out = np.zeros(shape, dtype=bool)
+        for a, c0, c1 in zip(rows.tolist(), b0.tolist(), b1.tolist(), strict=True):
+            r0 = p + first + a
+            band = self.sums[r0:r0 + stride * (NY - 1) + 1:stride]
+            h0 = p + first + c1 + 1
+            l0 = p + first + c0
+            out |= band[:, h0:h0 + stride * (NX - 1) + 1:stride] > \
+                band[:, l0:l0 + stride * (NX - 1) + 1:stride]
+        return out
 
     def blocked_at(self, runs, jj: np.ndarray, ii: np.ndarray) -> np.ndarray:
         """Whether the kernel ``runs`` placed at grid cells (jj, ii) touches an occupied
@@ -228,10 +314,15 @@ class Lattice:
         """Grid cells (j, i) of lattice points (J, I)."""
         return self.first + self.stride * np.asarray(J), self.first + self.stride * np.asarray(I)
 
-    def runs(self, corners: np.ndarray, margin: float, delta=(0.0, 0.0)):
+    def runs(self, corners, margin: float, delta=(0.0, 0.0)):
         """Row runs of the cells within ``margin`` of the hull of ``corners`` (relative to
-        a point ``delta`` from its cell's centre)."""
-        return polygon_runs(grown_hull(corners, margin, 0.5 * self.r), self.r, delta)
+        a point ``delta`` from its cell's centre); ``corners`` a list of arrays: the union
+        of their hulls, each row's run from the first to the last cell any of them holds
+        (a turn: one hull per sampled heading)."""
+        if isinstance(corners, np.ndarray):
+            return polygon_runs(grown_hull(corners, margin, 0.5 * self.r), self.r, delta)
+        rects = np.stack([c if _ccw(c) else c[::-1] for c in corners])
+        return polygon_runs(grown_rectangles(rects, margin, 0.5 * self.r), self.r, delta)
 
     def free_at(self, corners: np.ndarray, where: np.ndarray | None = None,
                 margin: float | None = None) -> np.ndarray:
@@ -239,12 +330,14 @@ class Lattice:
         margin (only the points of ``where`` are tested; the others read False)."""
         m = self.margin if margin is None else margin
         runs = self.runs(corners, m)
+        if len(runs[0]) and max(np.abs(runs[0]).max(), np.abs(runs[1]).max(),
+                                np.abs(runs[2]).max()) >= self.prefix.pad - self.stride:
+            raise ValueError("kernel larger than the grid padding")
+        if where is None or np.count_nonzero(where) > DENSE_FRACTION * where.size:
+            out = ~self.prefix.blocked_grid(runs, self.first, self.stride, self.shape)
+            return out if where is None else out & where
         out = np.zeros(self.shape, dtype=bool)
-        if where is None:
-            J, I = np.indices(self.shape)  # noqa: E741
-            J, I = J.ravel(), I.ravel()  # noqa: E741
-        else:
-            J, I = np.nonzero(where)  # noqa: E741
+        J, I = np.nonzero(where)  # noqa: E741
         jf, i_f = self.fine(J, I)
         out[J, I] = ~self.prefix.blocked_at(runs, jf, i_f)
         return out
@@ -257,13 +350,14 @@ class Lattice:
         j = math.floor((xy[1] - self.origin[1]) / self.r)
         delta = (xy[0] - self.origin[0] - (i + 0.5) * self.r,
                  xy[1] - self.origin[1] - (j + 0.5) * self.r)
-        runs = polygon_runs(grown_hull(corners, m, 0.5 * self.r), self.r, delta)
+        runs = self.runs(corners, m, delta)
         return not bool(self.prefix.blocked_at(runs, np.array([j]), np.array([i]))[0])
 
-    def turn_corners(self, footprint: Footprint, h0: float, turn: float) -> np.ndarray:
-        """Corners of the footprint sampled along a turn from ``h0`` by ``turn`` rad."""
+    def turn_corners(self, footprint: Footprint, h0: float, turn: float) -> list:
+        """Corners of the footprint at each sampled heading of a turn from ``h0`` by
+        ``turn`` rad, a list of (4, 2) arrays."""
         n = max(int(math.ceil(abs(turn) * footprint.bounding_radius_m / TURN_SAMPLE_M)), 1)
-        return footprint_corners(footprint, h0 + turn * np.arange(n + 1) / n)
+        return [footprint_corners(footprint, h0 + turn * k / n) for k in range(n + 1)]
 
     def masks(self) -> LatticeMasks:
         """The free masks (computed once)."""

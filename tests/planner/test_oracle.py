@@ -60,6 +60,22 @@ def test_kernel_holds_the_cells_within_the_margin():
                     assert d <= 1.03 * margin + 0.01  # and not much more
 
 
+def test_turn_kernel_holds_every_sampled_footprint():
+    fp = Footprint("d", "01", 2.56, 0.32)
+    world = PlanarWorld([], (0.0, 0.0, 4.0, 4.0))
+    lat = Oracle.from_world(world, two_shapes()).lattice
+    union = lat.runs(lat.turn_corners(fp, 0.3, 0.25), 0.05)
+    cells = {(a, b) for a, lo, hi in zip(*union, strict=True) for b in range(lo, hi + 1)}
+    for c in lat.turn_corners(fp, 0.3, 0.25):
+        one = lat.runs(c, 0.05)
+        assert {(a, b) for a, lo, hi in zip(*one, strict=True)
+                for b in range(lo, hi + 1)} <= cells
+    # and it is not the convex hull: the middle of the long sides stays near the body
+    rows = dict(zip(union[0].tolist(), zip(union[1].tolist(), union[2].tolist(),
+                                           strict=True), strict=True))
+    assert max(abs(a) for a in rows if rows[a][0] <= 0 <= rows[a][1]) * lat.r < 0.45
+
+
 def test_open_field_path_is_near_the_straight_line():
     world = PlanarWorld([], (-1.0, -3.0, 11.0, 3.0))
     oracle = Oracle.from_world(world, two_shapes())
