@@ -29,6 +29,7 @@ kernel's width. The search is Dijkstra (``scipy.sparse.csgraph``) over the state
 
 from __future__ import annotations
 
+import hashlib
 import math
 from dataclasses import dataclass
 
@@ -51,6 +52,12 @@ other quadrants are these turned by 90 deg. With 32 the largest angle between ne
 TURN_SAMPLE_M = 0.02
 """A turn's footprints are sampled so that no part moves more than this between samples;
 their margin is grown by half of it (every pose in between is covered), m."""
+
+SHARED_MAPS = 4
+"""Lattices on the same map (grid, shapes, margin, headings) share their masks and edges;
+this many maps are kept."""
+
+_SHARED: dict = {}
 
 DENSE_FRACTION = 0.15
 """A mask asked for at more than this fraction of the lattice is computed for all of it
@@ -300,8 +307,30 @@ class Lattice:
                      for a in self.names for b in self.names)
         pad = int(math.ceil((radius + self.margin + TURN_SAMPLE_M + 1.0) / self.r)) + 4
         self.prefix = RowPrefix(self.grid, pad)
-        self._masks: LatticeMasks | None = None
-        self._edges: dict = {}
+        key = self._key()
+        shared = _SHARED.get(key)
+        if shared is None:
+            shared = _SHARED[key] = {"masks": None, "edges": {}}
+            while len(_SHARED) > SHARED_MAPS:
+                _SHARED.pop(next(iter(_SHARED)))
+        self._shared = shared
+        self._edges = shared["edges"]
+
+    def _key(self) -> tuple:
+        """What the masks depend on: the grid, its placement, the shapes and sweeps, the
+        margin and the lattice."""
+        fps = tuple((n, self.catalogue[n].length_m, self.catalogue[n].width_m,
+                     self.catalogue[n].offset_m) for n in self.names)
+        sweeps = tuple((a, b, env.length_m, env.width_m, env.offset_m)
+                       for a in self.names for b in self.names if a != b
+                       for env in (self.catalogue.sweep(a, b),))
+        digest = hashlib.sha1(np.packbits(self.grid).tobytes()).hexdigest()
+        return (digest, self.grid.shape, self.origin, self.r, fps, sweeps, self.margin,
+                self.H, self.stride)
+
+    @property
+    def _masks(self) -> LatticeMasks | None:
+        return self._shared["masks"]
 
     # ------------------------------------------------------------------------------------
     def point(self, J, I):  # noqa: E741 (lattice row and column)
@@ -384,7 +413,7 @@ class Lattice:
                     sweep[(a, b)] = np.stack([
                         self.free_at(footprint_corners(env, self.thetas[h]), both[h])
                         for h in range(H)])
-        self._masks = LatticeMasks(free, turn, sweep)
+        self._shared["masks"] = LatticeMasks(free, turn, sweep)
         return self._masks
 
     # ------------------------------------------------------------------------------------
