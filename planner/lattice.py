@@ -53,6 +53,11 @@ TURN_SAMPLE_M = 0.02
 """A turn's footprints are sampled so that no part moves more than this between samples;
 their margin is grown by half of it (every pose in between is covered), m."""
 
+RECONFIGURE_EVERY = 2
+"""Reconfigurations are planned at every this-many-th heading bin (the robot turns to one
+first): with nine shapes the changes were two thirds of all edges. Turns add no metres, so
+the path length changes only where a change fits at no such heading."""
+
 SHARED_MAPS = 4
 """Lattices on the same map (grid, shapes, margin, headings) share their masks and edges;
 this many maps are kept."""
@@ -196,6 +201,27 @@ def polygon_runs(vertices: np.ndarray, resolution_m: float, delta_xy=(0.0, 0.0)
     b1 = np.floor(hi / r + 1e-9)
     keep = np.isfinite(lo) & (b1 >= b0)
     return rows[keep], b0[keep].astype(int), b1[keep].astype(int)
+
+
+SWEEP_ALIKE_M = 0.005
+"""The envelopes of a -> b and b -> a closer than this (sizes and offsets) share one mask,
+made with the rectangle holding both, m."""
+
+
+def _alike(p: Footprint, q: Footprint) -> bool:
+    """Whether two rectangles differ by less than ``SWEEP_ALIKE_M`` in size and placement."""
+    return max(abs(p.length_m - q.length_m), abs(p.width_m - q.width_m),
+               abs(p.offset_m[0] - q.offset_m[0]), abs(p.offset_m[1] - q.offset_m[1])
+               ) < SWEEP_ALIKE_M
+
+
+def _holding(p: Footprint, q: Footprint) -> Footprint:
+    """The smallest body-frame rectangle holding both."""
+    x0 = min(p.offset_m[0] - p.length_m / 2, q.offset_m[0] - q.length_m / 2)
+    x1 = max(p.offset_m[0] + p.length_m / 2, q.offset_m[0] + q.length_m / 2)
+    y0 = min(p.offset_m[1] - p.width_m / 2, q.offset_m[1] - q.width_m / 2)
+    y1 = max(p.offset_m[1] + p.width_m / 2, q.offset_m[1] + q.width_m / 2)
+    return Footprint(p.name, p.code, x1 - x0, y1 - y0, (0.5 * (x0 + x1), 0.5 * (y0 + y1)))
 
 
 def _ccw(quad: np.ndarray) -> bool:
@@ -407,12 +433,19 @@ class Lattice:
         sweep = {}
         for a, na in enumerate(self.names):
             for b, nb in enumerate(self.names):
-                if a != b:
-                    env = self.catalogue.sweep(na, nb)
-                    both = free[a] & free[b]
-                    sweep[(a, b)] = np.stack([
-                        self.free_at(footprint_corners(env, self.thetas[h]), both[h])
-                        for h in range(H)])
+                if a == b or (a, b) in sweep:
+                    continue
+                env, back = self.catalogue.sweep(na, nb), self.catalogue.sweep(nb, na)
+                both = free[a] & free[b]
+                twin = _alike(env, back)
+                if twin:  # one mask serves both directions: the box holding both envelopes
+                    env = _holding(env, back)
+                sweep[(a, b)] = np.stack([
+                    self.free_at(footprint_corners(env, self.thetas[h]), both[h])
+                    if h % RECONFIGURE_EVERY == 0 else np.zeros(self.shape, dtype=bool)
+                    for h in range(H)])
+                if twin:
+                    sweep[(b, a)] = sweep[(a, b)]
         self._shared["masks"] = LatticeMasks(free, turn, sweep)
         return self._masks
 
@@ -465,7 +498,8 @@ class Lattice:
                     self.state_index(s, (h + 1) % self.H, jj, ii), turn_cost_m_per_rad * gap)
         for (a, b), m in masks.sweep.items():
             if a in shapes and b in shapes:
-                hh, jj, ii = np.nonzero(m)
+                hh, jj, ii = np.nonzero(m[::RECONFIGURE_EVERY])
+                hh = hh * RECONFIGURE_EVERY
                 add(self.state_index(a, hh, jj, ii), self.state_index(b, hh, jj, ii),
                     reconfiguration_cost_m, both=False)
         out = ((np.concatenate(src), np.concatenate(dst), np.concatenate(cost)) if src
