@@ -33,6 +33,11 @@ LEAVE_WINDOW_M = 1.0
 as soon as a step towards the goal is admissible (the turn there may not be), within this
 distance of the meeting point along the boundary, m."""
 
+FOLLOW_BAND_M = 0.4
+"""Bug2 follows the boundary within this beyond the turning room (the heading from the right
+that keeps an obstacle that near wins); a loop during which no obstacle was that near was
+no boundary loop and does not make the goal unreachable, m."""
+
 TOWARDS_OFFSETS = np.radians([0.0, 15.0, -15.0, 30.0, -30.0, 45.0, -45.0])
 """Bug2's motion "towards the goal" (along the m-line, and leaving the boundary): the
 bearing first, then these offsets, rad: a robot with a footprint beside a wall may be
@@ -105,6 +110,7 @@ class Bug2Planner(_SingleShape):
         self.hit_distance: float | None = None
         self.hit_point: np.ndarray | None = None
         self._left_hit = False
+        self._followed = True
         self._leave_at: np.ndarray | None = None
         self.left_line = False
         self._prev_side: float | None = None
@@ -141,7 +147,7 @@ class Bug2Planner(_SingleShape):
             gone = math.dist(q, self.hit_point)
             self._left_hit = self._left_hit or gone > HIT_LEAVE_M
             on_line = self._on_m_line(q)
-            if self._left_hit and on_line and gone < HIT_RETURN_M:
+            if self._left_hit and on_line and gone < HIT_RETURN_M and self._followed:
                 self._record(BF, Reason.UNREACHABLE.value, q)
                 return self._stay(obs, Reason.UNREACHABLE.value,
                                   "bug2: the followed boundary closed on itself (back at the "
@@ -166,12 +172,16 @@ class Bug2Planner(_SingleShape):
             pos, body, d, ok = self._evaluate(obs, heads, step)
             _, _, _, probe_ok = self._evaluate(obs, heads, step + self.follow_m)
             ok = ok & probe_ok
-            roomy = ok & (d >= self._turn_room())
-            if roomy.any():
-                ok = roomy
+            room = self._turn_room()
+            for keep in (ok & (d >= room) & (d <= room + FOLLOW_BAND_M), ok & (d >= room)):
+                if keep.any():
+                    ok = keep
+                    break
             if not ok.any():
                 return self._stay(obs, "no_admissible_candidate")
             i = int(np.argmax(ok))
+            if d[i] > room + FOLLOW_BAND_M:
+                self._followed = False  # no boundary within reach: not a boundary loop
             self._last = float(heads[i])
             return self._decision(obs, pos[i], body[i], d[i])
         pos, body, d, ok = self._evaluate(obs, bearing + TOWARDS_OFFSETS, step)
@@ -182,6 +192,7 @@ class Bug2Planner(_SingleShape):
         self.hit_distance = dist
         self.hit_point = q.copy()
         self._left_hit = False
+        self._followed = True
         self._leave_at = None
         self.left_line = False
         self._prev_side = self._side(q)
