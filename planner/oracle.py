@@ -63,21 +63,6 @@ MAX_REPLANS = 20
 """Re-plans after which the planner gives up (reports the goal unreachable from here)."""
 
 
-def inflate(grid: np.ndarray, radius_cells: float) -> np.ndarray:
-    """Dilate occupied cells by a disc of ``radius_cells`` (cells), (ny, nx) bool."""
-    occ = np.asarray(grid, dtype=bool)
-    r = int(math.floor(radius_cells))
-    out = occ.copy()
-    ny, nx = occ.shape
-    for dj in range(-r, r + 1):
-        for di in range(-r, r + 1):
-            if (dj == 0 and di == 0) or dj * dj + di * di > radius_cells * radius_cells:
-                continue
-            src = occ[max(0, -dj):ny - max(0, dj), max(0, -di):nx - max(0, di)]
-            out[max(0, dj):ny - max(0, -dj), max(0, di):nx - max(0, -di)] |= src
-    return out
-
-
 @dataclass
 class OraclePath:
     """A planned path: the lattice states from the start pose to the goal.
