@@ -38,6 +38,11 @@ FOLLOW_BAND_M = 0.4
 that keeps an obstacle that near wins); a loop during which no obstacle was that near was
 no boundary loop and does not make the goal unreachable, m."""
 
+ROOM_DETOUR_RAD = math.radians(60.0)
+"""Bug2 takes a heading that keeps turning room instead of the hugging one when it is at most
+this much further left (along a wall); farther left the hugging heading turns into a passage
+and is kept, rad."""
+
 TOWARDS_OFFSETS = np.radians([0.0, 15.0, -15.0, 30.0, -30.0, 45.0, -45.0])
 """Bug2's motion "towards the goal" (along the m-line, and leaving the boundary): the
 bearing first, then these offsets, rad: a robot with a footprint beside a wall may be
@@ -173,13 +178,16 @@ class Bug2Planner(_SingleShape):
             _, _, _, probe_ok = self._evaluate(obs, heads, step + self.follow_m)
             ok = ok & probe_ok
             room = self._turn_room()
-            for keep in (ok & (d >= room) & (d <= room + FOLLOW_BAND_M), ok & (d >= room)):
-                if keep.any():
-                    ok = keep
-                    break
             if not ok.any():
                 return self._stay(obs, "no_admissible_candidate")
-            i = int(np.argmax(ok))
+            i = int(np.argmax(ok))  # the hugging choice
+            for keep in (ok & (d >= room) & (d <= room + FOLLOW_BAND_M), ok & (d >= room)):
+                # a heading a little left of it that keeps turning room wins; one far left of
+                # it does not (the hugging one turns into a passage)
+                if keep.any() and self.offsets[int(np.argmax(keep))] - self.offsets[i] <= \
+                        ROOM_DETOUR_RAD + 1e-9:
+                    i = int(np.argmax(keep))
+                    break
             if d[i] > room + FOLLOW_BAND_M:
                 self._followed = False  # no boundary within reach: not a boundary loop
             self._last = float(heads[i])
