@@ -40,6 +40,9 @@ ORACLE_RESOLUTION_M = 0.1
 ORACLE_CACHE_SIZE = 64
 """Oracle lengths kept per process (batch workers run one scene with many seeds)."""
 
+ORACLE_MAPS_KEPT = 2
+"""Oracles (with their free masks, tens of MB each) kept per process."""
+
 
 def planner_catalogue(cat: ConfigurationCatalogue | None = None,
                       names: tuple[str, ...] | None = None, travelling: str = "T"):
@@ -111,16 +114,24 @@ def check_run_settings(seed, noise_std_m, max_time_s, max_decisions,
         raise UserInputError(f"stuck_decisions {stuck_decisions!r}: expected an integer >= 1")
 
 
-@functools.lru_cache(maxsize=ORACLE_CACHE_SIZE)
-def _oracle_length(grid_key: str, scene, start_xy, goal_xy, safe_distance_m, fp_catalogue,
-                   travelling: str) -> float | None:
-    """The oracle's path length for a scene's map (keyed by the map's digest: scenes of the
-    same name may differ, as generated buildings do), None when it finds no path."""
+@functools.lru_cache(maxsize=ORACLE_MAPS_KEPT)
+def _oracle_for(scene, fp_catalogue, safe_distance_m: float):
+    """The oracle of a scene's map (keyed by the map's digest: scenes of the same name may
+    differ, as generated buildings do); its free masks are shared by every plan on it."""
     from planner.oracle import Oracle
 
     grid, origin, res = scene.value.occupancy_grid(ORACLE_RESOLUTION_M)
-    oracle = Oracle(grid, origin, res, fp_catalogue.value, safe_distance_m)
-    path = oracle.plan(start_xy, goal_xy, travelling)
+    return Oracle(grid, origin, res, fp_catalogue.value, safe_distance_m)
+
+
+@functools.lru_cache(maxsize=ORACLE_CACHE_SIZE)
+def _oracle_length(scene, fp_catalogue, safe_distance_m: float, start_pose, goal_xy,
+                   start_shape: str, only_start_shape: bool) -> float | None:
+    """The oracle's path length from the start pose in ``start_shape`` (with every shape,
+    or in that shape alone), None when no path exists."""
+    oracle = _oracle_for(scene, fp_catalogue, safe_distance_m)
+    shapes = [start_shape] if only_start_shape else None
+    path = oracle.plan(start_pose, goal_xy, start_shape, shapes)
     return None if path is None else round(float(path.length_m), 4)
 
 
@@ -279,21 +290,25 @@ class Simulation:
 
     def episode_result(self):
         """The run's :class:`planner.episode.EpisodeResult` (arrays included)."""
-        return self.episode.result(self.oracle_length())
+        res = self.episode.result(self.oracle_length())
+        res.oracle_length_in_start_shape_m = self.oracle_length(only_start_shape=True)
+        return res
 
     def result(self) -> dict:
         """The fields of ``result.json``."""
         return self.episode_result().to_dict()
 
-    def oracle_length(self) -> float | None:
-        """Length of the oracle's shortest path with reconfigurations (None if unknown)."""
+    def oracle_length(self, only_start_shape: bool = False) -> float | None:
+        """Length of the oracle's shortest executable path from the start pose in the start
+        shape, with reconfigurations (or, ``only_start_shape``, in that shape alone), m;
+        None when it finds none. Cached per map, start, goal and shapes."""
         grid, _, _ = self.scene.occupancy_grid(ORACLE_RESOLUTION_M)
         digest = hashlib.sha1(np.packbits(grid).tobytes()).hexdigest()
         scene = _Hashed(self.scene, f"{digest}{grid.shape}")
-        cat = _Hashed(self.fp_catalogue, repr(self.shapes))
-        return _oracle_length(scene.key, scene, tuple(self.start[:2]), self.goal,
-                              self.params.safe_distance_m, cat,
-                              self.fp_catalogue.travelling)
+        cat = _Hashed(self.fp_catalogue, f"{self.shapes!r}{self.fp_catalogue.travelling}")
+        return _oracle_length(scene, cat, float(self.params.safe_distance_m),
+                              tuple(self.start), tuple(self.goal), self.configuration0,
+                              bool(only_start_shape))
 
     def close(self) -> None:
         self.engine.close()

@@ -161,6 +161,7 @@ class EpisodeResult:
     state_counts: dict
     final_configuration: str
     unreachable_reason: str | None = None
+    oracle_length_in_start_shape_m: float | None = None
     physics_error: str | None = None
     max_penetration_m: float | None = None
     max_tilt_deg: float | None = None
@@ -183,7 +184,8 @@ class EpisodeResult:
         "path_length_m", "straight_line_m", "oracle_length_m", "decisions", "sim_time_s",
         "wall_time_s", "reconfigurations", "deadlocks", "boundary_following_decisions",
         "memory_returns", "min_clearance_m", "contacts_with_scene", "final_distance_m",
-        "state_counts", "final_configuration", "unreachable_reason", "physics_error",
+        "state_counts", "final_configuration", "unreachable_reason",
+        "oracle_length_in_start_shape_m", "physics_error",
         "max_penetration_m", "max_tilt_deg", "nan_pose",
     )
 
