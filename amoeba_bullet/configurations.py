@@ -257,3 +257,56 @@ def _catalogue_for(path: str) -> ConfigurationCatalogue:
 def default_catalogue() -> ConfigurationCatalogue:
     """The catalogue for the committed URDF (built once per process)."""
     return _catalogue_for(str(URDF_PATH))
+
+
+PLANNER_CATALOGUES_KEPT = 16
+"""Planner footprint catalogues kept per process (one per set of shapes)."""
+
+
+class Hashed:
+    """An unhashable value made a cache key by a digest of its own (the map, the catalogue)."""
+
+    def __init__(self, value, key: str) -> None:
+        self.value, self.key = value, key
+
+    def __hash__(self) -> int:
+        return hash(self.key)
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Hashed) and other.key == self.key
+
+
+def planner_catalogue(cat: ConfigurationCatalogue | None = None,
+                      names: tuple[str, ...] | None = None, travelling: str = "T"):
+    """The planner's footprint catalogue built from the robot's configurations (``names``,
+    default all), with the area every reconfiguration between them sweeps; ``travelling``
+    is the shape the planner prefers (``travelling_configuration``). Built once per
+    catalogue, shapes and travelling shape in a process (the sweeps take 1-2 s)."""
+    cat = cat or default_catalogue()
+    names = tuple(names or cat.names)
+    if travelling not in names:
+        raise UserInputError(f"travelling_configuration {travelling!r}: expected one of "
+                             f"{', '.join(names)}")
+    return _planner_catalogue(Hashed(cat, str(id(cat))), names, travelling)
+
+
+@lru_cache(maxsize=PLANNER_CATALOGUES_KEPT)
+def _planner_catalogue(hashed_cat, names: tuple[str, ...], travelling: str):
+    import inspect
+
+    from planner.footprint import Footprint, FootprintCatalogue
+
+    cat = hashed_cat.value
+    fps = [Footprint(c.name, c.code, c.footprint.length_m, c.footprint.width_m,
+                     c.footprint.offset_m) for c in cat if c.name in names]
+    kw = {}
+    if "sweeps" in inspect.signature(FootprintCatalogue).parameters:
+        sweeps = {}
+        for a in names:
+            for b in names:
+                if a != b:
+                    e = cat.transition_envelope(a, b)
+                    sweeps[(a, b)] = Footprint(f"{a}->{b}", cat[b].code, e.length_m,
+                                               e.width_m, e.offset_m)
+        kw["sweeps"] = sweeps
+    return FootprintCatalogue(fps, travelling=travelling, narrow="d", **kw)

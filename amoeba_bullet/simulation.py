@@ -21,8 +21,9 @@ import numpy as np
 
 from amoeba_bullet.configurations import (
     TURNS_IN_PLACE,
-    ConfigurationCatalogue,
+    Hashed,
     default_catalogue,
+    planner_catalogue,
 )
 from amoeba_bullet.engines import ENGINES, BulletContext, make_engine
 from amoeba_bullet.errors import UserInputError
@@ -42,42 +43,6 @@ ORACLE_CACHE_SIZE = 64
 
 ORACLE_MAPS_KEPT = 2
 """Oracles (with their free masks, tens of MB each) kept per process."""
-
-
-def planner_catalogue(cat: ConfigurationCatalogue | None = None,
-                      names: tuple[str, ...] | None = None, travelling: str = "T"):
-    """The planner's footprint catalogue built from the robot's configurations (``names``,
-    default all), with the area every reconfiguration between them sweeps; ``travelling``
-    is the shape the planner prefers (``travelling_configuration``). Built once per
-    catalogue, shapes and travelling shape in a process (the sweeps take 1-2 s)."""
-    cat = cat or default_catalogue()
-    names = tuple(names or cat.names)
-    if travelling not in names:
-        raise UserInputError(f"travelling_configuration {travelling!r}: expected one of "
-                             f"{', '.join(names)}")
-    return _planner_catalogue(_Hashed(cat, str(id(cat))), names, travelling)
-
-
-@functools.lru_cache(maxsize=ORACLE_CACHE_SIZE)
-def _planner_catalogue(hashed_cat, names: tuple[str, ...], travelling: str):
-    import inspect
-
-    from planner.footprint import Footprint, FootprintCatalogue
-
-    cat = hashed_cat.value
-    fps = [Footprint(c.name, c.code, c.footprint.length_m, c.footprint.width_m,
-                     c.footprint.offset_m) for c in cat if c.name in names]
-    kw = {}
-    if "sweeps" in inspect.signature(FootprintCatalogue).parameters:
-        sweeps = {}
-        for a in names:
-            for b in names:
-                if a != b:
-                    e = cat.transition_envelope(a, b)
-                    sweeps[(a, b)] = Footprint(f"{a}->{b}", cat[b].code, e.length_m,
-                                               e.width_m, e.offset_m)
-        kw["sweeps"] = sweeps
-    return FootprintCatalogue(fps, travelling=travelling, narrow="d", **kw)
 
 
 def load_scene(scene) -> object:
@@ -133,19 +98,6 @@ def _oracle_length(scene, fp_catalogue, safe_distance_m: float, start_pose, goal
     shapes = [start_shape] if only_start_shape else None
     path = oracle.plan(start_pose, goal_xy, start_shape, shapes)
     return None if path is None else round(float(path.length_m), 4)
-
-
-class _Hashed:
-    """An unhashable value made a cache key by a digest of its own (the map, the catalogue)."""
-
-    def __init__(self, value, key: str) -> None:
-        self.value, self.key = value, key
-
-    def __hash__(self) -> int:
-        return hash(self.key)
-
-    def __eq__(self, other) -> bool:
-        return isinstance(other, _Hashed) and other.key == self.key
 
 
 class Simulation:
@@ -304,8 +256,8 @@ class Simulation:
         None when it finds none. Cached per map, start, goal and shapes."""
         grid, _, _ = self.scene.occupancy_grid(ORACLE_RESOLUTION_M)
         digest = hashlib.sha1(np.packbits(grid).tobytes()).hexdigest()
-        scene = _Hashed(self.scene, f"{digest}{grid.shape}")
-        cat = _Hashed(self.fp_catalogue, f"{self.shapes!r}{self.fp_catalogue.travelling}")
+        scene = Hashed(self.scene, f"{digest}{grid.shape}")
+        cat = Hashed(self.fp_catalogue, f"{self.shapes!r}{self.fp_catalogue.travelling}")
         return _oracle_length(scene, cat, float(self.params.safe_distance_m),
                               tuple(self.start), tuple(self.goal), self.configuration0,
                               bool(only_start_shape))

@@ -55,6 +55,7 @@ def run_generate(args: argparse.Namespace) -> int:
         "n_slabs": args.slabs,
         "n_collapsed_walls": args.collapsed_walls,
         "start_goal": args.start_goal,
+        "oracle_check": not args.no_oracle_check,
     }
     if args.name:
         params["name"] = args.name
@@ -218,6 +219,9 @@ def register(subparsers) -> None:
         "or facing each other through a gap only d fits (the paper's Fig. 9)",
     )
     gen.add_argument("--no-png", action="store_true", help="skip the top-down PNG")
+    gen.add_argument("--no-oracle-check", action="store_true",
+                     help="check start and goal on the grid only, not with the lattice oracle "
+                     "(faster; the goal may then be one no shape can turn into)")
     gen.add_argument("--json", action="store_true", help="print the metadata as JSON")
     gen.set_defaults(func=run_generate)
     _register_from_mesh(sub)

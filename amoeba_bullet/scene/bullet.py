@@ -26,8 +26,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pybullet as p
 
+import amoeba_bullet.scene.geometry as geo
 from amoeba_bullet.errors import UserInputError
-from amoeba_bullet.scene import geometry as geo
 from amoeba_bullet.scene.model import DEFAULT_Z_BAND, Scene, Solid
 
 #: PyBullet's in-memory mesh limits per shape on Linux (see pybullet-facts.md).

@@ -192,7 +192,7 @@ def _farthest(free: np.ndarray, targets: np.ndarray, seed: tuple[int, int]) -> t
 def _oracle_catalogue():
     """The planner's footprints of :func:`_shapes` (built once: the reconfiguration sweeps
     take seconds)."""
-    from amoeba_bullet.simulation import planner_catalogue
+    from amoeba_bullet.configurations import planner_catalogue
 
     return planner_catalogue(*_shapes())
 

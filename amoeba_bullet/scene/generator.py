@@ -41,8 +41,8 @@ from typing import Any
 
 import numpy as np
 
+import amoeba_bullet.scene.geometry as geo
 from amoeba_bullet.errors import UserInputError
-from amoeba_bullet.scene import geometry as geo
 from amoeba_bullet.scene.model import (
     DEFAULT_Z_BAND,
     GENERATORS,
@@ -102,6 +102,10 @@ class BuildingParams:
     start_goal: str = "rooms"
     start_goal_distance_m: float = 3.0
     name: str = ""
+    #: check the start and goal with the planner's lattice oracle (the robot's own motion
+    #: model: turning room and the room each reconfiguration sweeps, d_s kept); the grid
+    #: flood fill alone lets through goals that no shape can turn into. A few seconds.
+    oracle_check: bool = True
 
     def __post_init__(self) -> None:
         self.extent = tuple(float(v) for v in self.extent)
@@ -182,7 +186,10 @@ class BuildingMetadata:
 
     ``gaps``: dicts with ``kind``, ``center`` [x, y], ``width_m``, ``wall_axis`` ('x' or 'y':
     the direction the wall runs), ``fits`` (configurations). ``reachable_by``: the
-    configurations that reach the goal from the start. ``grid``: the occupancy grid (ny, nx)
+    configurations that reach the goal from the start on their own (by the lattice
+    oracle when ``params["oracle_check"]``, else by the grid flood fill);
+    ``oracle_length_m``: the oracle's path length for the shape-shifting robot (None
+    without the oracle check). ``grid``: the occupancy grid (ny, nx)
     bool of the body band, origin (0, 0), ``grid_resolution_m`` cells.
     """
 
@@ -199,6 +206,7 @@ class BuildingMetadata:
     #: {"d_gap": [placed, asked], "narrow": [placed, asked]}: an opening needs an interior
     #: wall of its own, so a small grid of rooms can hold fewer than asked
     openings: dict = field(default_factory=dict)
+    oracle_length_m: float | None = None
 
     def to_json_dict(self) -> dict:
         d = {k: v for k, v in asdict(self).items() if k != "grid"}
@@ -388,6 +396,7 @@ class _Build:
     chunks: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
     start_xy: np.ndarray | None = None
     goal_xy: np.ndarray | None = None
+    oracle_length_m: float | None = None
 
     @property
     def n_rooms(self) -> int:
@@ -768,10 +777,46 @@ def _assemble(b: _Build, seed: int) -> Scene:
     return scene
 
 
+ORACLE_RESOLUTION_M = 0.1
+"""Grid of the generator's oracle check, m (the simulation's oracle uses the same)."""
+
+
+class _OracleCheck:
+    """The lattice oracle on the building's map, for the robot of the URDF in the shapes
+    that turn on the spot, keeping d_s: ``ok(start, goal)`` when the shape-shifting robot
+    reaches the goal from the start pose in T, ``alone(start, goal)`` the shapes that reach
+    it on their own."""
+
+    def __init__(self, scene: Scene, safe_distance_m: float) -> None:
+        from amoeba_bullet.configurations import (
+            TURNS_IN_PLACE,
+            default_catalogue,
+            planner_catalogue,
+        )
+        from planner.oracle import Oracle
+
+        grid, origin, res = scene.occupancy_grid(ORACLE_RESOLUTION_M, DEFAULT_Z_BAND)
+        names = tuple(n for n in default_catalogue().names if n in TURNS_IN_PLACE)
+        self.oracle = Oracle(grid, origin, res, planner_catalogue(names=names),
+                             safe_distance_m)
+        self.length_m: float | None = None
+
+    def ok(self, start_xy, goal_xy) -> bool:
+        path = self.oracle.plan((float(start_xy[0]), float(start_xy[1]), 0.0), goal_xy, "T")
+        self.length_m = None if path is None else round(float(path.length_m), 4)
+        return path is not None
+
+    def alone(self, start_xy, goal_xy) -> list[str]:
+        return [n for n in ("T", "d") if self.oracle.plan(
+            (float(start_xy[0]), float(start_xy[1]), 0.0), goal_xy, n, [n]) is not None]
+
+
 def _stage_checks(b: _Build, scene: Scene, seed: int) -> tuple[list[str], np.ndarray]:
-    """Stage 6, checks on the body-band grid: a start T can stand at and a goal some
-    configuration reaches (moved within their rooms, then any room, when not), and each
-    gap's ``fits_on_grid``. Sets the scene's start and goal; returns (reachable_by, grid)."""
+    """Stage 6, checks: a start T can stand at and a goal some configuration reaches on the
+    body-band grid, then (``oracle_check``) confirmed by the lattice oracle with the
+    robot's motion model; the goal is moved within its room, then to any room, and the
+    start within its room, until both hold. Each gap's ``fits_on_grid``. Sets the scene's
+    start and goal; returns (reachable_by, grid)."""
     prm, rng = b.prm, b.rng
     res = prm.grid_resolution_m
     grid, _, _ = scene.occupancy_grid(res, DEFAULT_Z_BAND)
@@ -783,22 +828,27 @@ def _stage_checks(b: _Build, scene: Scene, seed: int) -> tuple[list[str], np.nda
         name: ~dilate(grid, (fp[1] / 2) / res)
         for name, fp in (("T", prm.footprint_T_m), ("d", prm.footprint_d_m))
     }
+    oracle = _OracleCheck(scene, prm.safe_distance_m) if prm.oracle_check else None
     start_xy, goal_xy = b.start_xy, b.goal_xy
     reach = {name: flood_fill(free[name], cell(start_xy)) for name in free}
     reachable_by: list[str] = []
     for attempt in range(60):
         j, i = cell(goal_xy)
         reachable_by = [n for n in ("T", "d") if reach[n][j, i]]
-        if reachable_by and reach["T"][cell(start_xy)]:
+        if reachable_by and reach["T"][cell(start_xy)] and (
+                oracle is None or oracle.ok(start_xy, goal_xy)):
             break
         # move the goal (later attempts: any room), then the start if T cannot stand there
         room = b.goal_room if attempt < 20 else int(rng.integers(b.n_rooms))
         goal_xy = np.round(b.room_point(room, 0.8), 3)
-        if not reach["T"][cell(start_xy)]:
+        if not reach["T"][cell(start_xy)] or (oracle is not None and attempt % 5 == 4):
             start_xy = np.round(b.room_point(b.start_room, 0.8), 3)
             reach = {name: flood_fill(free[name], cell(start_xy)) for name in free}
     else:
         raise RuntimeError(f"seed {seed}: found no start/goal pair that some configuration reaches")
+    if oracle is not None:
+        reachable_by = oracle.alone(start_xy, goal_xy)
+        b.oracle_length_m = oracle.length_m
     scene.start = Pose2D((float(start_xy[0]), float(start_xy[1])), 0.0)
     scene.goal = Pose2D((float(goal_xy[0]), float(goal_xy[1])), 0.0)
     for gap in b.gaps:  # check the declared fits on the grid: a free cell at the gap centre
@@ -845,6 +895,7 @@ def generate_building(seed: int, **params) -> tuple[Scene, BuildingMetadata]:
     )
     meta.d_only_rooms = sorted(int(r) for r in b.d_only)
     meta.openings = b.openings
+    meta.oracle_length_m = b.oracle_length_m
     return scene, meta
 
 

@@ -39,8 +39,8 @@ from typing import Any
 import numpy as np
 import yaml
 
+import amoeba_bullet.scene.geometry as geo
 from amoeba_bullet.errors import UserInputError
-from amoeba_bullet.scene import geometry as geo
 
 #: The robot body's height band above the floor, metres: (lowest, highest) point that
 #: blocks it. A slab whose underside is above the upper bound is not an obstacle.
@@ -653,7 +653,7 @@ class Scene:
         return self._cached(("polygons", z0, z1), lambda: self._obstacle_polygons(z0, z1))
 
     def _obstacle_polygons(self, z0: float, z1: float) -> list[np.ndarray]:
-        from amoeba_bullet.scene import slicing
+        import amoeba_bullet.scene.slicing as slicing
 
         polys = []
         for solid in self.solids():
