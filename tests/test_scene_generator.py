@@ -40,7 +40,8 @@ def test_five_seeds_five_buildings_each_with_a_d_only_gap():
                 assert gap["width_m"] < 0.3 and gap["fits_on_grid"] == []
             if gap["kind"] == "doorway":
                 assert gap["width_m"] >= 1.4 and "T" in gap["fits_on_grid"]
-        assert meta.reachable_by
+        # the lattice oracle, with the robot's turning and sweep room, joins start and goal
+        assert "any" in meta.reachable_by and meta.oracle_length_m > 0
         assert not scene.point_blocked(scene.start.xy) and not scene.point_blocked(scene.goal.xy)
         signatures.add(meta.grid.tobytes())
     assert len(signatures) == 5
@@ -118,24 +119,26 @@ def test_start_goal_option_is_checked():
 
 def test_the_openings_asked_for_are_placed_when_the_walls_allow():
     for seed in range(12):  # with the defaults (3 x 2 rooms) every opening gets a wall
-        _, meta = generate_building(seed)
+        _, meta = generate_building(seed, oracle_check=False)  # the layout only
         kinds = [g["kind"] for g in meta.gaps]
         assert meta.openings == {"d_gap": [2, 2], "narrow": [1, 1]}, seed
         assert kinds.count("d_gap") == 2 and kinds.count("narrow") == 1, seed
         assert meta.shortfall() is None
-        assert "d" in meta.reachable_by
+        assert "d" in meta.reachable_by  # on the grid (the flood fill of d's width)
 
 
 def test_too_few_walls_for_the_openings_is_reported(tmp_path):
     # 2 x 2 rooms have four interior walls; three hold the doorways of a spanning tree
-    _, meta = generate_building(1, **SMALL, d_only_rooms=0, n_d_gaps=2, n_narrow_gaps=1)
+    _, meta = generate_building(1, **SMALL, d_only_rooms=0, n_d_gaps=2, n_narrow_gaps=1,
+                                oracle_check=False)  # the layout only
     kinds = [g["kind"] for g in meta.gaps]
     placed = {k: meta.openings[k][0] for k in meta.openings}
     assert placed == {"d_gap": kinds.count("d_gap"), "narrow": kinds.count("narrow")}
     assert sum(placed.values()) == 1
     line = meta.shortfall()
     assert line is not None and "\n" not in line and "--rooms" in line
-    written = write_building(*generate_building(1, **SMALL, d_only_rooms=0, n_d_gaps=2),
+    written = write_building(*generate_building(1, **SMALL, d_only_rooms=0, n_d_gaps=2,
+                                                oracle_check=False),
                              tmp_path, png=False)
     import json
 

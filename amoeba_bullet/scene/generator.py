@@ -186,8 +186,9 @@ class BuildingMetadata:
 
     ``gaps``: dicts with ``kind``, ``center`` [x, y], ``width_m``, ``wall_axis`` ('x' or 'y':
     the direction the wall runs), ``fits`` (configurations). ``reachable_by``: the
-    configurations that reach the goal from the start on their own (by the lattice
-    oracle when ``params["oracle_check"]``, else by the grid flood fill);
+    configurations that reach the goal from the start on their own, plus ``any`` when the
+    shape-shifting robot does (by the lattice oracle when ``params["oracle_check"]``, else
+    by the grid flood fill, without ``any``);
     ``oracle_length_m``: the oracle's path length for the shape-shifting robot (None
     without the oracle check). ``grid``: the occupancy grid (ny, nx)
     bool of the body band, origin (0, 0), ``grid_resolution_m`` cells.
@@ -845,9 +846,13 @@ def _stage_checks(b: _Build, scene: Scene, seed: int) -> tuple[list[str], np.nda
             start_xy = np.round(b.room_point(b.start_room, 0.8), 3)
             reach = {name: flood_fill(free[name], cell(start_xy)) for name in free}
     else:
-        raise RuntimeError(f"seed {seed}: found no start/goal pair that some configuration reaches")
+        how = ("the lattice oracle (the robot's turning and reconfiguration room, d_s kept) "
+               "joins" if oracle is not None else "some configuration reaches on the grid")
+        raise RuntimeError(f"seed {seed}: found no start/goal pair that {how} in 60 tries; "
+                           "try another seed, larger rooms, or oracle_check=False "
+                           "(--no-oracle-check)")
     if oracle is not None:
-        reachable_by = oracle.alone(start_xy, goal_xy)
+        reachable_by = [*oracle.alone(start_xy, goal_xy), "any"]
         b.oracle_length_m = oracle.length_m
     scene.start = Pose2D((float(start_xy[0]), float(start_xy[1])), 0.0)
     scene.goal = Pose2D((float(goal_xy[0]), float(goal_xy[1])), 0.0)
