@@ -166,3 +166,95 @@ def tracked_boundary(points: np.ndarray, previous: np.ndarray | None, position: 
         seeds[int(np.argmin(np.square(local[:, 0] - position[0])
                             + np.square(local[:, 1] - position[1])))] = True
     return local[connected_boundary(local, seeds, link_m)]
+
+
+def followed_side_points(points: np.ndarray, position: np.ndarray, motion_rad: float,
+                         side: str, half_width_m: float, radius_m: float) -> np.ndarray:
+    """The local contour of the followed boundary, (M, 2) m: the scan points within
+    ``radius_m`` of the robot that lie on the followed ``side`` of its motion line (or in
+    the band of the body's ``half_width_m`` straight ahead and behind, where a wall the
+    robot runs into is).
+
+    The boundary is tracked where it is, beside the robot, instead of as a cluster of every
+    point linked to it: in a room the cluster became the whole room, and the robot kept
+    D_fo from whatever was nearest instead of from the wall it followed."""
+    if len(points) == 0:
+        return points
+    rel = points - np.asarray(position, dtype=float)[None, :]
+    d2 = np.square(rel[:, 0]) + np.square(rel[:, 1])
+    lateral = -math.sin(motion_rad) * rel[:, 0] + math.cos(motion_rad) * rel[:, 1]
+    on_side = lateral <= half_width_m if side == "right" else lateral >= -half_width_m
+    return points[on_side & (d2 <= radius_m * radius_m)]
+
+
+def select_contour(d_ro: np.ndarray, turns: np.ndarray, motion_change: np.ndarray,
+                   admissible: np.ndarray, d_fo: float, params: PlannerParams, side: str,
+                   limit_rad: float | None = None) -> int | None:
+    """The boundary-following choice against the followed side's contour (III.C).
+
+    The paper's rule first: among admissible candidates whose change of motion direction
+    delta alpha is within ``limit_rad`` (default phi), minimise |d_ro(i)(k) - d_fo|, ties
+    (within ``tracking_tie_m``) to the smallest |delta alpha|, then the smallest body turn.
+    When no candidate keeps d_ro within D_fo +- xi because all are farther (the wall was
+    lost round its end), the candidate whose motion turns most towards the followed side
+    wins: that is how a wall follower goes round a wall end. (When all are closer, as in a
+    doorway, the paper's rule keeps the one farthest from the followed side, the middle of
+    the opening.)
+
+    ``motion_change``: delta alpha, the candidate's motion direction minus the last one, rad
+    (a robot that reverses along its axis turns its path by pi without turning its body, so
+    the limit is on the path). ``turns``: the in-place turn of the body per candidate, rad.
+    Returns the index, or None when no admissible candidate is within the limit."""
+    limit = params.deadlock_angle_rad if limit_rad is None else limit_rad
+    ok = admissible & (np.abs(motion_change) <= limit + 1e-12)
+    if not ok.any():
+        return None
+    idx = np.flatnonzero(ok)
+    err = np.abs(np.where(np.isfinite(d_ro[idx]), d_ro[idx], 1e9) - d_fo)
+    best = idx[np.argmin(err)]
+    if err.min() <= params.tracking_tolerance_m or d_ro[best] < d_fo:
+        ties = idx[err <= err.min() + params.tracking_tie_m]
+        order = np.lexsort((np.abs(turns[ties]), np.abs(motion_change[ties])))
+        return int(ties[order[0]])
+    toward = -motion_change[idx] if side == "right" else motion_change[idx]
+    return int(idx[np.argmax(toward)])
+
+
+def wall_end_side(points: np.ndarray, position: np.ndarray, goal: np.ndarray,
+                  link_m: float, max_sweep_rad: float = math.pi) -> str | None:
+    """The side to follow from the wall ends the scan shows (TangentBug's choice).
+
+    From the scan point nearest the goal bearing, walk along the blocking contour in both
+    angular directions, point to angularly adjacent point, while they are closer than
+    ``link_m`` (a gap the robot cannot pass does not end the wall). Where a walk stops is a
+    wall end E (an occluding edge or a passable gap); the robot heads for the end with the
+    smaller |q - E| + |E - G|: towards the counter-clockwise end it keeps the boundary on its
+    right ("right"), else "left". None when neither walk finds an end within
+    ``max_sweep_rad`` (the contour surrounds the robot as far as the scan shows)."""
+    if len(points) < 3:
+        return None
+    q = np.asarray(position, dtype=float)
+    rel = points - q[None, :]
+    bearing = np.arctan2(rel[:, 1], rel[:, 0])
+    order = np.argsort(bearing)
+    pts, bearing = points[order], bearing[order]
+    to_goal = math.atan2(goal[1] - q[1], goal[0] - q[0])
+    start = int(np.argmin(np.abs(wrap_angle(bearing - to_goal))))
+    n = len(pts)
+    costs = {}
+    for name, step in (("right", 1), ("left", -1)):  # ccw walk -> boundary on the right
+        i, swept, end = start, 0.0, None
+        for _ in range(n - 1):
+            j = (i + step) % n
+            swept += abs(float(wrap_angle(bearing[j] - bearing[i])))
+            if swept > max_sweep_rad:
+                break
+            if math.dist(pts[i], pts[j]) > link_m:
+                end = pts[i]
+                break
+            i = j
+        if end is not None:
+            costs[name] = math.dist(q, end) + math.dist(end, goal)
+    if not costs:
+        return None
+    return min(costs, key=costs.get)

@@ -18,8 +18,12 @@ class MemoryEntry:
         configuration: name of that configuration.
         from_configuration: the configuration the robot had before it.
         eta: eta_mi, 1 once the robot has returned to P_mi (rule 1), else 0.
-        abandoned: True when a return to P_mi was given up (a deadlock on the way).
-        decision_index: decision at which it was stored.
+        abandoned: True when a return to P_mi was given up.
+        decision_index: decision at which it was stored (the row of the planner's driven
+            path where the robot stood at P_mi).
+        ban_lifted: True once rule 2's ban at P_mi was lifted because every other path had
+            closed on itself (see :meth:`MemoryTable.lift_ban`).
+        path_row: the row of the planner's driven path at P_mi (where a return ends).
     """
 
     position: tuple[float, float]
@@ -29,6 +33,8 @@ class MemoryEntry:
     eta: int = 0
     abandoned: bool = False
     decision_index: int = 0
+    ban_lifted: bool = False
+    path_row: int = -1
 
 
 class MemoryTable:
@@ -59,10 +65,36 @@ class MemoryTable:
                 return entry
         return None
 
+    def forget(self, decision_index: int) -> None:
+        """Drop the row stored at ``decision_index`` (its reconfiguration did not happen)."""
+        self.entries = [e for e in self.entries if e.decision_index != decision_index]
+
+    def forget_after(self, entry: MemoryEntry) -> None:
+        """Drop the rows stored after ``entry`` (the return to it undid their path)."""
+        keep = self.entries.index(entry) + 1
+        self.entries = self.entries[:keep]
+
+    def mark_reached(self, entry: MemoryEntry) -> None:
+        """Rule 1: the robot is back at P_mi; eta_mi = 1."""
+        entry.eta = 1
+
+    def mark_abandoned(self, entry: MemoryEntry) -> None:
+        """A return to P_mi given up; eta_mi stays 0 and the row is not used again."""
+        entry.abandoned = True
+
+    def lift_ban(self) -> bool:
+        """Lift rule 2's ban of the newest row once (the "other path" it sent the robot on
+        closed on itself, so the reconfiguration there is the only way left). True when a
+        ban was lifted."""
+        if not self.entries or not self.entries[-1].eta or self.entries[-1].ban_lifted:
+            return False
+        self.entries[-1].ban_lifted = True
+        return True
+
     def banned(self, xy, radius_m: float) -> bool:
         """Rule 2: while the newest entry has eta = 1 (no newer reconfiguration stored), no
-        reconfiguration is made within ``radius_m`` of its P_mi."""
-        if not self.entries or not self.entries[-1].eta:
+        reconfiguration is made within ``radius_m`` of its P_mi (unless the ban was lifted)."""
+        if not self.entries or not self.entries[-1].eta or self.entries[-1].ban_lifted:
             return False
         p = np.asarray(self.entries[-1].position)
         return float(np.hypot(*(p - np.asarray(xy, dtype=float)))) < radius_m

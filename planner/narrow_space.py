@@ -328,3 +328,37 @@ def gap_probes(points: np.ndarray, position: np.ndarray, target: np.ndarray,
     dist = free_wide[mids] + 0.1
     return position[None, :] + dist[:, None] * np.stack([np.cos(theta[mids]),
                                                          np.sin(theta[mids])], axis=1)
+
+
+def passage_probes(points: np.ndarray, position: np.ndarray, footprint: Footprint,
+                   params: PlannerParams, step_m: float, free_m: float,
+                   step_deg: float = 2.0) -> np.ndarray:
+    """Positions ``step_m`` along the middle direction of each run of directions (a full
+    fan, every ``step_deg``) whose corridor for ``footprint`` (its width + 2 d_s) is free for
+    at least ``free_m``: the openings round the robot that its shape fits, such as a doorway
+    beside a followed wall. The c3 sampled headings are 22.5 deg apart, so a doorway only
+    slightly wider than the robot is often between two of them. Returns (M, 2) m."""
+    if len(points) == 0:
+        return np.zeros((0, 2))
+    n = int(round(360.0 / step_deg))
+    theta = np.radians(step_deg) * np.arange(n)
+    dx = points[:, 0] - position[0]
+    dy = points[:, 1] - position[1]
+    keep = dx * dx + dy * dy <= (free_m + footprint.bounding_radius_m) ** 2
+    dx, dy = dx[keep], dy[keep]
+    if len(dx) == 0:
+        return np.zeros((0, 2))
+    c, s = np.cos(theta), np.sin(theta)
+    along = np.outer(c, dx) + np.outer(s, dy)
+    lat = np.abs(np.outer(c, dy) - np.outer(s, dx))
+    half = 0.5 * footprint.width_m + abs(footprint.offset_m[1]) + params.safe_distance_m
+    along[along <= 0] = np.inf
+    free = np.where(lat < half, along, np.inf).min(axis=1) >= free_m
+    if free.all() or not free.any():
+        return np.zeros((0, 2))
+    start = int(np.argmin(free))  # a blocked direction: runs do not wrap round it
+    free = np.roll(free, -start)
+    idx = np.flatnonzero(free)
+    runs = np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1)
+    mids = (np.array([r[len(r) // 2] for r in runs]) + start) % n
+    return position[None, :] + step_m * np.stack([c[mids], s[mids]], axis=1)

@@ -32,7 +32,7 @@ class PlannerParams:
     Types: every ``float`` field takes a real number (int or float; not a bool, not a
     string) and every ``int`` field (the counts: ``candidate_count``,
     ``perturbation_retries``, ``failed_block_decisions``, ``deadlock_reversals``,
-    ``deadlock_window``, ``memory_patience``) an integer; a float with an integral value
+    ``deadlock_window``, ``stall_decisions``) an integer; a float with an integral value
     such as ``2.0`` (what a JSON or YAML file may give) is accepted for a count and stored as
     the int ``2``, while ``2.5`` is refused. The flags take True or False, the names a
     string. Anything else raises a one-line ``ValueError``.
@@ -100,6 +100,10 @@ class PlannerParams:
     """Besides the c3 candidates, probe just inside gaps ahead that only the narrow shape
     fits (found on a 2-degree fan of corridors around the target bearing), so a gap lying
     between two sampled headings is not missed."""
+    passage_probes: bool = True
+    """Besides the c3 candidates, one candidate a step along the middle of each opening round
+    the robot that its current shape's corridor (width + 2 d_s) passes, such as a doorway a
+    few centimetres wider than the robot (``narrow_space.passage_probes``)."""
     failed_block_radius_m: float = 0.5
     """After a reconfiguration reported failed by the executor, the same change is not
     requested again within this distance of where it failed, m."""
@@ -125,22 +129,26 @@ class PlannerParams:
     follow_side: str = "auto"
     """Which side the boundary is kept on: "auto" (side of the free direction nearest the
     goal at the deadlock), "left" or "right"."""
-    exit_margin_m: float = 0.0
-    """Boundary following ends when D_rG < D_block - this, m."""
+    exit_margin_m: float = 0.3
+    """Boundary following ends when D_rG < D_block - this (D_block: the smallest of the run
+    towards this target), so every leave is progress and following cannot cycle, m."""
+    leave_lookahead_m: float = 1.0
+    """... and a straight step of this length towards the target (or the whole way when it
+    is nearer) is admissible in the scan: the robot leaves only where it can go on, m."""
     follow_one_boundary: bool = True
-    """Boundary Following tracks one boundary: d_ro and the side are measured only against
-    the scan points connected (through gaps narrower than the shape's width + 2 d_s) to the
-    points tracked at the previous decision (at the deadlock: the nearest point), so the
-    robot does not latch onto another obstacle that comes nearer."""
+    """Boundary Following tracks one boundary where it is: d_ro is measured only against the
+    scan points on the followed side of the robot's motion line (or straight ahead and
+    behind within the body's half width), so the robot keeps D_fo from the wall it follows,
+    not from another obstacle or the other side of the room."""
+    stall_decisions: int = 60
+    """A deadlock is also declared when the robot has come no closer to its target (by 0.1
+    m) for this many decisions outside Boundary Following (it circles without reversing)."""
 
     # --- Reconfiguration Memory, III.D -----------------------------------------------------
     memory_radius_m: float = 5.0
     """l: a deadlock within l of a stored reconfiguration position P_mi returns there, m."""
     memory_arrival_m: float = 0.5
     """delta: the memory target counts as reached within delta, m."""
-    memory_patience: int = 5
-    """Deadlocks tolerated on the way back to P_mi before the return is abandoned (eta stays
-    0) and Boundary Following takes over."""
     memory_ban_radius_m: float = 2.0
     """After a return (eta = 1) no reconfiguration is made within this of P_mi, m."""
 
@@ -223,7 +231,7 @@ class PlannerParams:
         def fail(message: str) -> None:
             raise ValueError(message)
 
-        for name in ("gap_probes", "follow_one_boundary"):
+        for name in ("gap_probes", "passage_probes", "follow_one_boundary"):
             if not isinstance(getattr(self, name), bool):
                 fail(f"{name} must be True or False, got {getattr(self, name)!r}")
         for name in _REAL_FIELDS:  # before any comparison: "0.5" < 1 would be a TypeError
@@ -251,7 +259,7 @@ class PlannerParams:
             "delta (memory_arrival_m)": self.memory_arrival_m,
             "deadlock_window": self.deadlock_window,
             "deadlock_reversals": self.deadlock_reversals,
-            "memory_patience": self.memory_patience,
+            "stall_decisions": self.stall_decisions,
             "failed_block_decisions": self.failed_block_decisions,
         }
         for name, value in positive.items():
@@ -268,6 +276,7 @@ class PlannerParams:
             "change_back_margin_m": self.change_back_margin_m,
             "narrow_side_margin_m": self.narrow_side_margin_m,
             "exit_margin_m": self.exit_margin_m,
+            "leave_lookahead_m": self.leave_lookahead_m,
             "memory_ban_radius_m": self.memory_ban_radius_m,
             "turn_clearance_m": self.turn_clearance_m,
             "turn_weight_m_per_rad": self.turn_weight_m_per_rad,

@@ -35,7 +35,7 @@ def one_line(err) -> None:
     ({"deadlock_window": 2.5}, "deadlock_window must be an integer, got 2.5"),
     ({"deadlock_reversals": 1.5}, "deadlock_reversals must be an integer, got 1.5"),
     ({"perturbation_retries": 0.5}, "perturbation_retries must be an integer, got 0.5"),
-    ({"memory_patience": "5"}, "memory_patience must be an integer, got '5'"),
+    ({"stall_decisions": "5"}, "stall_decisions must be an integer, got '5'"),
     ({"failed_block_decisions": 2.2}, "failed_block_decisions must be an integer, got 2.2"),
     ({"travelling_configuration": 3}, "travelling_configuration must be a non-empty name"),
 ])
@@ -55,7 +55,7 @@ def test_params_from_non_mapping(mapping):
 
 @pytest.mark.parametrize("key, value", [
     ("c3", 2.0), ("candidate_count", np.float64(24.0)), ("deadlock_window", 4.0),
-    ("perturbation_retries", 0.0), ("memory_patience", np.int64(3)),
+    ("perturbation_retries", 0.0), ("stall_decisions", np.int64(3)),
 ])
 def test_params_integral_count_becomes_int(key, value):
     p = PlannerParams.from_mapping({key: value})

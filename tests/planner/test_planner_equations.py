@@ -157,6 +157,7 @@ def test_tracking_distance_and_choice():
 
 def test_exit_at_dblock(catalogue):
     from planner.observation import Observation, PlannerState
+    from planner.record import FollowEpisode
     from planner.shape_shifting import ShapeShiftingPlanner
 
     pl = ShapeShiftingPlanner(catalogue, seed=0)
@@ -165,11 +166,15 @@ def test_exit_at_dblock(catalogue):
     pl.state = PlannerState.BOUNDARY_FOLLOWING
     pl.d_block = 8.0
     pl.follow_side = "right"
+    # D_block 8 m, leave below D_block - exit_margin_m
+    pl.episode = FollowEpisode((0.0, 0.0), 8.0, 8.0 - pl.params.exit_margin_m, "right", 0, 0.0)
     pl.decide(Observation((1.9, 3.0, 0.0), "T", np.zeros((0, 2)), (10, 0)))  # D_rG = 8.6
     assert pl.mode == PlannerState.BOUNDARY_FOLLOWING
-    pl.decide(Observation((3.0, 0.5, 0.0), "T", np.zeros((0, 2)), (10, 0)))  # D_rG = 7.02
+    pl.decide(Observation((2.2, 0.5, 0.0), "T", np.zeros((0, 2)), (10, 0)))  # D_rG = 7.82
+    assert pl.mode == PlannerState.BOUNDARY_FOLLOWING  # below D_block, not by the margin
+    dec = pl.decide(Observation((3.0, 0.5, 0.0), "T", np.zeros((0, 2)), (10, 0)))  # 7.02
     assert pl.mode == PlannerState.REACHING_GOAL
-    assert pl.transitions[-1].reason == "D_rG<D_block"
+    assert dec.reason == "D_rG<D_block"
 
 
 def test_memory_rule1_and_rule2():

@@ -82,7 +82,7 @@ def test_failed_reconfiguration_not_requested_again_here(catalogue):
 def test_backs_off_when_nothing_is_admissible(catalogue):
     # one candidate (c3 = 1), straight ahead, into a wall: the robot steps back on its axis
     world = PlanarWorld([box(0.5, -2.0, 0.8, 2.0)], (-5, -5, 5, 5))
-    params = {"c3": 1, "c4": 1000.0, "perturbation_m": 0.0}
+    params = {"c3": 1, "c4": 1000.0, "perturbation_m": 0.0, "passage_probes": False}
     pl = make_planner("fixed", catalogue, params, seed=0)
     pl.reset((0.0, 0.0, 0.0), (3.0, 0.0), "T")
     dec = pl.decide(world.observe((0.0, 0.0, 0.0), "T", (3.0, 0.0)))

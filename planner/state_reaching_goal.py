@@ -1,0 +1,149 @@
+"""Reaching The Goal (paper III.A) as a state of the shape-shifting planner: the candidates
+(eqs. 1-3), their clearance (eq. 4), the eq. (5) choice with deadlock detection (III.C step
+1), and the step back when nothing is admissible.
+
+A mixin of :class:`planner.shape_shifting.ShapeShiftingPlanner`; every method takes the
+decision's :class:`planner.step.Step`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from planner.boundary_following import heading_change
+from planner.geometry import Placement, footprint_clearance, rectangle_signed_distance
+from planner.narrow_space import passage_probes
+from planner.observation import Decision, PlannerState
+from planner.reaching_goal import (
+    append_candidates,
+    generate_candidates,
+    goal_cost,
+    motion_admissible,
+)
+from planner.step import Step
+
+BF = PlannerState.BOUNDARY_FOLLOWING
+
+BACKOFF_FRACTIONS = (-1.0, -0.5, 1.0, 0.5)
+"""The step back with no admissible candidate: these multiples of ``backoff_step_m`` along
+the axis, tried in this order (backwards first: forwards is where it got stuck)."""
+
+BACKOFF_GAIN_M = 0.01
+"""A step out of a pose already closer than d_s must open the clearance by at least this, m."""
+
+PASSAGE_BEYOND_M = 0.3
+"""A passage candidate (``narrow_space.passage_probes``) needs the shape's corridor free for a
+step plus its length plus this: room to drive in and on, m. They are added in every state:
+a doorway a few centimetres wider than the robot lies between two of the c3 headings."""
+
+STALL_PROGRESS_M = 0.1
+"""Progress towards the target counts when the best distance so far drops by this, m."""
+
+
+class ReachingGoalState:
+    """Eqs. (1)-(7) and the deadlock test (see the module docstring)."""
+
+    def _candidates(self, s: Step) -> None:
+        """Steps 2-4: candidates (eqs. 1-3, gap probes, axis candidates in a narrow shape),
+        the shape they are reached in (change back when the travelling one fits), D_k and
+        admissibility (eq. 4) and the narrow-space constraint (eq. 8). Fills ``s``."""
+        p = self.params
+        s.cand = generate_candidates(s.points, s.q, s.heading, s.target, p, self.rng)
+        n_sampled = len(s.cand.positions)
+        s.banned = self.use_memory and self.memory_table.banned(s.q, p.memory_ban_radius_m)
+        self._add_gap_probes(s)
+        if self.mode == BF:
+            self._add_contour_candidates(s)
+        n_before_passages = len(s.cand.positions)
+        fp_now = self.catalogue[s.config]
+        openings = np.zeros((0, 2))
+        if p.passage_probes:
+            openings = passage_probes(s.points.points, s.q, fp_now, p, s.cand.step_m,
+                                      s.cand.step_m + fp_now.length_m + PASSAGE_BEYOND_M)
+        if len(openings):
+            s.cand = append_candidates(s.cand, openings, s.heading)
+        if s.config != self.home:
+            # in a narrow-space shape, also straight on along the axis both ways: in a gap
+            # the c4 disturbance alone rarely lines a candidate up with it
+            axis = np.array([math.cos(s.heading), math.sin(s.heading)])
+            s.cand = append_candidates(s.cand, s.q[None, :] + np.array([[1.0], [-1.0]])
+                                       * s.cand.step_m * axis[None, :], s.heading)
+        shape = self._shape_for_candidates(s)
+        changing_back = shape != s.config
+        fp = self.catalogue[shape]
+        frames = Placement(s.points, s.cand.positions, s.cand.body_headings)
+        s.clearance, s.ok = motion_admissible(
+            s.points, s.q, s.heading, s.cand.positions, s.cand.body_headings, s.cand.turns, fp,
+            p, self.catalogue[s.config] if changing_back else None,
+            self.catalogue.sweep(s.config, shape) if changing_back else None, frames=frames)
+        if changing_back and not s.ok.any():  # no room to turn away in the new shape: stay
+            shape, fp = s.config, self.catalogue[s.config]
+            s.clearance, s.ok = motion_admissible(s.points, s.q, s.heading, s.cand.positions,
+                                                  s.cand.body_headings, s.cand.turns, fp, p,
+                                                  frames=frames)
+        s.passage = np.zeros(len(s.cand.positions), dtype=bool)
+        s.passage[n_before_passages:n_before_passages + len(openings)] = True
+        s.configs = np.full(len(s.cand.positions), shape, dtype=object)
+        s.wanted = np.full(len(s.cand.positions), "", dtype=object)
+        if len(self.allowed) > 1 and not s.banned:
+            self._narrow_candidates(s, fp, shape, frames, n_sampled)
+
+    def _goal_choice(self, s: Step) -> int | None:
+        """Eq. (5) (plus the turn weight) among the admissible candidates, or None."""
+        if not s.ok.any():
+            return None
+        cost = goal_cost(s.clearance, s.cand.positions, s.target, self.params,
+                         s.cand.turns)  # eq. (5)
+        return int(np.argmin(np.where(s.ok, cost, np.inf)))
+
+    def _is_deadlock(self, s: Step, choice: int) -> bool:
+        """III.C step 1: the choice reverses the motion (|delta alpha_i| >= phi, counted over
+        the window; in the travelling shape only), or the robot has made no progress
+        towards the target for ``stall_decisions`` decisions (it circles without reversing,
+        or a narrow shape shuttles in a pocket). Near the target (``deadlock_goal_radius_m``)
+        neither counts."""
+        p = self.params
+        d = math.dist(s.q, s.target)
+        if d < self._best_target_m - STALL_PROGRESS_M:
+            self._best_target_m, self._best_at = d, self.decision_count
+        if d <= p.deadlock_goal_radius_m:
+            return False
+        if self.decision_count - self._best_at >= p.stall_decisions:
+            return True
+        if self._last_motion is None or s.config != self.home:
+            # a long narrow shape cannot turn in place: driving back along its axis is how it
+            # manoeuvres in a gap, no dead end (the stall test above still applies)
+            return False
+        d_alpha = heading_change(s.cand.headings[choice], self._last_motion)
+        if self.detector.would_deadlock(d_alpha):
+            return True
+        self.detector.push(d_alpha)
+        return False
+
+    def _back_off(self, s: Step) -> Decision | None:
+        """No admissible candidate: a short step back (then forward) along the axis."""
+        p = self.params
+        if p.backoff_step_m <= 0:
+            return None
+        fp = self.catalogue[s.config]
+        h = s.heading
+        axis = np.array([math.cos(h), math.sin(h)])
+        steps = np.array(BACKOFF_FRACTIONS) * p.backoff_step_m
+        ends = s.q[None, :] + steps[:, None] * axis[None, :]
+        n = len(steps)
+        d, good = motion_admissible(s.points, s.q, h, ends, np.full(n, h), np.zeros(n), fp, p)
+        if not good.any() and len(s.points):
+            # already closer than d_s (scan sampling, drift): a step that opens the
+            # clearance and touches nothing on the way is the way out
+            here = float(footprint_clearance(s.points, s.q, np.array([h]), fp)[0])
+            swept = rectangle_signed_distance(s.points, ends, np.full(n, h), fp,
+                                              extend_back_m=steps).min(axis=1)
+            good = (here <= p.safe_distance_m) & (d > here + BACKOFF_GAIN_M) & \
+                (swept > 0) & (swept >= here - 1e-9)
+        if not good.any():
+            return None
+        j = int(np.flatnonzero(good)[0])
+        s.reasons.append("back_off")
+        return self._emit(s, ends[j], h, float(d[j]), s.config, motion=self._last_motion)
