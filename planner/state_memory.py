@@ -82,6 +82,11 @@ class MemoryState:
             d = float(footprint_clearance(s.points, xy, np.array([head]),
                                           self.catalogue[config],
                                           self.params.clearance_metric)[0])
+            if d <= self.params.safe_distance_m:
+                # measured against this scan the retraced pose breaks d_s (eq. 4): the
+                # invariant wins, the return is given up (eta stays 0)
+                self._abandon_return(s)
+                return None
             return self._emit(s, xy, head, d, config, motion=self._last_motion
                               if math.dist(xy, s.q) < SAME_POSE_M else None,
                               extra={"memory_return_row": w})
@@ -115,6 +120,14 @@ class MemoryState:
             return None
         k = int(good[-1])  # the earliest row
         return rows[k], ends[k], float(heads[k]), float(d[k])
+
+    def _abandon_return(self, s: Step) -> None:
+        """Give the return up where it would break the safety invariant; target G again."""
+        self.memory_table.mark_abandoned(self.memory_target)
+        self.memory_target = None
+        self._last_motion = None
+        self._restart_progress(s)
+        self._switch(RG, Reason.MEMORY_ABANDONED, s.q, s.config)
 
     def _arrive(self, s: Step) -> None:
         """Back at P_mi: eta_mi = 1 (rule 1), target G; the path after P_mi is undone."""
