@@ -22,9 +22,10 @@ nav:
       - 5. Reproducing Figs. 9-11: notebooks/05_reproducing_figs_9_11.ipynb
       - 6. Your own planner: notebooks/06_your_own_planner.ipynb
   - Planner package: planner.md
-extra_javascript:   # MathJax 3 typesets the $...$ of the READMEs and the notebooks
+extra_javascript:   # MathJax typesets the $...$ of the READMEs and the notebooks; a local copy
+  # (MathJax 2 from the jupyter-server-mathjax package, staged by book.py): no network needed
   - javascripts/mathjax-config.js
-  - https://cdn.jsdelivr.net/npm/mathjax@3/es5/tex-mml-chtml.js
+  - javascripts/mathjax/MathJax.js
 markdown_extensions:
   - pymdownx.arithmatex:
       generic: true

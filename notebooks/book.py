@@ -34,12 +34,34 @@ FIGURE_DPI = 72
 """Resolution of the inline figures stored in the committed notebooks (small files)."""
 
 MATHJAX_CONFIG = """window.MathJax = {
-  tex: {inlineMath: [["$", "$"], ["\\\\(", "\\\\)"]],
-        displayMath: [["$$", "$$"], ["\\\\[", "\\\\]"]], processEscapes: true},
+  config: ["TeX-AMS-MML_HTMLorMML-full.js"],
+  tex2jax: {inlineMath: [["$", "$"], ["\\\\(", "\\\\)"]],
+            displayMath: [["$$", "$$"], ["\\\\[", "\\\\]"]], processEscapes: true},
+  "HTML-CSS": {availableFonts: [], webFont: "STIX-Web", imageFont: null},
+  messageStyle: "none",
 };
 """
 """MathJax's configuration: $...$ inline and $$...$$ display maths, as the notebooks write it
-(MathJax skips <pre> and <code>, so code cells are left alone)."""
+(MathJax skips <pre> and <code>, so code cells are left alone); the STIX-Web fonts, the ones
+the local copy carries."""
+
+MATHJAX_DIR = "javascripts/mathjax"
+"""Where the book's pages find MathJax (``mkdocs.yml``'s ``extra_javascript``): a local copy,
+so the equations typeset offline."""
+
+
+def mathjax_files() -> Path:
+    """The MathJax 2 files of the ``jupyter-server-mathjax`` package (the ``notebooks`` extra)."""
+    try:
+        import jupyter_server_mathjax
+    except ImportError as exc:
+        raise BookError("the book typesets its equations with a local MathJax: "
+                        "pip install jupyter-server-mathjax (or .[notebooks])") from exc
+    static = Path(jupyter_server_mathjax.__file__).parent / "static"
+    if not (static / "MathJax.js").is_file():
+        raise BookError(f"{static} holds no MathJax.js: reinstall jupyter-server-mathjax")
+    return static
+
 
 # the README pages of the book: (source in the repository, page in the book)
 PAGES = (("README.md", "index.md"),
@@ -133,6 +155,7 @@ def stage(src: Path, notebooks: list[Path] | None = None) -> Path:
     shutil.copytree(ROOT / "docs", src / "docs", ignore=shutil.ignore_patterns("_build"))
     (src / "javascripts").mkdir()
     (src / "javascripts" / "mathjax-config.js").write_text(MATHJAX_CONFIG)
+    shutil.copytree(mathjax_files(), src / MATHJAX_DIR)
     if notebooks is None:
         notebooks = [p.with_suffix(".ipynb") for p in sources()]
     for ipynb in notebooks:

@@ -45,11 +45,17 @@ def test_book_has_every_notebook_with_its_pictures(site):
         assert images, f"{page.name} shows no picture"
 
 
-def test_pages_load_mathjax_for_the_equations(site):
-    html = (site / "notebooks" / "03_the_planning_method.html").read_text()
-    assert "mathjax-config.js" in html and "tex-mml-chtml.js" in html
+def test_pages_load_a_local_mathjax_for_the_equations(site):
+    page = site / "notebooks" / "03_the_planning_method.html"
+    html = page.read_text()
+    scripts = re.findall(r'<script[^>]+src="([^"]+)"', html)
+    mathjax = [src for src in scripts if "mathjax" in src.lower()]
+    assert mathjax == ["../javascripts/mathjax-config.js", "../javascripts/mathjax/MathJax.js"]
+    for src in mathjax:  # both in the site: the equations typeset without a network
+        assert (page.parent / src).resolve().is_file(), f"{src} is not in the site"
+    assert (site / "javascripts" / "mathjax" / "config" /
+            "TeX-AMS-MML_HTMLorMML-full.js").is_file()
     assert "$\\lambda = c_1" in html  # the LaTeX is in the page for MathJax to typeset
-    assert (site / "javascripts" / "mathjax-config.js").is_file()
 
 
 def test_animation_is_shown(site):
@@ -137,3 +143,25 @@ def test_browser_shows_a_notebook_figure(site, tmp_path):
     assert shown_colour > 0.3 * saturated(figure).mean(), (
         f"the changed pixels are {shown_colour:.1%} colourful, the figure "
         f"{saturated(figure).mean():.1%}: what is shown is not the figure")
+
+
+TYPESET_MIN = 20
+"""Typeset formulas notebook 03 must show at least (its prose and equations hold about 70)."""
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed "
+                    "(scripts/system-deps.sh installs it: apt-get install -y chromium)")
+def test_browser_typesets_the_equations_offline(site):
+    """The page's DOM after its scripts ran: MathJax (the local copy) replaced the LaTeX."""
+    page = site / "notebooks" / "03_the_planning_method.html"
+    cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu",
+           "--virtual-time-budget=10000", "--dump-dom", page.as_uri()]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    dom = done.stdout
+    assert "</html>" in dom, f"chromium dumped no page: {done.stderr[-2000:]}"
+    typeset = len(re.findall(r'<span class="MathJax"', dom))
+    assert typeset >= TYPESET_MIN, f"only {typeset} formulas typeset: MathJax did not run"
+    assert "Math Processing Error" not in dom
+    # eq. (1)'s LaTeX now sits in MathJax's source script, no longer as text between dollars
+    assert re.search(r'<script type="math/tex[^>]*>\\lambda = c_1', dom)
+    assert "$\\lambda = c_1" not in dom
