@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -37,15 +38,18 @@ class GifRecorder:
     """Collects a frame every ``every_s`` simulated seconds of a Simulation (bullet engine:
     a chase-camera render with what stands between camera and robot cut away, so it sees
     the robot inside a building; either engine: the top-down view so far) and writes a
-    GIF."""
+    GIF. ``every_s=None`` takes no frames by itself: the caller takes them with
+    :meth:`capture` (e.g. one per decision), each with an optional ``overlay(ax)`` that draws
+    on that frame's top-down view (the classroom's explanation, :mod:`amoeba_bullet.teach`)."""
 
-    def __init__(self, sim, every_s: float = 1.5, size: tuple[int, int] = (320, 240)) -> None:
+    def __init__(self, sim, every_s: float | None = 1.5,
+                 size: tuple[int, int] = (320, 240)) -> None:
         self.sim = sim
         self.every_s = every_s
         self.size = size
-        self.frames: list[tuple[np.ndarray | None, int]] = []
+        self.frames: list[tuple[np.ndarray | None, int, Callable | None]] = []
         self._next_t = 0.0
-        if sim.engine_name == "bullet":
+        if sim.engine_name == "bullet" and every_s is not None:
             sim.robot.on_control.append(self._on_control)
 
     def _on_control(self, robot) -> None:
@@ -53,17 +57,24 @@ class GifRecorder:
         if t < self._next_t:
             return
         self._next_t = t + self.every_s
-        x, y, yaw = robot.pose()
-        img = render_frame(self.sim.world.client, (x, y, 0.2), math.degrees(yaw) - 90,
-                           *self.size, cutaway_m=CUTAWAY_M)
-        self.frames.append((img, len(self.sim.trajectory)))
+        self.capture()
+
+    def capture(self, overlay: Callable | None = None) -> None:
+        """Take a frame now: the chase-camera render (bullet engine; none in planar) and the
+        trajectory so far, with ``overlay(ax)`` drawn on the top-down view when given."""
+        img = None
+        if self.sim.engine_name == "bullet":
+            x, y, yaw = self.sim.current_pose()
+            img = render_frame(self.sim.world.client, (x, y, 0.2), math.degrees(yaw) - 90,
+                               *self.size, cutaway_m=CUTAWAY_M)
+        self.frames.append((img, len(self.sim.trajectory), overlay))
 
     def write(self, path: Path, fps: float = 8.0) -> Path:
         import imageio.v2 as imageio
 
         from amoeba_bullet.figures import STATE_COLOURS, _figure, draw_scene
 
-        frames = self.frames or [(None, i) for i in
+        frames = self.frames or [(None, i, None) for i in
                                  range(1, len(self.sim.trajectory) + 1,
                                        max(1, len(self.sim.trajectory) // 60))]
         traj = self.sim.trajectory
@@ -72,13 +83,15 @@ class GifRecorder:
         fig = _figure((w / 80, h / 80))
         fig.set_dpi(80)
         ax = fig.add_subplot()
-        for img, upto in frames:
+        for img, upto, overlay in frames:
             ax.clear()
             draw_scene(ax, self.sim.scene)
             xy = np.array([[r["x"], r["y"]] for r in traj[:max(upto, 1)]])
             colour = STATE_COLOURS.get(traj[max(upto, 1) - 1]["state"], "k")
             ax.plot(xy[:, 0], xy[:, 1], color=colour, lw=1.5)
             ax.plot(xy[-1, 0], xy[-1, 1], "o", color=colour, ms=4)
+            if overlay is not None:
+                overlay(ax)
             ax.set_xticks([])
             ax.set_yticks([])
             ax.set_xlabel("")

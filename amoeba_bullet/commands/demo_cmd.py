@@ -15,6 +15,7 @@ EPILOG = """examples:
   amoeba-bullet demo --seed 3 --engine planar --out out/demo-planar
   amoeba-bullet demo --gui                      # the classroom: the run explained live
   amoeba-bullet demo --gui --scene narrow-passage --paused
+  amoeba-bullet demo --gif --out out/classroom   # the classroom's drawing, headless, a GIF
 
 writes into OUT: scene/ (the generated building), shape-shifting/ and fixed/ (result.json,
 trajectory.csv, path.png, distance.png each), compare.png (both paths), cloud.ply (the
@@ -24,6 +25,9 @@ shape-shifting run's scans) and summary.json.
 PyBullet window, each decision drawn (scan points, candidates with their rectangles R_X,
 the chosen step, the state of the paper's Fig. 3, the memory targets); keys: p pause,
 n one decision, r restart, q quit. It needs a display (or xvfb-run) and writes nothing.
+
+--gif is the classroom headless: the same run, the same drawing, one frame per decision
+(chase-camera render beside the top-down view) written to OUT/classroom.gif, nothing else.
 """
 
 
@@ -62,26 +66,36 @@ def register(sub) -> None:
                     "every decision drawn and keys p/n/r/q (needs a display)")
     ap.add_argument("--paused", action="store_true",
                     help="with --gui: start paused (n steps one decision)")
+    ap.add_argument("--gif", action="store_true",
+                    help="the classroom demo headless: write OUT/classroom.gif, every "
+                    "decision drawn as --gui draws it (no display needed)")
     ap.set_defaults(func=run)
+
+
+def _classroom_scene(args):
+    """The scene of the classroom (``--gui``, ``--gif``): the demo building or ``--scene``."""
+    from amoeba_bullet.simulation import load_scene
+
+    if args.scene == "generate":
+        from amoeba_bullet.scene import generate_building
+
+        params = {k: v for k, v in DEMO_BUILDING.items() if k != "seed"}
+        scene, _ = generate_building(args.building_seed, **params)
+        return scene
+    return load_scene(args.scene)
 
 
 def run_classroom(args) -> int:
     """``demo --gui``: the shape-shifting run explained in the PyBullet window."""
     from amoeba_bullet.errors import UserInputError
-    from amoeba_bullet.simulation import Simulation, load_scene
+    from amoeba_bullet.simulation import Simulation
     from amoeba_bullet.teach import Classroom
     from amoeba_bullet.world import display_available
 
     if not display_available():
         raise UserInputError("demo --gui needs a display: DISPLAY is not set (run it on a "
                              "desktop or under xvfb-run, or leave out --gui)")
-    if args.scene == "generate":
-        from amoeba_bullet.scene import generate_building
-
-        params = {k: v for k, v in DEMO_BUILDING.items() if k != "seed"}
-        scene, _ = generate_building(args.building_seed, **params)
-    else:
-        scene = load_scene(args.scene)
+    scene = _classroom_scene(args)
 
     def make_sim():
         return Simulation(scene, planner="shape-shifting", seed=args.seed, engine="bullet",
@@ -96,7 +110,31 @@ def run_classroom(args) -> int:
     return 0
 
 
+def run_classroom_gif(args) -> int:
+    """``demo --gif``: the shape-shifting run, each decision drawn, written as a GIF."""
+    from amoeba_bullet.run_output import prepare_out_dir
+    from amoeba_bullet.simulation import Simulation
+    from amoeba_bullet.teach import record_explained_gif
+
+    scene = _classroom_scene(args)
+    with Simulation(scene, planner="shape-shifting", seed=args.seed, engine=args.engine,
+                    max_time_s=args.max_time) as sim:
+        out = prepare_out_dir(args.out)
+        print(f"classroom GIF of {scene.name} ({args.engine}) ...", flush=True)
+        gif = record_explained_gif(sim, out / "classroom.gif")
+        print(json.dumps({"status": sim.status, "decisions": len(sim.decisions),
+                          "gif": str(gif)}))
+    return 0
+
+
 def run(args) -> int:
+    if args.gui and getattr(args, "gif", False):
+        from amoeba_bullet.errors import UserInputError
+
+        raise UserInputError("demo: give --gui (the classroom in a window) or --gif (the "
+                             "same drawing written to a GIF), not both")
+    if getattr(args, "gif", False):
+        return run_classroom_gif(args)
     if args.gui:
         if args.engine != "bullet":
             from amoeba_bullet.errors import UserInputError
