@@ -4,8 +4,10 @@ Boxes and walls become box primitives (the fastest, most robust collision shape)
 components with ``obstacles: hull`` (generated rubble) become either convex hulls
 (``collision="convex"``, one body per connected component) or concave triangle meshes
 (``collision="concave"``, the default); building meshes (``obstacles: slices``) are always
-static concave triangle meshes, never a hull. Concave meshes are one body per mesh item and
-colour, chunked below PyBullet's per-shape limits of 131072 vertices and 524288 indices.
+static concave triangle meshes, never a hull (a V-HACD decomposition was measured and
+closes a real building's free space: ``benchmarks/bench_mesh_scene.py --collision``).
+Concave meshes are one body per mesh item and colour, chunked below PyBullet's per-shape
+limits of 131072 vertices and 524288 indices.
 Visual shapes carry each solid's colour; mesh bodies get the item's ``friction``.
 
 The triangles of a building mesh (``obstacles: slices``) lying wholly below the body band
