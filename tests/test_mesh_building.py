@@ -25,7 +25,7 @@ DOOR_W = 1.6  # the doorway in the wall between the rooms (T is 1.08 m wide), m
 #: contact margins on concave meshes and the float32 ray casts stay well inside it.
 SURFACE_TOL_M = 0.01
 #: A noisy range is off by more than this many standard deviations about once in 1.7
-#: million beams; a scan has about 2900.
+#: million beams; a scan has about 1500 in the body band.
 NOISE_SIGMAS = 5.0
 
 
@@ -111,14 +111,21 @@ def band_distances(scene, mesh: trimesh.Trimesh, noise_std_m: float, seed: int =
     return dist
 
 
-@pytest.mark.parametrize("noise_std_m", [0.0])
+@pytest.mark.parametrize("noise_std_m", [0.0, 0.01])
 def test_the_scan_cloud_lies_on_the_mesh_within_the_noise(made, noise_std_m):
     scene, mesh, _ = made
     dist = band_distances(scene, mesh, noise_std_m)
     assert len(dist) > 1000  # the walls all round are seen in the band
+    assert_on_surface(dist, noise_std_m)
+
+
+def assert_on_surface(dist: np.ndarray, noise_std_m: float) -> None:
+    """Every distance within the noise bound, and the noise there: with range noise the
+    points leave the surface by about its size (a ray meeting a wall at an angle moves off
+    it by less than the range error), without it they lie on it."""
     assert dist.max() <= NOISE_SIGMAS * noise_std_m + SURFACE_TOL_M
-    if noise_std_m:  # the noise is there: points leave the surface by about its size
-        assert 0.3 * noise_std_m < np.median(dist) < 1.5 * noise_std_m
+    if noise_std_m:
+        assert 0.2 * noise_std_m < np.median(dist) < 1.5 * noise_std_m
     else:
         assert np.median(dist) < 1e-3
 
@@ -127,7 +134,7 @@ def in_band(points: np.ndarray, band=(0.03, 0.45)) -> np.ndarray:
     return points[(points[:, 2] >= band[0]) & (points[:, 2] <= band[1])]
 
 
-@pytest.mark.parametrize("noise_std_m", [0.0])
+@pytest.mark.parametrize("noise_std_m", [0.0, 0.01])
 def test_the_scan_command_cloud_lies_on_the_mesh(made, tmp_path, noise_std_m):
     """``amoeba-bullet scan`` (no robot, 8 layers) writes a PLY whose band points lie on
     the mesh within the noise."""
@@ -140,7 +147,7 @@ def test_the_scan_command_cloud_lies_on_the_mesh(made, tmp_path, noise_std_m):
     points = in_band(np.asarray(trimesh.load(out).vertices))
     assert len(points) > 500
     _, dist, _ = trimesh.proximity.closest_point(mesh, points)
-    assert dist.max() <= NOISE_SIGMAS * noise_std_m + SURFACE_TOL_M
+    assert_on_surface(dist, noise_std_m)
 
 
 @pytest.mark.parametrize("engine", ["planar", "bullet"])
