@@ -24,10 +24,13 @@ class PhysicsParams:
     #: runs every second step.
     time_step_s: float = 1.0 / 120.0
     gravity_m_s2: float = 9.81
-    #: Sequential-impulse iterations per step. 10 keep the tracked drive, the turns on the
-    #: spot and all nine reconfigurations within the tolerances of the tests (joint errors
-    #: 0.005 rad at the end of a move against 0.003 rad with 50 at 240 Hz).
-    solver_iterations: int = 10
+    #: Sequential-impulse iterations per step. 10 kept the tracked drive and all nine
+    #: reconfigurations within the tests' tolerances but slowed the in-line "d" shape's
+    #: turn on the spot (90 deg in 15.5 s against 11.0 s at 240 Hz and 50 iterations), and
+    #: the demo's shape-shifting run then no longer reached its goal; 20 reach it as at
+    #: 240 Hz (7.7 m against 7.9 m) at about 2.8 times the old speed (20 against 7 simulated
+    #: s per CPU s).
+    solver_iterations: int = 20
     floor_friction: float = 1.0
     #: Distance (m) within which Bullet keeps a contact point and merges a new one into it.
     #: Bullet's own 0.02 m lets a rolling road wheel collect up to four points at 120 Hz

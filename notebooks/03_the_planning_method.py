@@ -418,7 +418,7 @@ else:
     fig, axes = plt.subplots(1, 2, figsize=(12, 3.4))
     narrow_rec, wide_rec = gap_run(axes[0], 0.8), gap_run(axes[1], 1.8)
     plt.show()
-    assert narrow_rec.reconfigurations >= 1 and wide_rec.reconfigurations == 0
+    assert narrow_rec.reconfiguration_count >= 1 and wide_rec.reconfiguration_count == 0
 
 # %%
 assert not admissible[np.abs(np.degrees(cand.headings)) < 45].any()  # section A's claim
@@ -598,7 +598,7 @@ print(f"{int(np.sum(np.abs(turn_f) >= params.deadlock_angle_deg))} heading chang
 
 # %%
 shifting_record = runs["shape-shifting"][1]
-assert shifting_record.deadlocks == 0 and shifting_record.reconfigurations >= 1
+assert shifting_record.deadlock_count == 0 and shifting_record.reconfiguration_count >= 1
 assert fixed_record.deadlocks >= 1
 assert fixed_record.path_length_m > shifting_record.path_length_m
 

@@ -364,7 +364,8 @@ def test_readme_table_lists_every_scanner_field_with_its_default():
 
     text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
     rows = {}
-    for line in text.splitlines():
+    table = text.split("| `ScannerParams` field |", 1)[1].split("\n\n", 1)[0]
+    for line in table.splitlines():
         m = re.match(r"\| (`[a-z_]+`(?:, `[a-z_]+`)*) \| ([^|]+) \|", line)
         if m:
             names = re.findall(r"`([a-z_]+)`", m.group(1))

@@ -31,7 +31,9 @@ def test_planar_run_has_every_result_field():
     assert RESULT_KEYS <= set(result)
     assert result["status"] == "reached"  # the README: 10 of 10 seeds reach it
     assert result["straight_line_m"] == pytest.approx(10.0)
-    assert result["oracle_length_m"] is None or result["oracle_length_m"] >= 10.0
+    # the oracle's executable path ends within the goal tolerance of the goal
+    tolerance = result["params"]["goal_tolerance_m"]
+    assert result["straight_line_m"] - tolerance <= result["oracle_length_m"]
     assert result["decisions"] == sum(result["state_counts"].values())
     json.dumps(result)  # serialisable
 

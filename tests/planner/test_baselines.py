@@ -37,7 +37,7 @@ def test_wall_with_an_opening_is_passed(name):
     planner = make_planner(name, travelling_only())
     rec = run_episode(sc.world(), planner, sc.start_pose, sc.goal, "T", max_decisions=1500)
     assert rec.status == "reached"
-    assert rec.min_clearance_m > 0
+    assert rec.min_true_clearance_m > 0
 
 
 def test_bug2_goes_round_a_wall_without_opening():

@@ -113,7 +113,7 @@ def test_reconfiguration_needs_room_for_the_sweep():
     pos, head = path.points[k], path.headings[k]
     assert world.clearance(pos, env, head) >= oracle.margin - 1e-9
     planner, rec = run_oracle(world, cat, (1.5, 0.0, 0.0), (10.5, 0.0))
-    assert rec.status == "reached" and rec.reconfigurations >= 1
+    assert rec.status == "reached" and rec.reconfiguration_count >= 1
 
 
 @pytest.mark.slow
@@ -136,7 +136,7 @@ def test_plan_executes_in_the_planar_world():
     cat = two_shapes()
     planner, rec = run_oracle(world, cat, sc.start_pose, sc.goal)
     assert rec.status == "reached"
-    assert rec.min_clearance_m > 0
+    assert rec.min_true_clearance_m > 0
     assert rec.path_length_m == pytest.approx(planner.path.length_m, abs=1e-6)
     assert planner.replans == 0
     # far fewer decisions than lattice states: straight steps and turns are merged
