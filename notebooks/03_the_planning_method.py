@@ -402,7 +402,7 @@ def gap_run(ax, gap_width_m=0.8, seed=0):
                       world_g.start_pose, world_g.goal, max_decisions=200)
     draw_world(ax, world_g, xlim=(-1.0, 10.0), ylim=(-3.0, 3.0))
     ax.plot(*rec.path.T, lw=2, color="tab:blue")
-    ax.set_title(f"gap {gap_width_m:.2f} m: {rec.status}, {rec.reconfigurations} "
+    ax.set_title(f"gap {gap_width_m:.2f} m: {rec.status}, {rec.reconfiguration_count} "
                  f"reconfiguration(s), {rec.path_length_m:.1f} m", fontsize=9)
     return rec
 
@@ -599,7 +599,7 @@ print(f"{int(np.sum(np.abs(turn_f) >= params.deadlock_angle_deg))} heading chang
 # %%
 shifting_record = runs["shape-shifting"][1]
 assert shifting_record.deadlock_count == 0 and shifting_record.reconfiguration_count >= 1
-assert fixed_record.deadlocks >= 1
+assert fixed_record.deadlock_count >= 1
 assert fixed_record.path_length_m > shifting_record.path_length_m
 
 # %% [markdown]
