@@ -39,6 +39,7 @@ from pathlib import Path
 import yaml
 
 from amoeba_bullet.errors import UserInputError
+from planner.checks import is_int
 
 SPEC_KEYS = ("scenes", "generator_seeds", "planners", "seeds", "engine", "configuration",
              "params", "max_time_s", "max_decisions", "workers")
@@ -125,7 +126,7 @@ def _check_scenes(spec: dict, base_dir: Path) -> dict:
                 f"{', '.join(preset_names())}") from None
     _no_duplicates("scenes", [str(Path(r).resolve()) for r in resolved], scenes)
     for g in gen:
-        if not _is_int(g) or g < 0:
+        if not is_int(g) or g < 0:
             raise UserInputError(f"sweep file: generator_seeds entry {g!r} is not an integer "
                                  ">= 0")
     _no_duplicates("generator_seeds", gen)
@@ -134,9 +135,9 @@ def _check_scenes(spec: dict, base_dir: Path) -> dict:
 
 def _check_seeds(seeds) -> list:
     """A count of seeds (0..N-1) or a list of seeds, as a list."""
-    if _is_int(seeds) and seeds >= 1:
+    if is_int(seeds) and seeds >= 1:
         return list(range(seeds))
-    if isinstance(seeds, list) and seeds and all(_is_int(s) and s >= 0 for s in seeds):
+    if isinstance(seeds, list) and seeds and all(is_int(s) and s >= 0 for s in seeds):
         _no_duplicates("seeds", seeds)
         return seeds
     raise UserInputError(f"sweep file: 'seeds' {seeds!r} must be a count >= 1 or a list "
@@ -152,7 +153,7 @@ def _check_budgets(spec: dict) -> dict:
         value = spec.get(key, default)
         if value is None:
             continue
-        number = _is_int(value) or (kind == "a number" and isinstance(value, float)
+        number = is_int(value) or (kind == "a number" and isinstance(value, float)
                                     and math.isfinite(value))
         if not number or value <= low:
             raise UserInputError(f"sweep file: {key} {value!r}: expected {kind} > {low:g}")
@@ -181,8 +182,6 @@ def _check_grid(params) -> dict:
     return grid
 
 
-def _is_int(value) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool)  # not numpy's: YAML ints
 
 
 def _planner_entry(name, base_dir: Path, builtin: tuple) -> str:
@@ -371,6 +370,8 @@ def run_batch(spec: dict, out_dir: str | os.PathLike, workers: int | None = None
 def _run_sweep(spec: dict, out: Path, workers: int | None, scheduler: str | None,
                progress: bool, connect_timeout_s: float) -> dict:
     """:func:`run_batch` once ``out`` is held."""
+    # Longer than 80 lines on purpose: the parent's one loop over local workers or a Dask
+    # cluster, with the one writer of results.jsonl and failed.jsonl, kept in one place.
     from amoeba_bullet.progress import progress_bar
     from amoeba_bullet.summary import summarise, write_summary
 

@@ -12,6 +12,7 @@ import numbers
 import numpy as np
 
 from planner.base import Planner
+from planner.checks import is_int
 from planner.geometry import body_heading, rectangle_signed_distance, wrap_angle
 from planner.observation import Decision, Observation, PlannerState, Reason
 from planner.reaching_goal import motion_admissible
@@ -228,7 +229,7 @@ class APFPlanner(_SingleShape):
                  progress_window: int = 40) -> None:
         super().__init__(catalogue, params, seed, configuration, step_m, heading_resolution_deg)
         _positive("influence_m", influence_m)
-        if isinstance(progress_window, bool) or not isinstance(progress_window, numbers.Integral) \
+        if not is_int(progress_window) \
                 or progress_window < 1:
             raise ValueError(f"progress_window must be an integer >= 1, got {progress_window!r}")
         self.progress_window = int(progress_window)

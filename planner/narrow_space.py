@@ -106,6 +106,8 @@ def _shape_fits(points, position, heading, cand_positions, cand_headings, turns,
     return ok, d_k, no_sweep
 
 
+# narrow_space_options is longer than 80 lines on purpose: eq. (8) for every candidate and
+# shape in one vectorised pass (sides, A_d, the change back), the decision's hot path.
 def narrow_space_options(points: np.ndarray | PointView, position: np.ndarray, heading: float,
                          cand: Candidates, current: Footprint, admissible: np.ndarray,
                          catalogue: FootprintCatalogue, allowed: list[str],

@@ -14,6 +14,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import Any
 
+from planner.checks import is_int
+
 CLEARANCE_METRICS = ("euclidean", "ray")
 FOLLOW_SIDES = ("auto", "left", "right")
 
@@ -227,6 +229,8 @@ class PlannerParams:
 
     def validate(self) -> None:
         """Raise ``ValueError`` (one line) when a value breaks a paper constraint."""
+        # Longer than 80 lines on purpose: one flat list of independent checks, one per
+        # field or relation, read top to bottom beside the field table.
 
         def fail(message: str) -> None:
             raise ValueError(message)
@@ -241,7 +245,7 @@ class PlannerParams:
                      f"({type(value).__name__})")
         for name in _INT_FIELDS:
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+            if not is_int(value):
                 fail(f"{_LABELS.get(name, name)} must be an integer, got {_short(value)} "
                      f"({type(value).__name__})")
         if self.candidate_count < 1:

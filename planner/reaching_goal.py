@@ -128,6 +128,9 @@ def turns_in_first(current: Footprint, new: Footprint) -> bool:
     return current.bounding_radius_m <= new.bounding_radius_m
 
 
+# motion_admissible is longer than 80 lines on purpose: one vectorised pass over every
+# candidate (the turn in place, the reconfiguration sweep, the drive), the decision's hot
+# path, whose intermediate arrays would otherwise travel through a dozen helper arguments.
 def motion_admissible(points: np.ndarray | PointView, position: np.ndarray, heading: float,
                       end_positions: np.ndarray, end_headings: np.ndarray, turns: np.ndarray,
                       footprint: Footprint, params: PlannerParams,

@@ -58,6 +58,7 @@ from amoeba_bullet.scene.model import (
     _text,
     _vector,
 )
+from planner.checks import is_int
 
 COLORS = {
     "wall": (0.72, 0.68, 0.62),
@@ -443,7 +444,7 @@ def _check_params(seed, params: dict) -> BuildingParams:
             f"{', '.join(BuildingParams.__dataclass_fields__)}"
         )
     prm = BuildingParams(**params)
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+    if not is_int(seed) or seed < 0:
         raise UserInputError(f"seed: expected an integer >= 0 (got {seed!r})")
     return prm
 
@@ -957,7 +958,7 @@ def _check_value(key: str, value: Any) -> None:
     where = f"generator.{key}"
 
     def integer(v: Any) -> bool:
-        return isinstance(v, int) and not isinstance(v, bool)
+        return is_int(v)
 
     if isinstance(default, tuple):
         if all(integer(v) for v in default):
@@ -988,7 +989,7 @@ def expand_scene_generator(scene: Scene, spec: Any) -> None:
     if kind != "collapsed_building":
         raise _fail("generator.kind", "'collapsed_building'", kind)
     seed = params.pop("seed")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+    if not is_int(seed) or seed < 0:
         raise _fail("generator.seed", "an integer >= 0", seed)
     for key, value in params.items():
         _check_value(key, value)
