@@ -227,6 +227,7 @@ class Simulation:
     robot = property(lambda self: getattr(self.engine, "robot", None))
     world = property(lambda self: getattr(self.engine, "world", None))
     scanner = property(lambda self: getattr(self.engine, "scanner", None))
+    handle = property(lambda self: getattr(self.engine, "handle", None))
     points = property(lambda self: getattr(self.engine, "points", []))
     point_times = property(lambda self: getattr(self.engine, "point_times", []))
     sensor_origins = property(lambda self: getattr(self.engine, "sensor_origins", []))
