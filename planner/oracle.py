@@ -1,28 +1,66 @@
-"""The oracle: a global planner with the full map.
+"""The oracle: a global planner with the full map and the robot's own motion model.
 
-A* over an occupancy grid inflated once per configuration (by half the shape's width plus
-d_s: the corridor a shape needs when it drives along its axis), one layer per shape, with
-reconfiguration edges between the layers at every cell free in both. It ignores turning room
-(a long shape may not be able to turn where its layer is free), so its path length is a lower
-bound: the reference for every other planner's path-length ratio. It also answers "is this
-goal reachable at all, and in which shapes".
+It plans over (x, y, heading, shape) on a :class:`~planner.lattice.Lattice`: turn in place
+where the footprint swept by the turn is free, reconfigure in place where the catalogue's
+sweep envelope is free at that heading, drive straight forwards or backwards along the
+heading. Every footprint keeps the margin (d_s) to the occupied cells, so the plan is
+executable by :meth:`planner.planar_world.PlanarWorld.step` and its length is an upper bound
+of the shortest executable path (near it: see planner/README.md, "Oracle"). It also answers
+"is this goal reachable, and in which shapes".
 """
 
 from __future__ import annotations
 
-import heapq
 import math
 import numbers
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from planner.base import Planner
 from planner.footprint import as_catalogue
-from planner.geometry import body_heading
+from planner.geometry import body_heading, wrap_angle
+from planner.lattice import TURN_SAMPLE_M, Lattice, footprint_corners
 from planner.observation import Decision, Observation, PlannerState, Reason
 
-SQRT2 = math.sqrt(2.0)
+DEFAULT_HEADINGS = 32
+"""Heading bins of the lattice (largest turn between neighbours 14.0 deg)."""
+
+DEFAULT_TURN_COST_M_PER_RAD = 0.1
+"""Cost of turning in place, path metres per radian: among paths of nearly equal length the
+one with fewer and smaller turns wins."""
+
+DEFAULT_GOAL_TOLERANCE_M = 0.2
+"""A lattice point this near the goal ends the plan, m (``PlannerParams.goal_tolerance_m``)."""
+
+REPLAN_POSITION_M = 0.05
+"""The planner re-plans from the observed pose when it is farther than this from where the
+last decision should have left it, m (never in the planar world, which executes exactly)."""
+
+REPLAN_HEADING_RAD = math.radians(3.0)
+"""... or turned more than this from the heading it should have, rad."""
+
+MIN_MARGIN_FRACTION = 0.25
+"""The clearance kept to occupied cells is d_s - resolution / 2, but at least this fraction
+of d_s (a grid coarser than d_s)."""
+
+START_REACH = 2
+"""The start joins the lattice points up to this many lattice steps around it (a farther
+point is reached at a smaller angle to the current heading, needing a smaller turn)."""
+
+START_LINE_M = 1.0
+"""... and the lattice points nearest the line of its heading up to this far ahead and
+behind (joined by a small turn where the room is tight), m."""
+
+START_MARGIN_FRACTION = 0.25
+"""When no way out of the start keeps the margin, the start manoeuvre (turn, drive to the
+nearest lattice point, turn to a heading bin) keeps this fraction of it."""
+
+DEFAULT_LATTICE_M = 0.1
+"""Lattice spacing, m: the nearest whole number of grid cells (at least one)."""
+
+MAX_REPLANS = 20
+"""Re-plans after which the planner gives up (reports the goal unreachable from here)."""
 
 
 def inflate(grid: np.ndarray, radius_cells: float) -> np.ndarray:
@@ -42,47 +80,87 @@ def inflate(grid: np.ndarray, radius_cells: float) -> np.ndarray:
 
 @dataclass
 class OraclePath:
-    """A planned path: cell-centre points (M, 2) m, the configuration on each point, its
-    length in m (reconfigurations excluded) and the number of reconfigurations."""
+    """A planned path: the lattice states from the start pose to the goal.
+
+    Attributes:
+        points: reference point of each state, (M, 2) m (the first is the start).
+        headings: heading of each state, (M,) rad.
+        configurations: the shape of each state.
+        length_m: metres driven (turns and reconfigurations add none).
+        reconfigurations: number of shape changes.
+        cost: the search's cost (metres + turn cost + reconfiguration cost).
+    """
 
     points: np.ndarray
     configurations: list
     length_m: float
     reconfigurations: int
+    headings: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    cost: float = 0.0
 
 
 class Oracle:
-    """Grid A* with one layer per configuration.
+    """Lattice planner over (cell, heading, shape) on an occupancy grid.
 
     Args:
         grid: occupancy ``grid[ny, nx]`` (True = occupied).
-        origin_xy: lower-left corner of cell (0, 0), m. resolution_m: cell size, m.
-        catalogue: the footprints. safe_distance_m: d_s added to the inflation, m.
+        origin_xy: lower-left corner of cell (0, 0), m. resolution_m: cell size, m (also the
+            lattice's spacing).
+        catalogue: the footprints (and sweep envelopes).
+        safe_distance_m: d_s, the clearance every footprint, turn and sweep keeps to the
+            occupied cells, m (> 0: the planar world needs a strictly positive clearance).
         reconfiguration_cost_m: cost of one reconfiguration in path metres.
-        configurations: the layers (default every shape in the catalogue).
+        configurations: the shapes to plan with (default every shape in the catalogue).
+        headings: heading bins, 8, 16 or 32.
+        turn_cost_m_per_rad: cost of turning in place, m per rad.
+        goal_tolerance_m: the plan ends at the first lattice point this near the goal, m.
+        lattice_m: lattice spacing, m (rounded to whole grid cells, at least one).
     """
 
     def __init__(self, grid, origin_xy, resolution_m: float, catalogue,
                  safe_distance_m: float = 0.1, reconfiguration_cost_m: float = 1.0,
-                 configurations=None) -> None:
+                 configurations=None, headings: int = DEFAULT_HEADINGS,
+                 turn_cost_m_per_rad: float = DEFAULT_TURN_COST_M_PER_RAD,
+                 goal_tolerance_m: float = DEFAULT_GOAL_TOLERANCE_M,
+                 lattice_m: float = DEFAULT_LATTICE_M) -> None:
         occ = np.asarray(grid, dtype=bool)
         if occ.ndim != 2 or occ.size == 0:
             raise ValueError(f"grid must be a non-empty 2-D array, got shape {occ.shape}")
         if not resolution_m > 0:
             raise ValueError(f"resolution_m must be > 0, got {resolution_m!r}")
+        for label, value in (("safe_distance_m", safe_distance_m),
+                             ("reconfiguration_cost_m", reconfiguration_cost_m),
+                             ("turn_cost_m_per_rad", turn_cost_m_per_rad),
+                             ("goal_tolerance_m", goal_tolerance_m)):
+            if isinstance(value, bool) or not isinstance(value, numbers.Real) or \
+                    not math.isfinite(value) or value < 0:
+                raise ValueError(f"{label} must be a finite number >= 0, got {value!r}")
+        if not safe_distance_m > 0:
+            raise ValueError(f"safe_distance_m must be > 0, got {safe_distance_m!r}")
         self.catalogue = as_catalogue(catalogue)
         self.grid = occ
         self.origin = (float(origin_xy[0]), float(origin_xy[1]))
         self.resolution = float(resolution_m)
+        self.safe_distance = float(safe_distance_m)
         self.reconfiguration_cost = float(reconfiguration_cost_m)
+        self.turn_cost = float(turn_cost_m_per_rad)
+        self.goal_tolerance = float(goal_tolerance_m)
         self.names = list(configurations) if configurations is not None else list(self.catalogue)
         for n in self.names:
             if n not in self.catalogue:
                 raise ValueError(f"unknown configuration {n!r}; catalogue has "
                                  f"{', '.join(self.catalogue)}")
-        self.layers = np.stack([
-            inflate(occ, (0.5 * self.catalogue[n].width_m + safe_distance_m) / self.resolution)
-            for n in self.names])
+        # an occupied cell holds an obstacle somewhere in it: keeping d_s - r/2 to the cells'
+        # squares keeps at least that to the obstacles, d_s on average (README, "Oracle")
+        self.margin = max(self.safe_distance - 0.5 * self.resolution,
+                          MIN_MARGIN_FRACTION * self.safe_distance)
+        if isinstance(lattice_m, bool) or not isinstance(lattice_m, numbers.Real) or \
+                not lattice_m > 0:
+            raise ValueError(f"lattice_m must be a number > 0, got {lattice_m!r}")
+        stride = max(int(round(lattice_m / self.resolution)), 1)
+        self.lattice = Lattice(occ, self.origin, self.resolution, self.catalogue, self.names,
+                               self.margin, headings, stride)
+        self._searches: dict = {}
 
     @classmethod
     def from_world(cls, world, catalogue, resolution_m: float = 0.1, **kw) -> Oracle:
@@ -99,7 +177,7 @@ class Oracle:
         if not (0 <= i < nx and 0 <= j < ny):
             x1 = self.origin[0] + nx * self.resolution
             y1 = self.origin[1] + ny * self.resolution
-            raise ValueError(f"{what} {tuple(float(v) for v in xy)} is outside the grid "
+            raise ValueError(f"{what} {tuple(float(v) for v in xy[:2])} is outside the grid "
                              f"({self.origin[0]}, {self.origin[1]}, {x1}, {y1})")
         return j, i
 
@@ -108,75 +186,168 @@ class Oracle:
         return np.array([self.origin[0] + (i + 0.5) * self.resolution,
                          self.origin[1] + (j + 0.5) * self.resolution])
 
+    def _start_edges(self, pose, shapes, heading, margin) -> dict:
+        """{state index: (cost, body heading of the drive)} of the lattice states the start
+        pose joins: a turn towards one of the lattice points around it (the square of
+        2 ``START_REACH`` points a side; forwards or backwards, the smaller turn), the
+        straight drive there and a turn to the heading bin either side; each swept hull
+        keeps ``margin``. Without a start heading the turn at the start is free."""
+        lat = self.lattice
+        masks = lat.masks()
+        x, y = float(pose[0]), float(pose[1])
+        u = ((x - self.origin[0]) / self.resolution - 0.5 - lat.first) / lat.stride
+        v = ((y - self.origin[1]) / self.resolution - 0.5 - lat.first) / lat.stride
+        out: dict = {}
+        NY, NX = lat.shape
+        turn_margin = margin + 0.5 * TURN_SAMPLE_M
+        cands = {(J, I) for J in range(math.floor(v) - START_REACH + 1,
+                                       math.floor(v) + START_REACH + 1)
+                 for I in range(math.floor(u) - START_REACH + 1, math.floor(u) + START_REACH + 1)}
+        if heading is not None:  # and the points near the line of the current heading
+            along = np.arange(-START_LINE_M, START_LINE_M + 1e-9, 0.5 * lat.spacing)
+            cands |= {(round(v + a * math.sin(heading) / lat.spacing),
+                       round(u + a * math.cos(heading) / lat.spacing)) for a in along}
+        for J, I in sorted(cands):  # noqa: E741
+            if 0 <= J < NY and 0 <= I < NX:
+                px, py = (float(c) for c in lat.point(J, I))
+                dist = math.hypot(px - x, py - y)
+                for s in shapes:
+                    fp = self.catalogue[self.names[s]]
+                    if dist < 1e-9:
+                        betas = [heading] if heading is not None else list(lat.thetas)
+                    elif heading is None:
+                        phi = math.atan2(py - y, px - x)
+                        betas = [phi, wrap_angle(phi + math.pi)]
+                    else:
+                        betas = [body_heading(math.atan2(py - y, px - x), heading)[0]]
+                    for beta in betas:
+                        cost = dist
+                        if heading is not None and abs(wrap_angle(beta - heading)) > 1e-12:
+                            t0 = wrap_angle(beta - heading)
+                            if not lat.pose_free((x, y), lat.turn_corners(fp, heading, t0),
+                                                 turn_margin):
+                                continue
+                            cost += self.turn_cost * abs(t0)
+                        if dist >= 1e-9:
+                            c0 = footprint_corners(fp, beta)
+                            hull = np.vstack([c0, c0 + [px - x, py - y]])
+                            if not lat.pose_free((x, y), hull, margin):
+                                continue
+                        diff = wrap_angle(lat.thetas - beta)
+                        for h in {int(np.argmin(np.where(diff >= -1e-12, diff, np.inf))),
+                                  int(np.argmax(np.where(diff <= 1e-12, diff, -np.inf)))}:
+                            if not masks.free[s, h, J, I]:
+                                continue
+                            t1 = float(diff[h])
+                            if abs(t1) > 1e-12 and not lat.pose_free(
+                                    (px, py), lat.turn_corners(fp, beta, t1), turn_margin):
+                                continue
+                            idx = int(lat.state_index(s, h, J, I))
+                            total = cost + self.turn_cost * abs(t1)
+                            if idx not in out or total < out[idx][0]:
+                                out[idx] = (total, float(beta))
+        return out
+
+    def _search(self, start, start_configuration, configurations):
+        """The Dijkstra tables from a start (cached per start and shape set)."""
+        pose = np.asarray(start, dtype=float).reshape(-1)
+        if pose.size not in (2, 3) or not np.isfinite(pose).all():
+            raise ValueError(f"start must be (x, y) or (x, y, heading), got {start!r}")
+        heading = float(pose[2]) if pose.size == 3 else None
+        self.cell(pose, "start")
+        use = configurations or self.names
+        for n in list(use) + ([start_configuration] if start_configuration else []):
+            if n not in self.names:
+                raise ValueError(f"unknown configuration {n!r}; the oracle plans with "
+                                 f"{', '.join(self.names)}")
+        shapes = sorted(self.names.index(n) for n in use)
+        first = [self.names.index(start_configuration)] if start_configuration else shapes
+        first = [s for s in first if s in shapes]
+        key = (tuple(pose), tuple(shapes), tuple(first))
+        if key not in self._searches:
+            starts = self._start_edges(pose, first, heading, self.margin)
+            if not starts:  # no way out keeping the margin: a quarter of it at the start
+                starts = self._start_edges(pose, first, heading,
+                                           START_MARGIN_FRACTION * self.margin)
+            if not starts:
+                self._searches[key] = None
+            else:
+                dist, pred, node = self.lattice.shortest(
+                    shapes, {k: c for k, (c, _) in starts.items()}, self.turn_cost,
+                    self.reconfiguration_cost)
+                self._searches[key] = (dist, pred, node, starts, pose, heading)
+            if len(self._searches) > 16:
+                self._searches.pop(next(iter(self._searches)))
+        return self._searches[key]
+
+    def _goal_states(self, goal_xy, shapes) -> np.ndarray:
+        """Indices of the states at the lattice points within the goal tolerance (else at
+        the one nearest the goal)."""
+        self.cell(goal_xy, "goal")
+        lat = self.lattice
+        k = int(math.ceil(self.goal_tolerance / lat.spacing)) + 2
+        gx = ((goal_xy[0] - self.origin[0]) / self.resolution - 0.5 - lat.first) / lat.stride
+        gy = ((goal_xy[1] - self.origin[1]) / self.resolution - 0.5 - lat.first) / lat.stride
+        NY, NX = lat.shape
+        J, I = np.meshgrid(np.arange(max(round(gy) - k, 0), min(round(gy) + k + 1, NY)),  # noqa: E741
+                           np.arange(max(round(gx) - k, 0), min(round(gx) + k + 1, NX)),
+                           indexing="ij")
+        x, y = lat.point(J, I)
+        d = np.hypot(x - goal_xy[0], y - goal_xy[1])
+        near = d <= self.goal_tolerance * (1 - 1e-9)
+        if not near.any():
+            near = d == d.min()
+        s, h = np.meshgrid(shapes, np.arange(lat.H), indexing="ij")
+        return lat.state_index(s.reshape(-1, 1), h.reshape(-1, 1), J[near][None, :],
+                               I[near][None, :]).ravel()
+
     def plan(self, start_xy, goal_xy, start_configuration: str | None = None,
              configurations=None) -> OraclePath | None:
-        """Shortest path (A*) from start to goal; the start in ``start_configuration`` (default
-        any layer), using only ``configurations`` (default all layers). None if unreachable."""
-        sj, si = self.cell(start_xy, "start")
-        gj, gi = self.cell(goal_xy, "goal")
-        use = [self.names.index(n) for n in (configurations or self.names)]
-        free = ~self.layers
-        ny, nx = self.grid.shape
-        starts = [self.names.index(start_configuration)] if start_configuration else use
-        starts = [k for k in starts if k in use and free[k, sj, si]]
-        if not starts:
-            return None
-        r = self.resolution
+        """The cheapest executable path from the start to the goal, or None.
 
-        def h(j, i):
-            return r * math.hypot(j - gj, i - gi)
-
-        best: dict[tuple, float] = {}
-        parent: dict[tuple, tuple | None] = {}
-        heap = []
-        for k in starts:
-            node = (k, sj, si)
-            best[node] = 0.0
-            parent[node] = None
-            heapq.heappush(heap, (h(sj, si), 0.0, node))
-        moves = [(dj, di, r * (SQRT2 if dj and di else 1.0))
-                 for dj in (-1, 0, 1) for di in (-1, 0, 1) if dj or di]
-        goal_node = None
-        while heap:
-            _, g, node = heapq.heappop(heap)
-            if g > best.get(node, math.inf):
-                continue
-            k, j, i = node
-            if j == gj and i == gi:
-                goal_node = node
-                break
-            for dj, di, c in moves:
-                jj, ii = j + dj, i + di
-                if 0 <= jj < ny and 0 <= ii < nx and free[k, jj, ii]:
-                    if dj and di and not (free[k, j, ii] and free[k, jj, i]):
-                        continue
-                    nxt = (k, jj, ii)
-                    ng = g + c
-                    if ng < best.get(nxt, math.inf):
-                        best[nxt] = ng
-                        parent[nxt] = node
-                        heapq.heappush(heap, (ng + h(jj, ii), ng, nxt))
-            for kk in use:
-                if kk != k and free[kk, j, i]:
-                    nxt = (kk, j, i)
-                    ng = g + self.reconfiguration_cost
-                    if ng < best.get(nxt, math.inf):
-                        best[nxt] = ng
-                        parent[nxt] = node
-                        heapq.heappush(heap, (ng + h(j, i), ng, nxt))
-        if goal_node is None:
+        Args:
+            start_xy: (x, y) or the start pose (x, y, heading); without a heading the robot
+                may start in any heading.
+            goal_xy: (x, y); the path ends at the first lattice point within the goal
+                tolerance.
+            start_configuration: the start shape (default: any shape free at the start).
+            configurations: the shapes the path may use (default all).
+        """
+        self.cell(goal_xy, "goal")
+        found = self._search(start_xy, start_configuration, configurations)
+        if found is None:
             return None
-        nodes = []
-        node = goal_node
-        while node is not None:
-            nodes.append(node)
-            node = parent[node]
-        nodes.reverse()
-        pts = np.array([self.centre(j, i) for _, j, i in nodes])
-        cfgs = [self.names[k] for k, _, _ in nodes]
-        length = float(np.hypot(*np.diff(pts, axis=0).T).sum()) if len(pts) > 1 else 0.0
+        dist, pred, node, starts, pose, heading = found
+        lat = self.lattice
+        shapes = sorted(self.names.index(n) for n in (configurations or self.names))
+        idx = self._goal_states(goal_xy, shapes)
+        best = int(idx[np.argmin(dist[idx])])
+        if not np.isfinite(dist[best]):
+            return None
+        chain = []
+        cur = best
+        while cur != node and cur >= 0:
+            chain.append(cur)
+            cur = int(pred[cur])
+        chain.reverse()
+        ss, hh, jj, ii = lat.decode(np.array(chain))
+        x, y = lat.point(jj, ii)
+        beta = starts[chain[0]][1]
+        first_heading = beta if heading is None else heading
+        # start pose, the turn towards the first lattice point, the drive there, the lattice
+        lattice_pts = np.stack([x, y], axis=1)
+        pts = np.vstack([[pose[:2]], [pose[:2]], lattice_pts[:1], lattice_pts])
+        heads = np.concatenate([[first_heading, beta, beta], lat.thetas[hh]])
+        cfgs = [self.names[ss[0]]] * 3 + [self.names[k] for k in ss]
+        keep = np.ones(len(pts), dtype=bool)
+        for k in range(1, len(pts)):  # drop states repeating the previous one
+            keep[k] = not (np.allclose(pts[k], pts[k - 1]) and abs(wrap_angle(
+                heads[k] - heads[k - 1])) < 1e-12 and cfgs[k] == cfgs[k - 1])
+        pts, heads = pts[keep], heads[keep]
+        cfgs = [c for c, k in zip(cfgs, keep, strict=True) if k]
+        length = float(np.hypot(*np.diff(pts, axis=0).T).sum())
         recon = sum(1 for a, b in zip(cfgs[:-1], cfgs[1:], strict=True) if a != b)
-        return OraclePath(pts, cfgs, length, recon)
+        return OraclePath(pts, cfgs, length, recon, heads, float(dist[best]))
 
     def path_length(self, start_xy, goal_xy, start_configuration: str | None = None,
                     configurations=None) -> float:
@@ -184,13 +355,17 @@ class Oracle:
         path = self.plan(start_xy, goal_xy, start_configuration, configurations)
         return math.inf if path is None else path.length_m
 
-    def reachable(self, start_xy, goal_xy) -> dict[str, bool]:
-        """For each configuration alone (no reconfiguration): can it reach the goal?
-        The key ``"any"`` says whether the goal is reachable with reconfigurations."""
-        out = {}
-        for name in self.names:
-            out[name] = self.plan(start_xy, goal_xy, name, [name]) is not None
-        out["any"] = self.plan(start_xy, goal_xy) is not None
+    def reachable(self, start_xy, goal_xy, start_configuration: str | None = None
+                  ) -> dict[str, bool]:
+        """For each shape alone (a fixed robot starting in it): can it reach the goal? The
+        key ``"any"``: can the shape-shifting robot, starting in ``start_configuration``
+        (default the catalogue's travelling shape when the oracle plans with it, else any)?"""
+        out = {name: self.plan(start_xy, goal_xy, name, [name]) is not None
+               for name in self.names}
+        first = start_configuration
+        if first is None and self.catalogue.travelling in self.names:
+            first = self.catalogue.travelling
+        out["any"] = self.plan(start_xy, goal_xy, first) is not None
         return out
 
     def shapes_needed(self, start_xy, goal_xy, start_configuration: str | None = None) -> list:
@@ -199,69 +374,129 @@ class Oracle:
         return [] if path is None else list(dict.fromkeys(path.configurations))
 
 
+# ----------------------------------------------------------------------------------------
+@dataclass
+class _Move:
+    """One decision of the executed plan and the pose it should leave the robot in."""
+
+    target: tuple[float, float]
+    heading: float
+    configuration: str
+
+
+def plan_moves(path: OraclePath, max_drive_m: float = math.inf) -> list[_Move]:
+    """The decisions that execute a path: turns in place (consecutive turns one way merged,
+    each under half a revolution), reconfigurations in place, and straight drives (steps
+    along one heading in one direction merged, at most ``max_drive_m``); a turn followed by
+    a drive is one decision (the world turns first, then drives)."""
+    pts, heads, cfgs = path.points, path.headings, path.configurations
+    moves: list[_Move] = []
+    k, n = 0, len(pts)
+    while k + 1 < n:
+        if cfgs[k + 1] != cfgs[k]:
+            moves.append(_Move(tuple(pts[k]), float(heads[k]), cfgs[k + 1]))
+            k += 1
+            continue
+        # turns at this point (one direction, under pi in all)
+        heading, total = float(heads[k]), 0.0
+        while k + 1 < n and cfgs[k + 1] == cfgs[k] and np.allclose(pts[k + 1], pts[k]):
+            step = wrap_angle(float(heads[k + 1]) - float(heads[k]))
+            if (total and step * total < 0) or abs(total + step) >= math.pi - 1e-6:
+                break
+            total += step
+            heading = float(heads[k + 1])
+            k += 1
+        # drives along that heading (one direction)
+        start, sign, end = pts[k], 0.0, pts[k]
+        while k + 1 < n and cfgs[k + 1] == cfgs[k] and not np.allclose(pts[k + 1], pts[k]):
+            d = pts[k + 1] - pts[k]
+            s = math.copysign(1.0, d[0] * math.cos(heading) + d[1] * math.sin(heading))
+            if sign and (s != sign or math.dist(start, pts[k + 1]) > max_drive_m + 1e-9):
+                break
+            sign, end = s, pts[k + 1]
+            k += 1
+        moves.append(_Move((float(end[0]), float(end[1])), heading, cfgs[k]))
+    return moves
+
+
 class OraclePlanner(Planner):
-    """Follows the oracle path: each decision advances ``step_m`` along it, in the path's
-    configuration. It plans once at :meth:`reset` from the map it was given; it does not use
-    the scan and does not check turning room, so a long shape may collide when it turns."""
+    """Executes the oracle's plan: one decision per turn, reconfiguration or straight drive
+    (merged along the plan, at most ``step_m`` each). It plans at :meth:`reset` from the map
+    it was given and does not use the scan. When the observed pose is not where the last
+    decision should have left it (another engine's execution error, a failed change of
+    shape) it re-plans from there; with no plan it reports the goal unreachable
+    (``Decision.unreachable``)."""
 
     name = "oracle"
 
     def __init__(self, catalogue, params=None, seed: int = 0, grid=None, origin_xy=(0.0, 0.0),
-                 resolution_m: float = 0.1, world=None, step_m: float = 0.3,
-                 reconfiguration_cost_m: float = 1.0) -> None:
+                 resolution_m: float = 0.1, world=None, step_m: float = 1.5,
+                 reconfiguration_cost_m: float = 1.0, headings: int = DEFAULT_HEADINGS,
+                 turn_cost_m_per_rad: float = DEFAULT_TURN_COST_M_PER_RAD) -> None:
         super().__init__(catalogue, params, seed)
         if grid is None and world is None:
             raise ValueError("the oracle planner needs the map: pass grid=... (with origin_xy "
                              "and resolution_m) or world=...")
         if world is not None:
             grid, origin_xy, resolution_m = world.to_grid(resolution_m)
-        self.oracle = Oracle(grid, origin_xy, resolution_m, self.catalogue,
-                             self.params.safe_distance_m, reconfiguration_cost_m)
         if isinstance(step_m, bool) or not isinstance(step_m, numbers.Real) or \
                 not math.isfinite(step_m) or step_m <= 0:
             raise ValueError(f"step_m must be a finite number > 0, got {step_m!r}")
+        self.oracle = Oracle(grid, origin_xy, resolution_m, self.catalogue,
+                             self.params.safe_distance_m, reconfiguration_cost_m,
+                             headings=headings, turn_cost_m_per_rad=turn_cost_m_per_rad,
+                             goal_tolerance_m=self.params.goal_tolerance_m)
         self.step_m = float(step_m)
         self.path: OraclePath | None = None
 
     def reset(self, start_pose, goal_xy, configuration=None) -> None:
         super().reset(start_pose, goal_xy, configuration)
         self.home = configuration or self.catalogue.travelling
-        self.path = self.oracle.plan(start_pose[:2], goal_xy, self.home)
-        self._index = 0
+        self.replans = 0
+        self._replan(self.start_pose, self.home)
+
+    def _replan(self, pose, configuration) -> None:
+        self.path = self.oracle.plan(tuple(pose), self.goal, configuration)
+        self._moves = [] if self.path is None else plan_moves(self.path, self.step_m)
+        self._expected = (tuple(pose), configuration)
+
+    def _off_plan(self, obs: Observation) -> bool:
+        (ex, ey, eh), cfg = self._expected
+        return (obs.configuration != cfg or math.dist(obs.pose[:2], (ex, ey)) >
+                REPLAN_POSITION_M or abs(wrap_angle(obs.pose[2] - eh)) > REPLAN_HEADING_RAD)
 
     def decide(self, obs: Observation) -> Decision:
         q = obs.position
+        if self.path is not None and (self._off_plan(obs) or not self._moves) and \
+                math.dist(q, self.goal) > self.params.goal_tolerance_m:
+            self.replans += 1
+            if self.replans > MAX_REPLANS:
+                self.path = None
+            else:
+                self._replan(obs.pose, obs.configuration)
         if self.path is None or math.dist(q, self.goal) <= self.params.goal_tolerance_m:
-            reason = "unreachable" if self.path is None else Reason.GOAL_REACHED.value
+            reason = Reason.GOAL_REACHED.value
+            why = None
+            if self.path is None:
+                reason = Reason.UNREACHABLE.value
+                why = (f"oracle: no executable path in its lattice "
+                       f"({self.oracle.resolution:g} m, {self.oracle.lattice.H} headings)"
+                       if self.replans <= MAX_REPLANS else
+                       f"oracle: off its plan {MAX_REPLANS} times")
             dec = Decision((obs.pose[0], obs.pose[1]), obs.configuration, self.state,
                            obs.pose[2], reason, target_goal=tuple(self.goal),
-                           index=self.decision_count)
+                           index=self.decision_count, unreachable=why)
             self.decision_count += 1
             return dec
-        pts, cfgs = self.path.points, self.path.configurations
-        k = self._index
-        travelled = 0.0
-        last = q
-        while k + 1 < len(pts):
-            seg = math.dist(last, pts[k + 1])
-            if cfgs[k + 1] != obs.configuration and k + 1 > self._index:
-                k += 1
-                break
-            if travelled + seg > self.step_m and travelled > 0:
-                break
-            travelled += seg
-            last = pts[k + 1]
-            k += 1
-        self._index = k
-        target = self.goal if k + 1 >= len(pts) and math.dist(q, self.goal) < self.step_m \
-            else pts[k]
-        motion = math.atan2(target[1] - q[1], target[0] - q[0])
-        body, _, _ = body_heading(motion, obs.pose[2])
-        state = PlannerState.NARROW_SPACE if cfgs[k] != self.catalogue.travelling \
+        move = self._moves.pop(0)
+        self._expected = ((move.target[0], move.target[1], move.heading), move.configuration)
+        state = PlannerState.NARROW_SPACE if move.configuration != self.catalogue.travelling \
             else PlannerState.REACHING_GOAL
         if state != self.state:
             self._record(state, "oracle_path", q)
-        dec = Decision((float(target[0]), float(target[1])), cfgs[k], self.state, body,
+        dec = Decision(move.target, move.configuration, self.state, move.heading,
                        target_goal=tuple(self.goal), index=self.decision_count)
+        if move.configuration != obs.configuration:
+            dec.info["reconfigured_from"] = obs.configuration
         self.decision_count += 1
         return dec
