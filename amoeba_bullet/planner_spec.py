@@ -69,7 +69,7 @@ def build_planner(spec, catalogue, params, seed: int, configuration: str, grid_f
 
     Built-in names get the options their names imply: the start shape for "fixed" (and the
     shape of "bug2" and "apf"), the map ``grid_fn()`` (grid, origin, resolution) for
-    "oracle".
+    "oracle", the map's extent (bounds, not its cells) for "shape-shifting-map".
     """
     import planner as planner_pkg
 
@@ -80,6 +80,10 @@ def build_planner(spec, catalogue, params, seed: int, configuration: str, grid_f
         if spec == "oracle":
             grid, origin, res = grid_fn()
             kw.update(grid=grid, origin_xy=origin, resolution_m=res)
+        if spec == "shape-shifting-map":  # the map's extent only, never its cells
+            grid, origin, res = grid_fn()
+            ny, nx = grid.shape
+            kw["bounds"] = (origin[0], origin[1], origin[0] + nx * res, origin[1] + ny * res)
         try:
             return planner_pkg.make_planner(spec, catalogue, params, seed=seed, **kw), spec
         except ValueError as exc:

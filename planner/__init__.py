@@ -12,12 +12,14 @@ import inspect
 from planner.base import Planner
 from planner.baselines import APFPlanner, Bug2Planner
 from planner.footprint import Footprint, FootprintCatalogue
+from planner.map_planner import MapPlanner, MapPlannerParams
 from planner.observation import Decision, Observation, PlannerState, Transition
 from planner.oracle import Oracle, OraclePlanner
 from planner.params import PlannerParams
 from planner.shape_shifting import FixedShapePlanner, ShapeShiftingPlanner
 
-PLANNER_NAMES = ("shape-shifting", "shape-shifting-no-memory", "fixed", "bug2", "apf", "oracle")
+PLANNER_NAMES = ("shape-shifting", "shape-shifting-no-memory", "fixed", "bug2", "apf", "oracle",
+                 "shape-shifting-map")
 
 _FACTORIES = {
     "shape-shifting": (ShapeShiftingPlanner, {"use_memory": True}),
@@ -26,6 +28,7 @@ _FACTORIES = {
     "bug2": (Bug2Planner, {}),
     "apf": (APFPlanner, {}),
     "oracle": (OraclePlanner, {}),
+    "shape-shifting-map": (MapPlanner, {}),
 }
 """Name -> (class, the keyword arguments the name itself sets)."""
 
@@ -49,7 +52,8 @@ def make_planner(name: str, catalogue, params=None, seed: int = 0, **kw) -> Plan
         params: :class:`PlannerParams`, a dict (field names or paper symbols) or None.
         seed: seed of the planner's generator, an integer >= 0.
         **kw: ``configuration=`` for "fixed", "bug2" and "apf"; ``grid=``, ``origin_xy=``,
-            ``resolution_m=`` or ``world=`` for "oracle"; other planner options
+            ``resolution_m=`` or ``world=`` for "oracle"; ``bounds=``, ``map_params=`` for
+            "shape-shifting-map"; other planner options
             (:func:`planner_options` lists them). An option the planner does not take
             raises ``ValueError`` naming the ones it takes.
     """
@@ -64,7 +68,8 @@ def make_planner(name: str, catalogue, params=None, seed: int = 0, **kw) -> Plan
 
 __all__ = [
     "APFPlanner", "Bug2Planner", "Decision", "FixedShapePlanner", "Footprint",
-    "FootprintCatalogue", "Observation", "Oracle", "OraclePlanner", "PLANNER_NAMES", "Planner",
+    "FootprintCatalogue", "MapPlanner", "MapPlannerParams", "Observation", "Oracle",
+    "OraclePlanner", "PLANNER_NAMES", "Planner",
     "PlannerParams", "PlannerState", "ShapeShiftingPlanner", "Transition", "make_planner",
     "planner_options",
 ]

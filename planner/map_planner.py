@@ -1,0 +1,357 @@
+"""A mapping shape-shifting planner: the oracle's lattice on a map built from the scans.
+
+Each decision fuses the scan into an :class:`~planner.mapping.OccupancyGrid` (the pose is
+known), plans on its occupied cells with the oracle's lattice over (x, y, heading, shape)
+(unknown space counts as free) and executes the plan one turn, reconfiguration or straight
+drive at a time, each first checked with the paper's local rule against the current scan.
+It plans again only when a cell on the rest of the path turned occupied, the robot is not
+where the last decision should have left it, the local rule refuses the next move, or the
+plan is used up. See planner/README.md, "Mapping planner".
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import time
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from planner.base import Planner
+from planner.geometry import wrap_angle
+from planner.mapping import OccupancyGrid
+from planner.narrow_space import region_size
+from planner.observation import Decision, Observation, PlannerState, Reason
+from planner.oracle import REPLAN_HEADING_RAD, REPLAN_POSITION_M, Oracle, plan_moves
+from planner.reaching_goal import motion_admissible
+
+SAME_SHAPE_M = 1e-3
+"""Shapes whose footprints match an earlier one's to this (sizes and offset) are left out
+of the lattice: they add states but no route, m."""
+
+CELL_REACH = math.sqrt(0.5)
+"""An occupied cell's obstacle lies within this many cell sizes of its centre."""
+
+
+@dataclass(frozen=True)
+class MapPlannerParams:
+    """Parameters of :class:`MapPlanner` (planner/README.md, "Mapping planner").
+
+    Attributes:
+        resolution_m: occupancy grid cell size, m.
+        lattice_m: lattice spacing, m (whole grid cells).
+        headings: lattice heading bins (8, 16 or 32).
+        reconfiguration_cost_m: cost of one shape change, path metres.
+        turn_cost_m_per_rad: cost of turning in place, path metres per rad.
+        step_m: longest straight drive of one decision, m.
+        occupied_log_odds: log-odds added to a cell holding a hit.
+        free_log_odds: log-odds added to a cell a beam crosses (< 0).
+        log_odds_clamp: bound of every cell's log-odds.
+        occupied_threshold: a cell is occupied above this log-odds.
+        extra_margin_m: planned footprints keep d_s + resolution / 2 + this to the occupied
+            cells' centres' squares, so that every point in such a cell is farther than d_s
+            (the local rule then agrees with the map), m.
+        extent_margin_m: without given bounds the map covers the start and goal's box grown
+            by this, m.
+        access_test: plan a change into a non-travelling shape only where eq. (8)'s region
+            A_d ahead is free on the map.
+        max_local_failures: consecutive refusals of the local rule (each followed by a new
+            plan) after which the planner reports the goal unreachable from here.
+    """
+
+    resolution_m: float = 0.1
+    lattice_m: float = 0.1
+    headings: int = 16
+    reconfiguration_cost_m: float = 2.0
+    turn_cost_m_per_rad: float = 0.1
+    step_m: float = 1.5
+    occupied_log_odds: float = 0.85
+    free_log_odds: float = -0.4
+    log_odds_clamp: float = 4.0
+    occupied_threshold: float = 0.0
+    extra_margin_m: float = 0.005
+    extent_margin_m: float = 10.0
+    access_test: bool = True
+    max_local_failures: int = 6
+
+    def __post_init__(self) -> None:
+        positive = ("resolution_m", "lattice_m", "step_m", "occupied_log_odds",
+                    "log_odds_clamp", "extent_margin_m")
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name == "access_test":
+                if not isinstance(v, bool):
+                    raise ValueError(f"access_test must be True or False, got {v!r}")
+                continue
+            if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v):
+                raise ValueError(f"{f.name} must be a finite number, got {v!r}")
+            if f.name in positive and not v > 0:
+                raise ValueError(f"{f.name} must be > 0, got {v!r}")
+        for name in ("reconfiguration_cost_m", "turn_cost_m_per_rad", "extra_margin_m"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
+        if not self.free_log_odds < 0:
+            raise ValueError(f"free_log_odds must be < 0, got {self.free_log_odds!r}")
+        if self.headings not in (8, 16, 32):
+            raise ValueError(f"headings must be 8, 16 or 32, got {self.headings!r}")
+        if int(self.max_local_failures) != self.max_local_failures or \
+                self.max_local_failures < 1:
+            raise ValueError(f"max_local_failures must be an integer >= 1, got "
+                             f"{self.max_local_failures!r}")
+
+    @classmethod
+    def from_mapping(cls, value) -> MapPlannerParams:
+        """``value`` as parameters: None (defaults), an instance, or a dict of fields."""
+        if value is None:
+            return cls()
+        if isinstance(value, cls):
+            return value
+        if not isinstance(value, dict):
+            raise ValueError(f"map_params must be a MapPlannerParams or a dict, got "
+                             f"{type(value).__name__}")
+        names = {f.name for f in fields(cls)}
+        for k in value:
+            if k not in names:
+                raise ValueError(f"unknown map planner parameter {k!r}; valid: "
+                                 f"{', '.join(sorted(names))}")
+        return cls(**value)
+
+
+def _rect_distance(points: np.ndarray, centre, heading: float, fp, extend_back_m=0.0
+                   ) -> np.ndarray:
+    """Distance from points (K, 2) to the footprint at (centre, heading), lengthened back
+    by ``extend_back_m`` (forwards when negative), (K,) m (0 inside)."""
+    c, s = math.cos(heading), math.sin(heading)
+    dx, dy = points[:, 0] - centre[0], points[:, 1] - centre[1]
+    hx, hy = fp.half_extent_m
+    ox, oy = fp.offset_m
+    hx, ox = hx + 0.5 * abs(extend_back_m), ox - 0.5 * extend_back_m
+    xl = c * dx + s * dy - ox
+    yl = -s * dx + c * dy - oy
+    return np.hypot(np.maximum(np.abs(xl) - hx, 0.0), np.maximum(np.abs(yl) - hy, 0.0))
+
+
+class MapPlanner(Planner):
+    """Plans on the occupancy grid of its own scans; executes with the paper's local rule.
+
+    Args:
+        catalogue, params, seed: as every planner (``params`` gives d_s and the local rule's
+            tolerances).
+        bounds: (x0, y0, x1, y1) of the map, m (the scene's extent; default the start and
+            goal's box grown by ``extent_margin_m``). Never the obstacles.
+        map_params: a :class:`MapPlannerParams` or a dict of its fields.
+    """
+
+    name = "shape-shifting-map"
+
+    def __init__(self, catalogue, params=None, seed: int = 0, bounds=None,
+                 map_params=None) -> None:
+        super().__init__(catalogue, params, seed)
+        self.map_params = MapPlannerParams.from_mapping(map_params)
+        if bounds is not None:
+            b = np.asarray(bounds, dtype=float).reshape(-1)
+            if b.size != 4 or not np.isfinite(b).all() or not (b[2] > b[0] and b[3] > b[1]):
+                raise ValueError(f"bounds must be (x0, y0, x1, y1) with x1 > x0 and y1 > y0, "
+                                 f"got {bounds!r}")
+            bounds = tuple(float(v) for v in b)
+        self.bounds = bounds
+        self.grid: OccupancyGrid | None = None
+        self.oracle: Oracle | None = None
+        self.decision_times_s: list[float] = []
+        self.plan_times_s: list[float] = []
+
+    # -- setup ---------------------------------------------------------------------------
+    def _shapes(self, start_configuration: str) -> list[str]:
+        """The lattice's shapes: the catalogue's, less repeats of an earlier footprint."""
+        keep: list[str] = []
+        for n in self.catalogue:
+            fp = self.catalogue[n]
+            same = any(max(abs(fp.length_m - self.catalogue[k].length_m),
+                           abs(fp.width_m - self.catalogue[k].width_m),
+                           abs(fp.offset_m[0] - self.catalogue[k].offset_m[0]),
+                           abs(fp.offset_m[1] - self.catalogue[k].offset_m[1])) < SAME_SHAPE_M
+                       for k in keep)
+            if not same or n == start_configuration:
+                keep.append(n)
+        return keep
+
+    def reset(self, start_pose, goal_xy, configuration=None) -> None:
+        super().reset(start_pose, goal_xy, configuration)
+        mp = self.map_params
+        bounds = self.bounds
+        if bounds is None:
+            m = mp.extent_margin_m
+            sx, sy = self.start_pose[:2]
+            gx, gy = self.goal
+            bounds = (min(sx, gx) - m, min(sy, gy) - m, max(sx, gx) + m, max(sy, gy) + m)
+        for what, (x, y) in (("start", self.start_pose[:2]), ("goal", self.goal)):
+            if not (bounds[0] <= x < bounds[2] and bounds[1] <= y < bounds[3]):
+                raise ValueError(f"{what} ({x:g}, {y:g}) is outside the map bounds {bounds}")
+        self.grid = OccupancyGrid(bounds, mp.resolution_m, mp.occupied_log_odds,
+                                  mp.free_log_odds, mp.log_odds_clamp, mp.occupied_threshold)
+        self.names = self._shapes(configuration or self.catalogue.travelling)
+        self.path = None
+        self.oracle = None
+        self._moves = []
+        self._expected = None
+        self._failures = 0
+        self.replans = 0
+        self.decision_times_s = []
+        self.plan_times_s = []
+
+    # -- the map -------------------------------------------------------------------------
+    def occupancy(self) -> tuple[np.ndarray, tuple[float, float], float]:
+        """The map: (log-odds grid[ny, nx] float32, origin (x0, y0) m, resolution m); row
+        j, column i covers ``origin + ([i, i+1], [j, j+1]) * resolution``."""
+        if self.grid is None:
+            raise ValueError("call reset(start_pose, goal_xy) before occupancy()")
+        return self.grid.log_odds.copy(), self.grid.origin, self.grid.r
+
+    # -- planning ------------------------------------------------------------------------
+    def _apply_access_test(self, oracle: Oracle) -> None:
+        """Keep a lattice change into a non-travelling shape Y only where eq. (8)'s region
+        A_d ahead of the pose (l_Y + d_s long, b_Y wide, from the reference point) holds no
+        occupied cell of the map."""
+        lat = oracle.lattice
+        masks = lat.masks()
+        if getattr(masks, "access_tested", False):  # the lattice's masks are shared
+            return
+        for (a, b), m in list(masks.sweep.items()):
+            name = lat.names[b]
+            if name == self.catalogue.travelling:
+                continue
+            length, width = region_size(self.catalogue[name], self.params)  # eq. (8)
+            region = np.array([[0.0, -0.5 * width], [length, -0.5 * width],
+                               [length, 0.5 * width], [0.0, 0.5 * width]])
+            out = np.zeros_like(m)
+            for h in range(lat.H):
+                if m[h].any():
+                    c, s = math.cos(lat.thetas[h]), math.sin(lat.thetas[h])
+                    corners = region @ np.array([[c, s], [-s, c]])
+                    out[h] = lat.free_at(corners, m[h], margin=0.0)
+            masks.sweep[(a, b)] = out  # a new array: a twin (b, a) keeps its own
+        masks.access_tested = True
+
+    def _plan(self, obs: Observation) -> None:
+        mp = self.map_params
+        t0 = time.perf_counter()
+        safe = self.params.safe_distance_m + 0.5 * mp.resolution_m + mp.extra_margin_m
+        self.oracle = Oracle(self.grid.occupied, self.grid.origin, self.grid.r, self.catalogue,
+                             safe, mp.reconfiguration_cost_m, configurations=self.names,
+                             headings=mp.headings, turn_cost_m_per_rad=mp.turn_cost_m_per_rad,
+                             goal_tolerance_m=self.params.goal_tolerance_m,
+                             lattice_m=mp.lattice_m)
+        if mp.access_test:
+            self._apply_access_test(self.oracle)
+        cfg = obs.configuration if obs.configuration in self.names else None
+        self.path = self.oracle.plan(tuple(obs.pose), self.goal, cfg)
+        self._moves = [] if self.path is None else plan_moves(self.path, mp.step_m)
+        self._expected = (tuple(obs.pose), obs.configuration)
+        self.replans += 1
+        self.plan_times_s.append(time.perf_counter() - t0)
+
+    def _off_plan(self, obs: Observation) -> bool:
+        (ex, ey, eh), cfg = self._expected
+        return (obs.configuration != cfg or math.dist(obs.pose[:2], (ex, ey)) >
+                REPLAN_POSITION_M or abs(wrap_angle(obs.pose[2] - eh)) > REPLAN_HEADING_RAD)
+
+    def _blocked(self, cells: np.ndarray) -> bool:
+        """Whether newly occupied cells come within the plan's margin of the rest of the
+        plan: each move's drive (footprint lengthened back to its start), its turn (the
+        bounding circle) and its change of shape (the sweep envelope)."""
+        if len(cells) == 0 or not self._moves:
+            return False
+        pts = self.grid.centres(cells)
+        reach = self.oracle.margin + CELL_REACH * self.grid.r
+        (px, py, ph), cfg = self._expected
+        for mv in self._moves:
+            fp = self.catalogue[mv.configuration]
+            if mv.configuration != cfg:
+                env = self.catalogue.sweep(cfg, mv.configuration)
+                if (_rect_distance(pts, (px, py), ph, env) < reach).any():
+                    return True
+            if abs(wrap_angle(mv.heading - ph)) > 1e-9:
+                r = max(fp.bounding_radius_m, self.catalogue[cfg].bounding_radius_m)
+                if (np.hypot(pts[:, 0] - px, pts[:, 1] - py) < r + reach).any():
+                    return True
+            travel = math.dist(mv.target, (px, py))
+            along = (mv.target[0] - px) * math.cos(mv.heading) + \
+                (mv.target[1] - py) * math.sin(mv.heading)
+            back = travel if along >= 0 else -travel
+            if (_rect_distance(pts, mv.target, mv.heading, fp, back) < reach).any():
+                return True
+            px, py, ph, cfg = mv.target[0], mv.target[1], mv.heading, mv.configuration
+        return False
+
+    # -- deciding ------------------------------------------------------------------------
+    def _check(self, obs: Observation, move) -> tuple[float, bool]:
+        """The paper's local rule for the next move against the current scan: (D_k, ok)."""
+        pos = obs.position
+        fp = self.catalogue[move.configuration]
+        old = obs.configuration
+        reconf = self.catalogue[old] if move.configuration != old else None
+        sweep = self.catalogue.sweep(old, move.configuration) if reconf is not None else None
+        turn = wrap_angle(move.heading - obs.pose[2])
+        d_k, ok = motion_admissible(obs.obstacle_points, pos, obs.pose[2],
+                                    np.array([move.target]), np.array([move.heading]),
+                                    np.array([turn]), fp, self.params, reconf, sweep)
+        return float(d_k[0]), bool(ok[0])
+
+    def _stop(self, obs: Observation, why: str | None) -> Decision:
+        reason = Reason.UNREACHABLE.value if why else Reason.GOAL_REACHED.value
+        if why:
+            self._record(self.state, reason, obs.position)
+        dec = Decision((obs.pose[0], obs.pose[1]), obs.configuration, self.state, obs.pose[2],
+                       reason, target_goal=tuple(self.goal), index=self.decision_count,
+                       unreachable=why)
+        self.decision_count += 1
+        return dec
+
+    def decide(self, obs: Observation) -> Decision:
+        t0 = time.perf_counter()
+        try:
+            return self._decide(obs)
+        finally:
+            self.decision_times_s.append(time.perf_counter() - t0)
+
+    def _decide(self, obs: Observation) -> Decision:
+        new_occ, _ = self.grid.integrate(obs.position, obs.obstacle_points)
+        if math.dist(obs.position, self.goal) <= self.params.goal_tolerance_m:
+            return self._stop(obs, None)
+        if self.oracle is None or self._off_plan(obs) or not self._moves or \
+                self._blocked(new_occ):
+            self._plan(obs)
+        while True:
+            if self.path is None:
+                return self._stop(obs, "shape-shifting-map: the known map closes every "
+                                       f"route to the goal ({self.grid.r:g} m grid, "
+                                       f"{self.grid.scans} scans)")
+            if not self._moves:  # the plan ends here but the goal is not reached
+                return self._stop(obs, "shape-shifting-map: no lattice point within the "
+                                       "goal tolerance is reachable")
+            move = self._moves[0]
+            d_k, ok = self._check(obs, move)
+            if ok:
+                self._failures = 0
+                break
+            # the scan refuses what the map allowed: make the map agree, then plan again
+            self._failures += 1
+            if self._failures > self.map_params.max_local_failures:
+                return self._stop(obs, f"shape-shifting-map: the local rule refused "
+                                       f"{self._failures - 1} plans in a row")
+            self.grid.mark_occupied(obs.obstacle_points)
+            self._plan(obs)
+        self._moves.pop(0)
+        self._expected = ((move.target[0], move.target[1], move.heading), move.configuration)
+        state = PlannerState.NARROW_SPACE if move.configuration != self.catalogue.travelling \
+            else PlannerState.REACHING_GOAL
+        if state != self.state:
+            self._record(state, "map_path", obs.position)
+        dec = Decision(move.target, move.configuration, self.state, move.heading,
+                       clearance_m=d_k, target_goal=tuple(self.goal),
+                       index=self.decision_count)
+        if move.configuration != obs.configuration:
+            dec.info["reconfigured_from"] = obs.configuration
+        self.decision_count += 1
+        return dec

@@ -1,0 +1,140 @@
+"""An occupancy grid built from the robot's own scans (log-odds, known pose).
+
+Every beam of a scan runs from the sensor to its hit: the cells it crosses before the hit
+cell are evidence of free space, the hit cell of an obstacle. Each cell holds the log-odds
+of being occupied, starting at 0 (unknown, probability 1/2); a scan adds
+``occupied_log_odds`` to every cell holding a hit and ``free_log_odds`` (negative) once to
+every other cell its beams cross, and the sum is clamped to ``[-clamp, clamp]``. A cell is
+*occupied* when its log-odds is above ``occupied_threshold``: unknown and free cells both
+count as free for planning.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+BEAM_SAMPLE_FRACTION = 0.5
+"""Beams are sampled every this fraction of a cell (each crossed cell is sampled)."""
+
+HIT_STANDOFF_FRACTION = 0.5
+"""A beam's free samples stop this fraction of a cell short of its hit (the hit cell and
+the half cell before it are not called free by their own beam)."""
+
+
+class OccupancyGrid:
+    """Log-odds occupancy grid over a fixed rectangle of the plane.
+
+    Args:
+        bounds: (x0, y0, x1, y1) m; points outside are ignored.
+        resolution_m: cell size, m.
+        occupied_log_odds: added to a cell holding a hit (> 0).
+        free_log_odds: added to a cell a beam crosses before its hit (< 0).
+        clamp: the log-odds stay within [-clamp, clamp] (> 0).
+        occupied_threshold: a cell is occupied above this log-odds.
+
+    Row j, column i covers ``origin + ([i, i+1], [j, j+1]) * resolution_m``.
+    """
+
+    def __init__(self, bounds, resolution_m: float, occupied_log_odds: float = 0.85,
+                 free_log_odds: float = -0.4, clamp: float = 4.0,
+                 occupied_threshold: float = 0.0) -> None:
+        b = np.asarray(bounds, dtype=float).reshape(-1)
+        if b.size != 4 or not np.isfinite(b).all() or not (b[2] > b[0] and b[3] > b[1]):
+            raise ValueError(f"bounds must be (x0, y0, x1, y1) with x1 > x0 and y1 > y0, "
+                             f"got {bounds!r}")
+        if not resolution_m > 0:
+            raise ValueError(f"resolution_m must be > 0, got {resolution_m!r}")
+        if not occupied_log_odds > 0 or not free_log_odds < 0 or not clamp > 0:
+            raise ValueError(f"expected occupied_log_odds > 0, free_log_odds < 0, clamp > 0; "
+                             f"got {occupied_log_odds!r}, {free_log_odds!r}, {clamp!r}")
+        self.r = float(resolution_m)
+        self.origin = (float(b[0]), float(b[1]))
+        self.nx = max(int(math.ceil((b[2] - b[0]) / self.r - 1e-9)), 1)
+        self.ny = max(int(math.ceil((b[3] - b[1]) / self.r - 1e-9)), 1)
+        self.l_occ, self.l_free = float(occupied_log_odds), float(free_log_odds)
+        self.clamp, self.threshold = float(clamp), float(occupied_threshold)
+        self.log_odds = np.zeros((self.ny, self.nx), dtype=np.float32)
+        self.occupied = np.zeros((self.ny, self.nx), dtype=bool)
+        self._mark = np.zeros(self.ny * self.nx, dtype=bool)
+        self.scans = 0
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.ny, self.nx
+
+    def cells(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(row j, column i, inside) of points (N, 2)."""
+        i = np.floor((xy[:, 0] - self.origin[0]) / self.r).astype(np.int64)
+        j = np.floor((xy[:, 1] - self.origin[1]) / self.r).astype(np.int64)
+        return j, i, (i >= 0) & (i < self.nx) & (j >= 0) & (j < self.ny)
+
+    def probability(self) -> np.ndarray:
+        """P(occupied) of every cell, (ny, nx) float (0.5 where never seen)."""
+        return 1.0 / (1.0 + np.exp(-self.log_odds.astype(float)))
+
+    def known(self) -> np.ndarray:
+        """Cells some beam has updated, (ny, nx) bool."""
+        return self.log_odds != 0
+
+    def integrate(self, sensor_xy, points) -> tuple[np.ndarray, np.ndarray]:
+        """Fuse one scan: beams from ``sensor_xy`` to each hit ``points`` (N, 2), world m.
+
+        Returns the flat indices of the cells that became occupied and of those that became
+        free (for the planner's replanning test).
+        """
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        ox, oy = float(sensor_xy[0]), float(sensor_xy[1])
+        self.scans += 1
+        if len(pts) == 0:
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        d = np.hypot(pts[:, 0] - ox, pts[:, 1] - oy)
+        step = BEAM_SAMPLE_FRACTION * self.r
+        free_len = d - HIT_STANDOFF_FRACTION * self.r
+        n = int(math.ceil(max(float(free_len.max()), 0.0) / step)) + 1
+        t = np.arange(n) * step
+        with np.errstate(invalid="ignore", divide="ignore"):
+            ux = np.where(d > 0, (pts[:, 0] - ox) / d, 0.0)
+            uy = np.where(d > 0, (pts[:, 1] - oy) / d, 0.0)
+        along = t[None, :] < free_len[:, None]
+        xs = ox + ux[:, None] * t[None, :]
+        ys = oy + uy[:, None] * t[None, :]
+        samples = np.stack([xs[along], ys[along]], axis=1)
+        fj, fi, fin = self.cells(samples)
+        hj, hi, hin = self.cells(pts)
+        hit = hj[hin] * self.nx + hi[hin]
+        mark = self._mark
+        mark[fj[fin] * self.nx + fi[fin]] = True
+        mark[hit] = False  # a hit of this scan outweighs its own beams crossing the cell
+        free = np.flatnonzero(mark)
+        mark[free] = False
+        hit = np.unique(hit)
+        flat = self.log_odds.reshape(-1)
+        flat[free] = np.maximum(flat[free] + self.l_free, -self.clamp)
+        flat[hit] = np.minimum(flat[hit] + self.l_occ, self.clamp)
+        occ = self.occupied.reshape(-1)
+        touched = np.concatenate([free, hit])
+        now = flat[touched] > self.threshold
+        was = occ[touched]
+        occ[touched] = now
+        return touched[now & ~was], touched[~now & was]
+
+    def mark_occupied(self, points) -> np.ndarray:
+        """Set the cells holding ``points`` to occupied (log-odds at least just above the
+        threshold); returns the flat indices that changed."""
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        j, i, inside = self.cells(pts)
+        idx = np.unique(j[inside] * self.nx + i[inside])
+        occ = self.occupied.reshape(-1)
+        changed = idx[~occ[idx]]
+        flat = self.log_odds.reshape(-1)
+        flat[idx] = np.maximum(flat[idx], min(self.threshold + self.l_occ, self.clamp))
+        occ[idx] = True
+        return changed
+
+    def centres(self, flat: np.ndarray) -> np.ndarray:
+        """Centres of cells given by flat index, (K, 2) m."""
+        j, i = np.divmod(np.asarray(flat, dtype=np.int64), self.nx)
+        return np.stack([self.origin[0] + (i + 0.5) * self.r,
+                         self.origin[1] + (j + 0.5) * self.r], axis=1)
