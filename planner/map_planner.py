@@ -45,6 +45,9 @@ class MapPlannerParams:
         reconfiguration_cost_m: cost of one shape change, path metres.
         turn_cost_m_per_rad: cost of turning in place, path metres per rad.
         step_m: longest straight drive of one decision, m.
+        replan_horizon_m: a cell turned occupied since the last plan makes the planner plan
+            again when it blocks the plan within this path distance ahead (drives; turns
+            and changes of shape count 0), m; farther blocks wait until they come this near.
         occupied_log_odds: log-odds added to a cell holding a hit.
         free_log_odds: log-odds added to a cell a beam crosses (< 0).
         log_odds_clamp: bound of every cell's log-odds.
@@ -60,12 +63,13 @@ class MapPlannerParams:
             plan) after which the planner reports the goal unreachable from here.
     """
 
-    resolution_m: float = 0.1
+    resolution_m: float = 0.05
     lattice_m: float = 0.1
     headings: int = 16
     reconfiguration_cost_m: float = 2.0
     turn_cost_m_per_rad: float = 0.1
-    step_m: float = 1.5
+    step_m: float = 0.5
+    replan_horizon_m: float = 3.0
     occupied_log_odds: float = 0.85
     free_log_odds: float = -0.4
     log_odds_clamp: float = 4.0
@@ -76,7 +80,7 @@ class MapPlannerParams:
     max_local_failures: int = 6
 
     def __post_init__(self) -> None:
-        positive = ("resolution_m", "lattice_m", "step_m", "occupied_log_odds",
+        positive = ("resolution_m", "lattice_m", "step_m", "replan_horizon_m", "occupied_log_odds",
                     "log_odds_clamp", "extent_margin_m")
         for f in fields(self):
             v = getattr(self, f.name)
@@ -196,6 +200,7 @@ class MapPlanner(Planner):
         self._moves = []
         self._expected = None
         self._failures = 0
+        self._pending = np.zeros(0, np.int64)
         self.replans = 0
         self.decision_times_s = []
         self.plan_times_s = []
@@ -248,6 +253,7 @@ class MapPlanner(Planner):
         self.path = self.oracle.plan(tuple(obs.pose), self.goal, cfg)
         self._moves = [] if self.path is None else plan_moves(self.path, mp.step_m)
         self._expected = (tuple(obs.pose), obs.configuration)
+        self._pending = np.zeros(0, np.int64)  # the plan knows every cell so far
         self.replans += 1
         self.plan_times_s.append(time.perf_counter() - t0)
 
@@ -263,9 +269,12 @@ class MapPlanner(Planner):
         if len(cells) == 0 or not self._moves:
             return False
         pts = self.grid.centres(cells)
+        ahead = 0.0
         reach = self.oracle.margin + CELL_REACH * self.grid.r
         (px, py, ph), cfg = self._expected
         for mv in self._moves:
+            if ahead > self.map_params.replan_horizon_m:
+                break
             fp = self.catalogue[mv.configuration]
             if mv.configuration != cfg:
                 env = self.catalogue.sweep(cfg, mv.configuration)
@@ -276,6 +285,7 @@ class MapPlanner(Planner):
                 if (np.hypot(pts[:, 0] - px, pts[:, 1] - py) < r + reach).any():
                     return True
             travel = math.dist(mv.target, (px, py))
+            ahead += travel
             along = (mv.target[0] - px) * math.cos(mv.heading) + \
                 (mv.target[1] - py) * math.sin(mv.heading)
             back = travel if along >= 0 else -travel
@@ -317,10 +327,11 @@ class MapPlanner(Planner):
 
     def _decide(self, obs: Observation) -> Decision:
         new_occ, _ = self.grid.integrate(obs.position, obs.obstacle_points)
+        self._pending = np.union1d(self._pending, new_occ) if len(new_occ) else self._pending
         if math.dist(obs.position, self.goal) <= self.params.goal_tolerance_m:
             return self._stop(obs, None)
         if self.oracle is None or self._off_plan(obs) or not self._moves or \
-                self._blocked(new_occ):
+                self._blocked(self._pending[self.grid.occupied.reshape(-1)[self._pending]]):
             self._plan(obs)
         while True:
             if self.path is None:

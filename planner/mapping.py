@@ -15,8 +15,8 @@ import math
 
 import numpy as np
 
-BEAM_SAMPLE_FRACTION = 0.5
-"""Beams are sampled every this fraction of a cell (each crossed cell is sampled)."""
+BEAM_SAMPLE_FRACTION = 1.0
+"""Beams are sampled every this many cells (a cell a beam only clips may be missed)."""
 
 HIT_STANDOFF_FRACTION = 0.5
 """A beam's free samples stop this fraction of a cell short of its hit (the hit cell and
@@ -57,7 +57,7 @@ class OccupancyGrid:
         self.clamp, self.threshold = float(clamp), float(occupied_threshold)
         self.log_odds = np.zeros((self.ny, self.nx), dtype=np.float32)
         self.occupied = np.zeros((self.ny, self.nx), dtype=bool)
-        self._mark = np.zeros(self.ny * self.nx, dtype=bool)
+        self._mark = np.zeros(self.ny * self.nx + 1, dtype=bool)
         self.scans = 0
 
     @property
@@ -89,24 +89,26 @@ class OccupancyGrid:
         self.scans += 1
         if len(pts) == 0:
             return np.zeros(0, np.int64), np.zeros(0, np.int64)
-        d = np.hypot(pts[:, 0] - ox, pts[:, 1] - oy)
-        step = BEAM_SAMPLE_FRACTION * self.r
-        free_len = d - HIT_STANDOFF_FRACTION * self.r
-        n = int(math.ceil(max(float(free_len.max()), 0.0) / step)) + 1
-        t = np.arange(n) * step
+        d = np.hypot(pts[:, 0] - ox, pts[:, 1] - oy) / self.r  # in cells
+        free_len = d - HIT_STANDOFF_FRACTION
+        n = int(math.ceil(max(float(free_len.max()), 0.0) / BEAM_SAMPLE_FRACTION)) + 1
+        k = np.arange(n, dtype=np.float32) * np.float32(BEAM_SAMPLE_FRACTION)
         with np.errstate(invalid="ignore", divide="ignore"):
-            ux = np.where(d > 0, (pts[:, 0] - ox) / d, 0.0)
-            uy = np.where(d > 0, (pts[:, 1] - oy) / d, 0.0)
-        along = t[None, :] < free_len[:, None]
-        xs = ox + ux[:, None] * t[None, :]
-        ys = oy + uy[:, None] * t[None, :]
-        samples = np.stack([xs[along], ys[along]], axis=1)
-        fj, fi, fin = self.cells(samples)
+            ux = np.where(d > 0, (pts[:, 0] - ox) / (d * self.r), 0.0).astype(np.float32)
+            uy = np.where(d > 0, (pts[:, 1] - oy) / (d * self.r), 0.0).astype(np.float32)
+        cx = np.float32((ox - self.origin[0]) / self.r) + ux[:, None] * k[None, :]
+        cy = np.float32((oy - self.origin[1]) / self.r) + uy[:, None] * k[None, :]
+        ok = (k[None, :] < free_len[:, None]) & (cx >= 0) & (cx < self.nx) & (cy >= 0) & \
+            (cy < self.ny)
+        size = self.nx * self.ny
+        # samples off the beam or the grid land on the spare last cell of the marks
+        samples = np.where(ok, cy.astype(np.int64) * self.nx + cx.astype(np.int64), size)
         hj, hi, hin = self.cells(pts)
         hit = hj[hin] * self.nx + hi[hin]
         mark = self._mark
-        mark[fj[fin] * self.nx + fi[fin]] = True
+        mark[samples.ravel()] = True
         mark[hit] = False  # a hit of this scan outweighs its own beams crossing the cell
+        mark[size] = False
         free = np.flatnonzero(mark)
         mark[free] = False
         hit = np.unique(hit)
