@@ -54,11 +54,20 @@ def draw_scene(ax, scene) -> None:
 
 
 def path_figure(scene, result: dict, trajectory: list[dict], out: Path,
-                memory_targets: list | None = None, title: str | None = None) -> Path:
+                memory_targets: list | None = None, title: str | None = None,
+                occupancy=None) -> Path:
     """Top-down figure: obstacles, the path coloured by state, reconfiguration, deadlock and
-    memory-target points, start and goal, legend."""
+    memory-target points, start and goal, legend; under them the planner's map
+    ``occupancy`` = (log-odds grid, origin, resolution) when given (white free, grey
+    unknown, black occupied)."""
     fig = _figure((9, 9 * scene.size[1] / max(scene.size[0], 1e-6) + 0.8))
     ax = fig.add_subplot()
+    if occupancy is not None:
+        log_odds, (x0, y0), res = occupancy
+        ny, nx = np.shape(log_odds)
+        prob = 1.0 / (1.0 + np.exp(-np.asarray(log_odds, dtype=float)))
+        ax.imshow(prob, origin="lower", cmap="gray_r", vmin=0.0, vmax=1.0, zorder=0,
+                  extent=(x0, x0 + nx * res, y0, y0 + ny * res), interpolation="nearest")
     draw_scene(ax, scene)
     xy = np.array([[r["x"], r["y"]] for r in trajectory])
     states = [r["state"] for r in trajectory]

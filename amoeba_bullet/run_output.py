@@ -1,4 +1,5 @@
-"""Writing a run's files: result.json, trajectory.csv, path.png, distance.png, scans.npz."""
+"""Writing a run's files: result.json, trajectory.csv, path.png, distance.png, scans.npz,
+and a mapping planner's map (map.npz, map.pgm, map.yaml)."""
 
 from __future__ import annotations
 
@@ -70,7 +71,8 @@ def atomic_write_text(path: Path, text: str) -> None:
 
 
 #: Files a run may write besides result.json and trajectory.csv (run.gif: ``run --gif``).
-OPTIONAL_RUN_FILES = ("scans.npz", "path.png", "distance.png", "run.gif")
+OPTIONAL_RUN_FILES = ("scans.npz", "path.png", "distance.png", "run.gif", "map.npz", "map.pgm",
+                      "map.yaml")
 
 
 def write_run(sim, out: str | os.PathLike, figures: bool = True) -> dict:
@@ -98,11 +100,17 @@ def write_run(sim, out: str | os.PathLike, figures: bool = True) -> dict:
             origins=np.array(sim.sensor_origins),
         )
         files["scans"] = "scans.npz"
+    occupancy = None
+    if callable(getattr(sim.planner, "occupancy", None)):  # a planner with a map
+        from amoeba_bullet.ros_map import write_map
+
+        occupancy = sim.planner.occupancy()
+        files.update(write_map(out, *occupancy))
     if figures:
         memory = getattr(sim.planner, "memory", None)
         targets = [row["P_mi"] for row in memory.as_rows()] if memory is not None else None
         path_figure(sim.scene, result, sim.trajectory, out / "path.png",
-                    memory_targets=targets or None)
+                    memory_targets=targets or None, occupancy=occupancy)
         dists = [r.distance_to_goal_m for r in sim.decisions]
         distance_figure(dists, out / "distance.png",
                         title=f"{result['planner']}: distance to the goal")

@@ -20,6 +20,7 @@ import numpy as np
 
 from planner.base import Planner
 from planner.geometry import wrap_angle
+from planner.lattice import RowPrefix
 from planner.mapping import OccupancyGrid
 from planner.narrow_space import region_size
 from planner.observation import Decision, Observation, PlannerState, Reason
@@ -222,6 +223,9 @@ class MapPlanner(Planner):
         masks = lat.masks()
         if getattr(masks, "access_tested", False):  # the lattice's masks are shared
             return
+        reach = max(region_size(self.catalogue[n], self.params)[0] for n in lat.names)
+        # its own padding: A_d reaches farther than the footprints the lattice pads for
+        prefix = RowPrefix(lat.grid, int(math.ceil(reach / lat.r)) + 4)
         for (a, b), m in list(masks.sweep.items()):
             name = lat.names[b]
             if name == self.catalogue.travelling:
@@ -229,12 +233,15 @@ class MapPlanner(Planner):
             length, width = region_size(self.catalogue[name], self.params)  # eq. (8)
             region = np.array([[0.0, -0.5 * width], [length, -0.5 * width],
                                [length, 0.5 * width], [0.0, 0.5 * width]])
-            out = np.zeros_like(m)
+            out = m.copy()
             for h in range(lat.H):
-                if m[h].any():
-                    c, s = math.cos(lat.thetas[h]), math.sin(lat.thetas[h])
-                    corners = region @ np.array([[c, s], [-s, c]])
-                    out[h] = lat.free_at(corners, m[h], margin=0.0)
+                if not out[h].any():
+                    continue
+                c, s = math.cos(lat.thetas[h]), math.sin(lat.thetas[h])
+                J, I = np.nonzero(out[h])  # noqa: E741
+                jf, i_f = lat.fine(J, I)
+                runs = lat.runs(region @ np.array([[c, s], [-s, c]]), 0.0)
+                out[h, J, I] = ~prefix.blocked_at(runs, jf, i_f)
             masks.sweep[(a, b)] = out  # a new array: a twin (b, a) keeps its own
         masks.access_tested = True
 
