@@ -28,7 +28,8 @@ EPILOG += PARAM_NOTE
 
 #: The planners, for --help (``planner.PLANNER_NAMES``; not imported here, to keep the CLI
 #: quick to start; a test checks the two agree).
-PLANNER_HELP = "shape-shifting, shape-shifting-no-memory, fixed, bug2, apf, oracle"
+PLANNER_HELP = ("shape-shifting, shape-shifting-no-memory, fixed, bug2, apf, oracle, "
+                "shape-shifting-map")
 
 
 def add_run_arguments(ap: argparse.ArgumentParser,
