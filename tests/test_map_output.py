@@ -91,3 +91,16 @@ def test_run_folder_keeps_the_planners_map(tmp_path):
         sim.run()
         write_run(sim, tmp_path, figures=False)
     assert not (tmp_path / "map.pgm").exists()
+
+
+@pytest.mark.slow
+def test_the_mapping_planner_runs_in_physics():
+    from amoeba_bullet.simulation import Simulation
+
+    with Simulation("narrow-passage", planner="shape-shifting-map", engine="bullet",
+                    max_decisions=4) as sim:
+        result = sim.run()
+        grid, origin, res = sim.planner.occupancy()
+    assert result["decisions"] >= 1 and result["path_length_m"] > 0.3
+    assert result["contacts_with_scene"] == 0
+    assert np.isfinite(grid).all() and (grid > 0).any() and (grid < 0).any()  # seen: both
