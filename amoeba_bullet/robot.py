@@ -24,6 +24,7 @@ from amoeba_bullet.errors import UserInputError
 from amoeba_bullet.kinematics import FootprintRect, footprint_from_poses
 from amoeba_bullet.robot_model import ARM_JOINTS, DEFAULT_GEOMETRY, URDF_PATH, RobotGeometry
 from amoeba_bullet.world import World
+from planner.checks import is_number
 
 
 def clamp(x: float, lo: float, hi: float) -> float:
@@ -124,13 +125,7 @@ class Robot:
         reconfig: ReconfigurationParams | None = None,
         catalogue: ConfigurationCatalogue | None = None,
     ) -> None:
-        def finite(v) -> bool:
-            return (
-                isinstance(v, (int, float, np.integer, np.floating))
-                and not isinstance(v, bool)
-                and math.isfinite(v)
-            )
-
+        finite = is_number
         if not (
             isinstance(start_xy, (tuple, list, np.ndarray))
             and len(start_xy) == 2

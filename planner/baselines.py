@@ -7,12 +7,11 @@ to the scan points, and never decide a position closer than d_s.
 from __future__ import annotations
 
 import math
-import numbers
 
 import numpy as np
 
 from planner.base import Planner
-from planner.checks import is_int
+from planner.checks import is_int, is_number
 from planner.geometry import body_heading, rectangle_signed_distance, wrap_angle
 from planner.observation import Decision, Observation, PlannerState, Reason
 from planner.reaching_goal import motion_admissible
@@ -56,8 +55,7 @@ APF_PROGRESS_M = 0.1
 
 def _positive(name: str, value, upper: float = math.inf) -> None:
     """Raise unless ``value`` is a finite number in (0, ``upper``]."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or \
-            not math.isfinite(value) or not 0 < value <= upper:
+    if not is_number(value) or not 0 < value <= upper:
         bound = "" if upper == math.inf else f" and <= {upper:g}"
         raise ValueError(f"{name} must be a finite number > 0{bound}, got {value!r}")
 
@@ -233,8 +231,7 @@ class APFPlanner(_SingleShape):
                 or progress_window < 1:
             raise ValueError(f"progress_window must be an integer >= 1, got {progress_window!r}")
         self.progress_window = int(progress_window)
-        if isinstance(repulsion, bool) or not (isinstance(repulsion, numbers.Real)
-                                                and math.isfinite(repulsion) and repulsion >= 0):
+        if not is_number(repulsion) or repulsion < 0:
             raise ValueError(f"repulsion must be a finite number >= 0, got {repulsion!r}")
         self.influence_m = float(influence_m)
         self.repulsion = float(repulsion)

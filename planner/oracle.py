@@ -12,12 +12,12 @@ of the shortest executable path (near it: see planner/README.md, "Oracle"). It a
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from planner.base import Planner
+from planner.checks import is_number
 from planner.footprint import as_catalogue
 from planner.geometry import body_heading, wrap_angle
 from planner.lattice import TURN_SAMPLE_M, Lattice, footprint_corners
@@ -117,8 +117,7 @@ class Oracle:
                              ("reconfiguration_cost_m", reconfiguration_cost_m),
                              ("turn_cost_m_per_rad", turn_cost_m_per_rad),
                              ("goal_tolerance_m", goal_tolerance_m)):
-            if isinstance(value, bool) or not isinstance(value, numbers.Real) or \
-                    not math.isfinite(value) or value < 0:
+            if not is_number(value) or value < 0:
                 raise ValueError(f"{label} must be a finite number >= 0, got {value!r}")
         if not safe_distance_m > 0:
             raise ValueError(f"safe_distance_m must be > 0, got {safe_distance_m!r}")
@@ -139,8 +138,7 @@ class Oracle:
         # squares keeps at least that to the obstacles, d_s on average (README, "Oracle")
         self.margin = max(self.safe_distance - 0.5 * self.resolution,
                           MIN_MARGIN_FRACTION * self.safe_distance)
-        if isinstance(lattice_m, bool) or not isinstance(lattice_m, numbers.Real) or \
-                not lattice_m > 0:
+        if not is_number(lattice_m) or not lattice_m > 0:
             raise ValueError(f"lattice_m must be a number > 0, got {lattice_m!r}")
         stride = max(int(round(lattice_m / self.resolution)), 1)
         self.lattice = Lattice(occ, self.origin, self.resolution, self.catalogue, self.names,
@@ -424,8 +422,7 @@ class OraclePlanner(Planner):
                              "and resolution_m) or world=...")
         if world is not None:
             grid, origin_xy, resolution_m = world.to_grid(resolution_m)
-        if isinstance(step_m, bool) or not isinstance(step_m, numbers.Real) or \
-                not math.isfinite(step_m) or step_m <= 0:
+        if not is_number(step_m) or step_m <= 0:
             raise ValueError(f"step_m must be a finite number > 0, got {step_m!r}")
         self.oracle = Oracle(grid, origin_xy, resolution_m, self.catalogue,
                              self.params.safe_distance_m, reconfiguration_cost_m,

@@ -41,6 +41,7 @@ import yaml
 
 import amoeba_bullet.scene.geometry as geo
 from amoeba_bullet.errors import UserInputError
+from planner.checks import is_number
 
 #: The robot body's height band above the floor, metres: (lowest, highest) point that
 #: blocks it. A slab whose underside is above the upper bound is not an obstacle.
@@ -81,7 +82,7 @@ def _mapping(value: Any, where: str, allowed: tuple[str, ...], required: tuple[s
 
 
 def _number(value: Any, where: str, positive: bool = False, nonneg: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+    if not is_number(value):
         raise _fail(where, "a finite number", value)
     if abs(value) > MAX_SCENE_NUMBER:
         raise _fail(where, f"a number between -{MAX_SCENE_NUMBER:g} and {MAX_SCENE_NUMBER:g}",
