@@ -24,6 +24,8 @@ PLANAR_PLANNERS = ("shape-shifting", "shape-shifting-no-memory", "fixed", "bug2"
                    "oracle")
 BULLET_PLANNERS = ("shape-shifting", "fixed")
 PRESETS = ("narrow-passage", "building-s7", "building-small")
+FIXED_SHAPE_PLANNERS = ("fixed", "bug2", "apf")
+"""Planners that keep their start shape: measured against the oracle in that shape."""
 
 
 @dataclass(frozen=True)
@@ -78,8 +80,7 @@ def planner_rows(results: list[dict]) -> list[dict]:
         runs = [r for r in results if r["planner"] == name]
         reachable = [r for r in runs if _reachable_for(r)]
         reached = [r for r in reachable if r["status"] == "reached"]
-        ratios = [r["path_length_m"] / r["oracle_length_m"] for r in reached
-                  if r.get("oracle_length_m")]
+        ratios = [r["path_length_m"] / _oracle_for(r) for r in reached if _oracle_for(r)]
         statuses: dict[str, int] = {}
         for r in runs:
             statuses[r["status"]] = statuses.get(r["status"], 0) + 1
@@ -105,12 +106,19 @@ def planner_rows(results: list[dict]) -> list[dict]:
 
 def _reachable_for(result: dict) -> bool:
     """Whether the oracle says this run's robot can reach the goal: in its one shape for a
-    fixed-shape planner (``oracle_reachable_shapes`` when the result has it), with every
-    shape for the others."""
-    shapes = result.get("oracle_reachable_shapes")
-    if result["planner"] in ("fixed", "bug2", "apf") and shapes is not None:
-        return (result.get("params", {}).get("travelling_configuration") or "T") in shapes
+    fixed-shape planner (``oracle_length_in_start_shape_m``), with every shape for the
+    others."""
+    if result["planner"] in FIXED_SHAPE_PLANNERS and "oracle_length_in_start_shape_m" in result:
+        return result["oracle_length_in_start_shape_m"] is not None
     return result.get("oracle_length_m") is not None
+
+
+def _oracle_for(result: dict) -> float | None:
+    """The oracle length a run is measured against: in its one shape for a fixed-shape
+    planner, with every shape for the others."""
+    if result["planner"] in FIXED_SHAPE_PLANNERS and "oracle_length_in_start_shape_m" in result:
+        return result["oracle_length_in_start_shape_m"]
+    return result.get("oracle_length_m")
 
 
 def _f(v, fmt: str = "{:.2f}") -> str:
@@ -192,13 +200,16 @@ def run_study(out_dir, plan: StudyPlan | None = None, engines=("planar", "bullet
     parts = [
         "# Navigation study",
         "",
-        f"Regenerate with `amoeba-bullet study --out {out_dir}`. Planar engine: "
+        f"Regenerate with `amoeba-bullet study --out {out_dir} --buildings {plan.buildings} "
+        f"--bullet-buildings {plan.bullet_buildings}`. Planar engine: "
         f"{plan.buildings} generated buildings (generator defaults, seeds {FIRST_SEED}-"
         f"{FIRST_SEED + plan.buildings - 1}) and the presets {', '.join(plan.presets)}; "
         f"bullet engine: the first {plan.bullet_buildings} buildings. Budgets: "
         f"{plan.max_decisions} decisions, {plan.max_time_s:g} s. Success counts the runs "
-        "whose goal the oracle reaches (for a fixed-shape planner: in its shape); "
-        "path/oracle is over the reached runs.",
+        "whose goal the oracle reaches (for a fixed-shape planner, fixed, bug2 and apf: in "
+        "its shape, and its path is measured against that oracle); path/oracle is over the "
+        "reached runs. The run folders (`runs-planar/`, `runs-bullet/`) are not kept in "
+        "the repository.",
         "",
     ]
     for engine, rows in rows_by_engine.items():
