@@ -272,8 +272,9 @@ class Episode:
             rec.distance_to_goal_m = math.dist(pose[:2], self.goal)
             self._record_row()
             return rec
-        if math.dist(dec.target_xy, pose[:2]) > 1e-6 and math.isfinite(dec.clearance_m):
-            self.min_clearance_m = min(self.min_clearance_m, float(dec.clearance_m))
+        if math.dist(dec.target_xy, pose[:2]) > 1e-6:
+            if math.isfinite(dec.clearance_m):
+                self.min_clearance_m = min(self.min_clearance_m, float(dec.clearance_m))
             true = engine.true_clearance(dec)
             if true is not None:
                 self.min_true_clearance_m = min(self.min_true_clearance_m, true)

@@ -71,7 +71,8 @@ def test_own_planner_reaches_the_goal(room, engine, how):
         result = sim.run()
     assert result["status"] == "reached", result
     assert result["planner"] == "straight"
-    assert 2.9 <= result["path_length_m"] <= 3.6
+    # 3 m less the arrival tolerance (0.3 m + 0.05 m), more for the tracks' wiggle
+    assert 2.6 <= result["path_length_m"] <= 3.6
     assert result["decisions"] >= 6  # half a metre a decision over 3 m
 
 

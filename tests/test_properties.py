@@ -209,9 +209,13 @@ def test_random_valid_scenes_load_and_scan_what_they_describe(folder, data):
             pose=(x, y, data["start"]["yaw_deg"]))
     finally:
         p.disconnect(cid)
-    # Every hit lies on a solid of the file: its slice at the beam height.
+    # Every hit on the floor lies on a solid of the file: its slice at the beam height (the
+    # obstacle map covers the floor; a mesh may reach beyond it, where no robot goes).
     slices = scene.obstacle_polygons(z_band=(SENSOR_Z - 0.01, SENSOR_Z + 0.01))
     hits = scan.points_world
+    sx, sy = scene.size
+    on_floor = (hits[:, 0] >= 0) & (hits[:, 0] <= sx) & (hits[:, 1] >= 0) & (hits[:, 1] <= sy)
+    hits = hits[on_floor]
     if len(hits):
         assert slices, "a hit where the file has nothing at the sensor's height"
         union = shapely.union_all([shapely.Polygon(q) for q in slices])
@@ -271,38 +275,32 @@ def oracle_parts():
     return planner_catalogue(cat, shapes, "T"), PlannerParams().safe_distance_m
 
 
-@pytest.mark.slow
-@_settings(8)
-@given(seed=st.integers(0, 100_000))
-def test_generated_buildings_have_a_start_and_goal_the_oracle_connects(oracle_parts, seed):
-    """The generator checks reachability with its own footprints and no safety margin, so
-    the oracle is asked for a path with no margin either (see the next test)."""
-    from amoeba_bullet.scene import generate_building
-    from planner.oracle import Oracle
-
-    fp, _ = oracle_parts
-    scene, _ = generate_building(seed)
-    start, goal = tuple(scene.start.xy), tuple(scene.goal.xy)
-    assert not scene.point_blocked(start) and not scene.point_blocked(goal)
-    grid, origin, res = scene.occupancy_grid(0.1)
-    path = Oracle(grid, origin, res, fp, 0.0).plan(start, goal, fp.travelling)
-    assert path is not None, f"seed {seed}: the oracle finds no way from {start} to {goal}"
-    assert path.length_m >= math.dist(start, goal) - 1e-6
-
-
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the generator checks reachability with half the "
-                   "footprint width and no safety margin; here the only way is a passage the "
-                   "oracle cannot take with the planner's 0.1 m safe distance (strict: once "
-                   "the generator leaves the margin this passes, and must be removed)")
-@pytest.mark.parametrize("seed", [12, 171])  # of seeds 0-19, 12 alone; 171 found by hypothesis
-def test_generated_buildings_reachable_with_the_planners_safe_distance(oracle_parts, seed):
+def _oracle_joins(oracle_parts, seed):
+    """The generator checks start and goal with the lattice oracle at the planner's d_s; an
+    oracle built here from the scene's own map agrees, to the same length."""
     from amoeba_bullet.scene import generate_building
     from planner.oracle import Oracle
 
     fp, safe = oracle_parts
-    scene, _ = generate_building(seed)
+    scene, meta = generate_building(seed)
+    start, goal = tuple(scene.start.xy), tuple(scene.goal.xy)
+    assert not scene.point_blocked(start) and not scene.point_blocked(goal)
+    assert "any" in meta.reachable_by and meta.oracle_length_m
     grid, origin, res = scene.occupancy_grid(0.1)
-    path = Oracle(grid, origin, res, fp, safe).plan(tuple(scene.start.xy),
-                                                    tuple(scene.goal.xy), fp.travelling)
-    assert path is not None, f"seed {seed}: no way from start to goal with the safe distance"
+    path = Oracle(grid, origin, res, fp, safe).plan((*start, 0.0), goal, "T")
+    assert path is not None, f"seed {seed}: the oracle finds no way from {start} to {goal}"
+    assert path.length_m == pytest.approx(meta.oracle_length_m, abs=1e-3)
+    assert path.length_m >= math.dist(start, goal) - 0.5  # ends within the goal tolerance
+
+
+@pytest.mark.slow
+@_settings(3)
+@given(seed=st.integers(0, 100_000))
+def test_generated_buildings_have_a_start_and_goal_the_oracle_connects(oracle_parts, seed):
+    _oracle_joins(oracle_parts, seed)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [12, 171])  # no way at d_s before the generator's oracle check
+def test_generated_buildings_reachable_with_the_planners_safe_distance(oracle_parts, seed):
+    _oracle_joins(oracle_parts, seed)

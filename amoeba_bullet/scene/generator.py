@@ -844,7 +844,9 @@ def _stage_checks(b: _Build, scene: Scene, seed: int) -> tuple[list[str], np.nda
         room = b.goal_room if attempt < 20 else int(rng.integers(b.n_rooms))
         goal_xy = np.round(b.room_point(room, 0.8), 3)
         if not reach["T"][cell(start_xy)] or (oracle is not None and attempt % 5 == 4):
-            start_xy = np.round(b.room_point(b.start_room, 0.8), 3)
+            # the start moves within its room, and in the last tries to any room
+            start_room = b.start_room if attempt < 40 else int(rng.integers(b.n_rooms))
+            start_xy = np.round(b.room_point(start_room, 0.8), 3)
             reach = {name: flood_fill(free[name], cell(start_xy)) for name in free}
     else:
         how = ("the lattice oracle (the robot's turning and reconfiguration room, d_s kept) "

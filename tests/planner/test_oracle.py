@@ -137,7 +137,7 @@ def test_plan_executes_in_the_planar_world():
     planner, rec = run_oracle(world, cat, sc.start_pose, sc.goal)
     assert rec.status == "reached"
     assert rec.min_true_clearance_m > 0
-    assert rec.path_length_m == pytest.approx(planner.path.length_m, abs=1e-6)
+    assert rec.path_length_m == pytest.approx(planner.path.length_m, abs=1e-3)  # rounded
     assert planner.replans == 0
     # far fewer decisions than lattice states: straight steps and turns are merged
     assert rec.decisions < len(planner.path.points) / 3
