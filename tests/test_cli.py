@@ -42,9 +42,9 @@ def test_examples_name_only_existing_presets_and_options():
             if not m or m.group(1) not in sub.choices:
                 continue
             command = sub.choices[m.group(1)]
-            if m.group(1) == "scene":
-                command = next(a for a in command._actions
-                               if a.dest == "scene_command").choices["generate"]
+            if m.group(1) == "scene":  # the scene command's own subcommand
+                scene_sub = next(a for a in command._actions if a.dest == "scene_command")
+                command = scene_sub.choices[m.group(2).split()[0]]
             known = {o for a in command._actions for o in a.option_strings}
             for opt in re.findall(r"(?<!\S)(--[a-z][a-z-]*)", m.group(2)):
                 assert opt in known, f"{line.strip()}: {opt} is not an option"
