@@ -16,11 +16,15 @@ nav:
   - Course:
       - Overview: notebooks/index.md
       - 1. Robot and configurations: notebooks/01_robot_and_configurations.ipynb
-      - 2. Scene, scanner, point clouds: notebooks/02_scene_scanner_pointcloud.ipynb
-      - 3. The planning method: notebooks/03_the_planning_method.ipynb
-      - 4. Simulation, oracle, baselines: notebooks/04_simulation_and_comparison.ipynb
-      - 5. Reproducing Figs. 9-11: notebooks/05_reproducing_figs_9_11.ipynb
-      - 6. Your own planner: notebooks/06_your_own_planner.ipynb
+      - 2. Scene and scanner: notebooks/02_scene_and_scanner.ipynb
+      - 3. Point clouds: notebooks/03_point_clouds.ipynb
+      - 4. Reaching The Goal: notebooks/04_reaching_the_goal.ipynb
+      - 5. Accessibility to Narrow Space: notebooks/05_narrow_space.ipynb
+      - 6. Boundary Following: notebooks/06_boundary_following.ipynb
+      - 7. Reconfiguration Memory: notebooks/07_reconfiguration_memory.ipynb
+      - 8. Oracle and baselines: notebooks/08_oracle_and_baselines.ipynb
+      - 9. Reproducing Figs. 9-11: notebooks/09_reproducing_figs_9_11.ipynb
+      - 10. Your own planner: notebooks/10_your_own_planner.ipynb
   - Planner package: planner.md
 extra_javascript:   # MathJax typesets the $...$ of the READMEs and the notebooks; a local copy
   # (MathJax 2 from the jupyter-server-mathjax package, staged by book.py): no network needed

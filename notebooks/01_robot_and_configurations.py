@@ -441,4 +441,4 @@ check_reconfiguration_time(answer)
 #   `physicsClientId`) and reconfigure into it: `result.reached` is False and
 #   `result.reason` names what blocked the move.
 # - Drive the robot in "d" and compare how well `turn_to` works for a 2.56 m long shape.
-# - Next notebook: scenes, the laser scanner and point clouds.
+# - Next notebook: scenes and the laser scanner.

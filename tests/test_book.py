@@ -46,7 +46,7 @@ def test_book_has_every_notebook_with_its_pictures(site):
 
 
 def test_pages_load_a_local_mathjax_for_the_equations(site):
-    page = site / "notebooks" / "03_the_planning_method.html"
+    page = site / "notebooks" / "04_reaching_the_goal.html"
     html = page.read_text()
     scripts = re.findall(r'<script[^>]+src="([^"]+)"', html)
     mathjax = [src for src in scripts if "mathjax" in src.lower()]
@@ -153,7 +153,7 @@ TYPESET_MIN = 20
                     "(scripts/system-deps.sh installs it: apt-get install -y chromium)")
 def test_browser_typesets_the_equations_offline(site):
     """The page's DOM after its scripts ran: MathJax (the local copy) replaced the LaTeX."""
-    page = site / "notebooks" / "03_the_planning_method.html"
+    page = site / "notebooks" / "04_reaching_the_goal.html"
     cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu",
            "--virtual-time-budget=10000", "--dump-dom", page.as_uri()]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=120)

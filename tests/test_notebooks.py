@@ -46,7 +46,19 @@ WRONG = {
     "check_straight_length": "1.0",
     "check_decision_count": "-1",
     "check_step_function": "lambda obs: 1.0",
+    "check_voxel_count": "0",
+    "check_scan_count": "-1",
+    "check_gap_interval": "(0.32, 1.08)",
+    "check_reversals": "-1",
+    "check_d_block": "0.0",
+    "check_returned_rows": "-1",
+    "check_return_target": "(2.0, 0.0)",
 }
+COURSE = ("01_robot_and_configurations", "02_scene_and_scanner", "03_point_clouds",
+          "04_reaching_the_goal", "05_narrow_space", "06_boundary_following",
+          "07_reconfiguration_memory", "08_oracle_and_baselines", "09_reproducing_figs_9_11",
+          "10_your_own_planner")
+"""The course, one notebook per step, in order."""
 CHECK_DEF = re.compile(r"^def (check_\w+)\(", re.M)
 CHECK_CALL = re.compile(r"\b(check_\w+)\(")
 
@@ -63,8 +75,18 @@ def _checks(nb):
     return [name for c in _code(nb) for name in CHECK_DEF.findall(c.source)]
 
 
-def test_notebooks_exist():
-    assert len(NOTEBOOKS) >= 5, f"expected the tutorial notebooks in {NOTEBOOK_DIR}"
+def test_notebooks_are_the_course_in_order():
+    assert tuple(p.stem for p in NOTEBOOKS) == COURSE, (
+        f"expected the course {COURSE} in {NOTEBOOK_DIR}")
+
+
+def test_book_lists_every_notebook_in_order():
+    config = (NOTEBOOK_DIR.parent / "mkdocs.yml").read_text()
+    nav = re.findall(r"notebooks/(\d\d_\w+)\.ipynb", config)
+    assert tuple(nav) == COURSE, f"mkdocs.yml's nav lists {nav}"
+    readme = (NOTEBOOK_DIR / "README.md").read_text()
+    missing = [name for name in COURSE if f"`{name}`" not in readme]
+    assert not missing, f"notebooks/README.md does not describe {missing}"
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids(NOTEBOOKS))

@@ -12,7 +12,7 @@
 # ---
 
 # %% [markdown]
-# # 5. Reproducing the paper's Figs. 9-11 over seeds
+# # 9. Reproducing the paper's Figs. 9-11 over seeds: `batch` and the study
 #
 # The paper's experiments make three claims, each shown by one run:
 #
@@ -29,8 +29,11 @@
 # This notebook teaches how to turn each claim into numbers over seeds, with their spread:
 # first with `planner.planar_world.run_episode` on the planar readings of the three figures
 # (`planner.scenarios`), then with `amoeba_bullet.batch.run_batch`, the engine behind
-# `amoeba-bullet batch`, on a scene file. The runs are kept small (a few seeds, capped
-# decisions) so the notebook executes in well under a minute; raise `SEEDS` for a real study.
+# `amoeba-bullet batch`, on a scene file, summarised as the navigation study
+# (`amoeba_bullet.study`, `amoeba-bullet study`) summarises its runs: success where the
+# oracle reaches the goal and the path against the oracle's, $L / L^*$. The runs are kept
+# small (a few seeds, capped decisions) so the notebook executes in well under a minute;
+# raise `SEEDS` for a real study.
 
 # %%
 import json
@@ -39,10 +42,10 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
-from IPython.display import Markdown, display
+from IPython.display import Image, Markdown, display
 from matplotlib.patches import Polygon
 
-from amoeba_bullet import batch
+from amoeba_bullet import batch, study
 from amoeba_bullet.simulation import planner_catalogue
 from amoeba_bullet.summary import markdown_table, summarise
 from planner import PlannerParams, make_planner
@@ -55,7 +58,7 @@ PLANNERS = ("shape-shifting", "shape-shifting-no-memory", "fixed")
 # the memory matters only after a reconfiguration led into a dead end: Fig. 11
 PLANNERS_FOR = {"fig9": ("shape-shifting", "fixed"), "fig10": ("shape-shifting", "fixed"),
                 "fig11": PLANNERS}
-catalogue = planner_catalogue(names=("T", "d"))  # the URDF's two shapes, as in notebook 3
+catalogue = planner_catalogue(names=("T", "d"))  # the URDF's two shapes, as in notebooks 4-7
 params = PlannerParams()
 
 # %% [markdown]
@@ -169,12 +172,13 @@ plt.show()
 # parameter grids in parallel worker processes and appends each run's result to
 # `DIR/results.jsonl` (a resumed batch skips the runs already there). Here it runs from
 # Python on the `narrow-passage` preset (the Fig. 9 situation as a scene file) in the planar
-# engine; `engine: bullet` runs the same sweep in physics.
+# engine, with one worker (four short runs do not pay for starting a second process);
+# `engine: bullet` runs the same sweep in physics.
 
 # %%
 spec = batch.check_spec({"scenes": ["narrow-passage"], "planners": ["shape-shifting", "fixed"],
                          "seeds": 2, "engine": "planar", "max_decisions": 150,
-                         "workers": 2})
+                         "workers": 1})
 out_dir = Path(tempfile.mkdtemp(prefix="amoeba-batch-"))
 summary = batch.run_batch(spec, out_dir, progress=False)
 lines = [json.loads(line) for line in (out_dir / "results.jsonl").read_text().splitlines()]
@@ -189,6 +193,34 @@ ax.boxplot([[r["path_length_m"] for r in by_planner[name] if r["status"] == "rea
 ax.set_ylabel("path length (m)")
 ax.set_title(f"narrow-passage, planar, {len(spec['seeds'])} seeds (batch)")
 plt.show()
+
+# %% [markdown]
+# ## The study's summary
+#
+# `amoeba-bullet study` runs such batches on many generated buildings and the presets, in
+# both engines, and summarises each planner by functions of `amoeba_bullet.study`:
+# `planner_rows` (success counted where the oracle reaches the goal, in the planner's own
+# shape for a fixed-shape planner; path / oracle over the reached runs), `markdown` (the
+# table) and `figures` (a success bar chart and a path-ratio box plot). The same functions
+# on the batch above:
+
+# %%
+rows = study.planner_rows(lines)
+display(Markdown(study.markdown(rows, "narrow-passage, planar (the batch above)")))
+study_files = study.figures({"planar": rows}, out_dir)
+display(Image(filename=str(out_dir / study_files["success"]), width=560))
+for row in rows:
+    assert row["ratio_min"] >= 0.95 or not row["ratios"], row  # never much below the oracle
+
+# %% [markdown]
+# The full study of the repository (`docs/results/results.md`, regenerated with the
+# command its first paragraph gives) is too long to run in a notebook; its planar table,
+# read from the file:
+
+# %%
+full_study = Path("..") / "docs" / "results" / "results.md"
+study_text = full_study.read_text()
+display(Markdown(study_text.split("### bullet engine")[0].split("\n", 2)[2]))
 
 # %% [markdown]
 # ## Exercises
@@ -273,4 +305,6 @@ check_shorter(answer)
 # - Raise `SEEDS` to 20 and `MAX_DECISIONS` to 600: do the spreads shrink, do the claims hold?
 # - Add a parameter grid to the batch, `"params": {"c3": [8, 16, 24]}`, and compare the rows.
 # - Sweep generated buildings: `"generator_seeds": [3, 4, 5]` instead of `"scenes"`.
+# - Run a small study yourself: `amoeba-bullet study --out out/study --buildings 3
+#   --bullet-buildings 1` (or `study.run_study` with a `study.StudyPlan`).
 # - `benchmarks/bench_planner.py` is the project's own 20-seed version of this table.

@@ -12,7 +12,7 @@
 # ---
 
 # %% [markdown]
-# # 4. The sense-plan-act loop and comparing planners
+# # 8. The oracle and the baselines: the simulation loop, Bug2 and APF
 #
 # `amoeba_bullet.simulation.Simulation` ties one scene, one robot, one scanner and one
 # planner into the loop
@@ -20,7 +20,7 @@
 # trajectory record -> result`. It has two engines that run the same planner object on the
 # same scene file:
 #
-# - `engine="planar"`: the planner package's kinematic 2-D world (fast; notebook 3);
+# - `engine="planar"`: the planner package's kinematic 2-D world (fast; notebooks 4-7);
 # - `engine="bullet"`: PyBullet physics, the multi-layer laser of notebook 2, the tracks
 #   driving the robot to each q_i and the joint motors actuating each reconfiguration.
 #
@@ -30,7 +30,19 @@
 # and the yardstick and the baselines every claim is measured against: the **oracle** (a
 # grid search's shortest path, which may reconfigure, so its length is a lower bound for a
 # path $\sum_i |q_i - q_{i-1}|$) and two classic local planners, **Bug2** and an artificial
-# potential field (**APF**). Notebook 5 repeats runs over many seeds.
+# potential field (**APF**). With $L = \sum_i |q_i - q_{i-1}|$ a reached run's path length
+# and $L^*$ the oracle's, every planner is measured by
+#
+# $$\frac{L}{L^*} \ge 1 \quad \text{(up to the grid's resolution)},$$
+#
+# and APF steps along the force of an attractive and a repulsive potential, with $d_j$ the
+# clearance of the footprint $R_X$ from $p_j$ and $d_0$ the range of influence,
+#
+# $$F(q) = \frac{G - q}{|G - q|} + k_{rep} \sum_{j:\, d_j < d_0}
+# \frac{1/d_j - 1/d_0}{d_j^2}\, \frac{q - p_j}{|q - p_j|},$$
+#
+# whose local minima (in front of a wall facing the goal) are its known weakness. Notebook 9
+# repeats runs over many seeds.
 
 # %%
 import tempfile
@@ -146,7 +158,7 @@ display(Image(filename=str(out_dir / "engines.png"), width=720))
 # places the change's sweep envelope `FootprintCatalogue.sweep(a, b)` (printed below, wider
 # than both shapes: the end modules swing out) where the change is made, and rejects the
 # change (`reason="blocked"`, shape unchanged) when it overlaps an obstacle. A completed
-# change in physics takes about as long as notebook 1 measured (checked here).
+# change in physics takes about as long as notebook 1 measured (checked here: 4.5-7 s).
 
 # %%
 envelope = sim.planner.catalogue.sweep("T", "d")
@@ -160,22 +172,23 @@ for r in bullet_result["reconfigurations"]:
 #
 # `planner.PLANNER_NAMES` lists every planner the loop runs. Besides the paper's method
 # (with and without its memory) and the same method locked in one shape ("fixed"): "bug2"
-# (follow the line to the goal, go round obstacles on the way), "apf" (descend an attractive
-# and repulsive potential; left out here to keep the notebook quick) and "oracle" (follow a
-# grid search's shortest path, with the reconfigurations it needs). One run each on the
-# same scene and seed, one panel each:
+# (follow the line to the goal, go round obstacles on the way), "apf" (follow the force
+# $F$ above; it reports `unreachable` after `progress_window` decisions without progress)
+# and "oracle" (follow a grid search's shortest path, with the reconfigurations it needs).
+# One run each on the same scene and seed, one panel each:
 
 # %%
 print(PLANNER_NAMES)
-baseline_names = ("shape-shifting", "fixed", "bug2", "oracle")
+baseline_names = ("shape-shifting", "fixed", "bug2", "apf", "oracle")
 baselines = {"shape-shifting": (result, planar_xy)}  # the run of the first sections
 for name in baseline_names[1:]:
     with Simulation("narrow-passage", planner=name, engine="planar", seed=1,
                     max_decisions=150) as s:
         baselines[name] = (s.run(), np.array([[r["x"], r["y"]] for r in s.trajectory]))
-fig, axes = plt.subplots(1, len(baseline_names), figsize=(3.2 * len(baseline_names), 2.6),
-                         sharey=True)
-for ax, (name, (res, xy)) in zip(axes, baselines.items(), strict=True):
+fig, axes = plt.subplots(2, 3, figsize=(12, 5.6), sharex=True, sharey=True)
+axes = axes.ravel()
+axes[-1].axis("off")
+for ax, (name, (res, xy)) in zip(axes[:len(baselines)], baselines.items(), strict=True):
     figures.draw_scene(ax, sim.scene)
     ax.plot(*xy.T, lw=1.8, color="tab:blue")
     ax.set_title(f"{name}\n{res['status']}, {res['path_length_m']:.1f} m", fontsize=9)
@@ -284,7 +297,7 @@ check_planner_status(answer)
 # %% [markdown]
 # ## What to try next
 #
-# - Add `"shape-shifting-no-memory"` to the baselines, and more seeds (notebook 5).
+# - Add `"shape-shifting-no-memory"` to the baselines, and more seeds (notebook 9).
 # - Run on a generated building: `Simulation(generate_building(7)[0], ...)` (see notebook 2),
 #   or the presets `building-small` and `building-s7`.
 # - Pass planner parameters with the paper's symbols: `params={"c3": 24, "d_s": 0.12}`, and

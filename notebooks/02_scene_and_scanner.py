@@ -12,37 +12,39 @@
 # ---
 
 # %% [markdown]
-# # 2. Scenes, the laser scanner and point clouds
+# # 2. Scenes and the laser scanner
 #
 # The planner of the paper sees the world only through the laser range sensor on the
-# robot's control platform (the paper's Fig. 1): the detected points $p_j$, $j = 1..n$, on
-# the outline of obstacles (its **Fig. 4**). Everything the method computes starts from them,
-# first the distance to the nearest one, $\min_j |q_{i-1} - p_j|$, which sets the step length
-# $\lambda$ of eq. (2). This notebook follows the data from a scene file to those points:
+# robot's control platform (the paper's **Fig. 1**): the detected points $p_j$, $j = 1..n$,
+# on the outline of obstacles (its **Fig. 4**). Everything the method computes starts from
+# them, first the distance to the nearest one, $\min_j |q_{i-1} - p_j|$, which sets the step
+# length $\lambda$ of eq. (2). A beam $j$ at azimuth $\beta_j$ and elevation $\epsilon$ that
+# hits at range $r_j$ from the sensor at $(x, y, h)$ with heading $\psi$ gives the point
+#
+# $$p_j = \begin{pmatrix} x + r_j \cos\epsilon \cos(\psi + \beta_j) \\
+# y + r_j \cos\epsilon \sin(\psi + \beta_j) \\ h + r_j \sin\epsilon \end{pmatrix},$$
+#
+# kept as an obstacle point when its height lies in the robot body's band. This notebook
+# follows the data from a scene file to those points:
 #
 # 1. scene files: presets, `Scene.load`, the collapsed-building generator
 #    `generate_building(seed)`, and the two top-down views the planar planner uses
 #    (`scene.obstacle_polygons()`, `scene.occupancy_grid()`);
 # 2. loading a scene into PyBullet with `load_into_bullet(client, scene)`;
 # 3. the laser scanner `LaserScanner` / `ScannerParams`: a planar scan and a multi-layer
-#    scan, and `scan.planar_points`, which are the planner's p_j;
-# 4. point clouds: accumulate scans along a drive, voxel-downsample, write PLY and PCD files
-#    and read them back.
+#    scan, and `scan.planar_points`, which are the planner's $p_j$.
 #
-# All lengths are metres; the world frame is the floor frame (floor corner at the origin,
-# z up, floor top at z = 0).
+# Notebook 3 accumulates these scans into point clouds. All lengths are metres; the world
+# frame is the floor frame (floor corner at the origin, z up, floor top at z = 0).
 
 # %%
 import math
-import tempfile
-from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
 import pybullet as p
 from matplotlib.patches import Polygon
 
-from amoeba_bullet import pointcloud
 from amoeba_bullet.robot import Robot
 from amoeba_bullet.scanner import LaserScanner, ScannerParams
 from amoeba_bullet.scene import (
@@ -84,6 +86,7 @@ print("boxes:", [b.tag for b in scene.boxes])
 # the robot drives under the slab.
 
 # %%
+assert DEFAULT_Z_BAND == (0.03, 0.45)  # the band of the text
 polygons = scene.obstacle_polygons()
 grid, origin, resolution = scene.occupancy_grid(resolution_m=0.05)
 print(f"z band {DEFAULT_Z_BAND} m: {len(polygons)} polygons; grid {grid.shape}, "
@@ -267,72 +270,6 @@ plt.show()
 # %% [markdown]
 # On the left, the slab (x 9 to 11 m, y 1.4 to 2.6 m) shows up at about 0.6 m and the walls
 # up to their top; on the right only the posts, walls and rubble in the band remain.
-#
-# %% [markdown]
-# ## 4. Point clouds
-#
-# The robot drives from the start towards the gap in the wall while a scanner on its
-# laser link runs at 2 Hz (a callback on
-# `robot.on_control`, called at 60 Hz). `pointcloud.accumulate_scans` joins the world points
-# into one `Cloud` (points (N, 3), `scan_index`, `time_s`); `voxel_downsample` keeps one
-# point per cube (the centroid); `write_cloud` / `read_cloud` store it as binary PLY
-# (float64, lossless) or PCD (float32) with the extra fields, via open3d.
-
-# %%
-scans = []
-ticks = []
-
-
-def scan_at_2_hz(r):
-    ticks.append(1)
-    if len(ticks) % 30 == 0:
-        scans.append(multi_scanner.scan(time_s=r.world.sim_time_s))
-
-
-multi_scanner = LaserScanner(cid, layered, mount=(robot.body, robot.laser_link))
-robot.on_control.append(scan_at_2_hz)
-t0 = world.sim_time_s
-print(robot.drive_to((5.8, 4.0)))  # straight ahead, towards the gap in the wall
-robot.on_control.clear()
-print(f"{len(scans)} scans in {world.sim_time_s - t0:.1f} s of simulated time; "
-      f"robot now at {np.round(robot.pose()[:2], 2).tolist()}")
-
-cloud = pointcloud.accumulate_scans(scans)
-small = pointcloud.voxel_downsample(cloud, voxel_m=0.05)
-print(f"accumulated {len(cloud)} points; {len(small)} after a 5 cm voxel grid")
-
-# %%
-with tempfile.TemporaryDirectory() as tmp:
-    for name in ("cloud.ply", "cloud.pcd"):
-        out = pointcloud.write_cloud(small, Path(tmp) / name)
-        back = pointcloud.read_cloud(out)
-        error = np.abs(back.points - small.points).max()
-        print(f"{name}: {out.stat().st_size / 1024:.0f} KiB, {len(back)} points read back, "
-              f"largest coordinate change {error:.1e} m, "
-              f"scan_index kept: {np.array_equal(back.scan_index, small.scan_index)}")
-
-# %% [markdown]
-# PLY stores float64 coordinates, so they come back unchanged; PCD stores the usual float32,
-# which rounds them to about a micrometre. Both files open in PCL's `pcl_viewer` and open3d,
-# the PLY in CloudCompare (its PCD reader is a plugin that not every build has).
-
-# %%
-fig = plt.figure(figsize=(12, 5))
-ax3d = fig.add_subplot(1, 2, 1, projection="3d")
-keep = small.points[:, 2] > 0.05  # leave out the floor returns
-ax3d.scatter(*small.points[keep].T, c=small.points[keep, 2], s=1, cmap="viridis")
-ax3d.set_title("downsampled cloud (floor hidden)")
-ax3d.set_xlabel("x (m)")
-ax3d.set_ylabel("y (m)")
-ax3d.set_zlabel("z (m)")
-ax3d.view_init(elev=35, azim=-120)
-ax2 = fig.add_subplot(1, 2, 2)
-sc = ax2.scatter(small.points[keep, 0], small.points[keep, 1], c=small.scan_index[keep], s=1,
-                 cmap="plasma")
-fig.colorbar(sc, ax=ax2, label="scan_index")
-ax2.set_aspect("equal")
-ax2.set_title("top view, by the last scan that saw each voxel")
-plt.show()
 
 # %%
 world.close()
@@ -408,6 +345,7 @@ z = multi.points_world[:, 2]
 answer = int(np.count_nonzero((z >= multi.z_band_m[0]) & (z <= multi.z_band_m[1])))
 check_planar_points(answer)
 
+
 # %% [markdown]
 # ## What to try next
 #
@@ -419,6 +357,5 @@ check_planar_points(answer)
 # - Change the body band (`scene.obstacle_polygons(z_band=(0.03, 0.8))`): the slab turns
 #   into an obstacle, as for a taller robot.
 # - Add noise (`ScannerParams(noise_std_m=0.05)`) and see how the planar points spread.
-#   `amoeba-bullet scan --help` and `amoeba-bullet export-cloud --help` do the same from the
-#   command line.
-# - Next notebook: the planning method itself, on these planar points.
+#   `amoeba-bullet scan --help` does the same from the command line.
+# - Next notebook: many scans along a drive, as one point cloud.

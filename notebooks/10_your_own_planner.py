@@ -12,7 +12,7 @@
 # ---
 
 # %% [markdown]
-# # 6. Writing your own planner
+# # 10. Writing your own planner, run in both engines
 #
 # Every planner of the project, the paper's method included, is a subclass of
 # `planner.Planner` with two methods:
@@ -26,7 +26,8 @@
 # The loop around it is the same for every planner: observe, decide, move. This notebook
 # writes a small greedy planner, runs it with `planner.planar_world.run_episode`, sees it
 # fail where the paper's Boundary Following is needed (the deadlock of its Figs. 6-7), and
-# compares it with the paper's method on the same scenario. The step length is the paper's
+# compares it with the paper's method on the same scenario, then runs the same class on a
+# scene file in both engines of `Simulation`, planar and PyBullet. The step length is the paper's
 # eq. (2) without the disturbance, $\lambda = c_1 \min_j |q_{i-1} - p_j|$, clipped by
 # eq. (3), $\lambda \le |x_{goal} - q_{i-1}|$.
 
@@ -37,6 +38,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Polygon
 
+from amoeba_bullet import figures
 from amoeba_bullet.simulation import Simulation, planner_catalogue
 from planner import Decision, Planner, PlannerParams, PlannerState, make_planner
 from planner.planar_world import run_episode
@@ -144,21 +146,43 @@ plt.show()
 # %% [markdown]
 # The greedy planner walks up to the wall, then turns to and fro in front of it: the
 # "direction changes times without number" of the paper's Fig. 6. Boundary Following
-# (notebook 3, section C) is the cure; Accessibility to Narrow Space is the shortcut.
+# (notebook 6) is the cure; Accessibility to Narrow Space (notebook 5) is the shortcut.
 #
-# ## Running it in physics
+# ## Running it in both engines
 #
-# The same object drives the PyBullet robot: `Simulation` takes a planner object (or a class,
+# The same class drives the simulation: `Simulation` takes a planner object (or a class,
 # or `path/to/file.py:Class` on the command line, `amoeba-bullet run --planner ...`) as well
-# as a built-in name, and runs it through the same loop.
+# as a built-in name, and runs it through the same loop in either engine: the planar world
+# (kinematic, fast) and PyBullet (the tracks drive the robot to each $q_i$, the multi-layer
+# laser scans). On the `narrow-passage` scene, a few decisions each (physics is slower):
 
 # %%
-with Simulation("narrow-passage", planner=GreedyPlanner(catalogue, params, seed=0),
-                engine="bullet", seed=0, max_decisions=6) as sim:
-    physics = sim.run()
-print(f"greedy in physics: {physics['status']} after {physics['decisions']} decisions, "
-      f"path {physics['path_length_m']:.2f} m")
-assert physics["decisions"] == 6 and physics["path_length_m"] > 0
+ENGINE_DECISIONS = 6
+engine_runs = {}
+for engine in ("planar", "bullet"):
+    with Simulation("narrow-passage", planner=GreedyPlanner(catalogue, params, seed=0),
+                    engine=engine, seed=0, max_decisions=ENGINE_DECISIONS) as sim:
+        result = sim.run()
+        xy = np.array([[row["x"], row["y"]] for row in sim.trajectory])
+        engine_runs[engine] = (result, xy)
+        scene = sim.scene
+    print(f"greedy, {engine:6s}: {result['status']} after {result['decisions']} decisions, "
+          f"path {result['path_length_m']:.2f} m, {result['sim_time_s']:.1f} s simulated")
+physics = engine_runs["bullet"][0]
+assert physics["decisions"] == ENGINE_DECISIONS and physics["path_length_m"] > 0
+
+fig, ax = plt.subplots(figsize=(9, 5))
+figures.draw_scene(ax, scene)
+for engine, (result, xy) in engine_runs.items():
+    ax.plot(*xy.T, lw=2, label=f"{engine} engine: {result['path_length_m']:.2f} m")
+ax.legend(loc="upper left", fontsize=8)
+ax.set_title(f"GreedyPlanner, the first {ENGINE_DECISIONS} decisions in the two engines")
+plt.show()
+
+# %% [markdown]
+# The physical robot does not land exactly on each $q_i$ (track slip, the closed-loop
+# follower): the two path lengths differ, and over a longer run the scans, and with them
+# the decisions, part ways.
 
 # %% [markdown]
 # ## Exercises

@@ -1,0 +1,290 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#       format_version: '1.3'
+#   kernelspec:
+#     display_name: Python 3 (ipykernel)
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # 6. Boundary Following: deadlock at $\varphi$, $d_{ro}$ and $d_{fo}$ (Figs. 6-7)
+#
+# A robot that cannot pass (a fixed "T" in front of the Fig. 9 wall, notebook 4) turns back
+# and forth: the paper's **Fig. 6**, where "the direction changes times without number".
+# The third state of Fig. 3 detects this deadlock DL and follows the obstacle's boundary
+# (**Fig. 7**) until the robot is closer to the goal than where it deadlocked. With
+# $\alpha_i$ the direction of the move $q_{i-1} \to q_i$:
+#
+# $$|\Delta\alpha_i| = |\alpha_i - \alpha_{i-1}| \ge \varphi \;\Rightarrow\; \text{DL},
+# \qquad D_{block} = |q_{i-1} - G|$$
+#
+# While following, the heading change is limited to $[-\varphi, \varphi]$ and, among the
+# candidates, the one whose clearance $d_{ro}(i)(k)$ is closest to the tracking distance
+# $d_{fo}$ wins:
+#
+# $$d_{fo}(i) = \begin{cases} d_{ro}(i-1) & \text{if } |d_{ro}(i-1) - D_{fo}| \le \xi \\
+# D_{fo} & \text{otherwise} \end{cases}, \qquad D_{fo} - \xi \ge d_s$$
+#
+# and the state ends when $D_{rG} < D_{block}$ (the point B of the paper's Fig. 9). This
+# notebook teaches the deadlock detector and the tracking distance of the `planner`
+# package, then runs Fig. 9 with the shape-shifting and the fixed robot and draws the
+# deadlock, $D_{block}$, the followed boundary, the heading changes against $\varphi$, the
+# clearance against $D_{fo} \pm \xi$ and the adaptive step of **Fig. 8**.
+
+# %%
+import math
+
+import matplotlib.pyplot as plt
+import numpy as np
+from course_figures import draw_path, draw_world, run, state_legend
+from matplotlib.patches import Circle
+
+from amoeba_bullet.simulation import planner_catalogue
+from planner import PlannerParams
+from planner.boundary_following import DeadlockDetector, tracking_distance
+from planner.geometry import footprint_clearance
+from planner.scenarios import SCENARIOS
+
+catalogue = planner_catalogue(names=("T", "d"))  # the URDF's shapes, as in notebooks 1-5
+params = PlannerParams()
+scenario = SCENARIOS["fig9"]()
+print(f"phi = {params.deadlock_angle_deg} deg, D_fo = {params.tracking_distance_m} m, "
+      f"xi = {params.tracking_tolerance_m} m, d_s = {params.safe_distance_m} m")
+
+# ## 1. The deadlock and the tracking distance
+#
+# A deadlock shows as the direction of motion reversing again and again. The package counts
+# a *reversal* when the heading change between successive moves is
+# $|\Delta\alpha_i| \ge \varphi$ ($\varphi$ = 100 deg, the paper's value; printed above),
+# and declares a deadlock DL at `deadlock_reversals` reversals within `deadlock_window`
+# moves (default: one, the paper's literal test):
+
+# %%
+assert params.deadlock_angle_deg == 100.0  # the paper's phi
+detector = DeadlockDetector(params)
+for change_deg in (10.0, -35.0, 60.0, 120.0):
+    print(f"delta alpha = {change_deg:6.1f} deg -> deadlock: "
+          f"{detector.push(math.radians(change_deg))}")
+
+# %% [markdown]
+# On DL the planner records D_block = |q_{i-1} - G|, limits the heading change to
+# [-phi, phi], and among those candidates takes the one whose clearance d_ro(i)(k) is
+# closest to the tracking distance d_fo (ties: the smaller turn). d_fo keeps the last
+# clearance while it lies within D_fo +- xi, else resets to D_fo; the constraint
+# D_fo - xi >= d_s is checked by `PlannerParams`. Which side to follow the paper leaves
+# open; `follow_side="auto"` goes round on the side of the free direction nearest the goal.
+
+# %%
+for previous in (0.35, 0.55, math.inf):
+    print(f"d_ro(i-1) = {previous} m -> d_fo = {tracking_distance(previous, params)} m")
+try:
+    PlannerParams(tracking_distance_m=0.15, tracking_tolerance_m=0.1)
+except ValueError as exc:
+    print("rejected:", exc)
+
+# %% [markdown]
+# ## 2. Fig. 9: shape-shifting against the fixed shape
+#
+# `make_planner(name, catalogue, params, seed)` builds the planner; `run_episode(world,
+# planner, start, goal)` loops observe -> decide -> step in the planar world (reconfigure in
+# place, turn in place, drive straight; a collision stops the run) and returns an
+# `EpisodeRecord` with the path, the state of every decision, the transitions and the memory.
+# "fixed" is the same method locked to "T", the paper's Fig. 9(a) robot. The helpers
+# `run` and `draw_path` (in `course_figures.py` next to the notebooks) wrap these two calls
+# and draw the path coloured by state.
+
+# %%
+runs = {name: run(name, scenario, catalogue, params) for name in ("shape-shifting", "fixed")}
+fig, axes = plt.subplots(1, 2, figsize=(13, 5.2))
+for ax, (name, (_, record)) in zip(axes, runs.items(), strict=True):
+    draw_world(ax, scenario)
+    draw_path(ax, record)
+    ax.set_title(f"{name}: {record.status}, {record.path_length_m:.1f} m, "
+                 f"{record.decisions} decisions")
+    print(f"{name:15s} {record.status}, path {record.path_length_m:.1f} m, "
+          f"{record.reconfiguration_count} reconfigurations, {record.deadlock_count} deadlocks, "
+          f"{record.boundary_following_decisions} boundary-following decisions, "
+          f"min clearance {record.min_true_clearance_m:.3f} m")
+    for t in record.transitions:
+        print(f"    decision {t.decision_index:3d}: {t.from_state.value} -> {t.to_state.value}"
+              f" ({t.reason}) at ({t.position[0]:.2f}, {t.position[1]:.2f})")
+state_legend(axes[0])
+_, fixed_record = runs["fixed"]
+dl = next(t for t in fixed_record.transitions if t.reason == "DL")
+d_block = math.dist(dl.position, scenario.goal)
+axes[1].add_patch(Circle(scenario.goal, d_block, fill=False, ls=":", ec="tab:red"))
+axes[1].text(scenario.goal[0], scenario.goal[1] + d_block + 0.2, "$D_{block}$",
+             color="tab:red", ha="center")
+axes[1].annotate("A", dl.position, xytext=(-14, 6), textcoords="offset points", fontsize=12)
+leave = next((t for t in fixed_record.transitions if t.reason == "D_rG<D_block"), None)
+if leave is not None:  # where D_rG < D_block ended the boundary following
+    axes[1].annotate("B", leave.position, xytext=(6, 6), textcoords="offset points",
+                     fontsize=12)
+plt.show()
+
+# %% [markdown]
+# ## 3. Figs. 6-8 in numbers: reversals, the tracking distance, the adaptive step
+#
+# The fixed robot's run, decision by decision: the heading change $\Delta\alpha_i$ against
+# $\varphi$ (a reversal beyond it is the deadlock of Figs. 6 and 7(a)); while it follows
+# the boundary, its clearance $d_{ro}$ against the band $D_{fo} \pm \xi$ it tries to keep
+# (Fig. 7(b)). And for the shape-shifting run, each step's length against the distance to
+# the nearest point, $\min_j |q_{i-1} - p_j|$: the step adapts to the obstacles, the
+# paper's Fig. 8 ($\lambda \approx c_1 \min_j |q_{i-1} - p_j|$, between the bounds).
+
+# %%
+def along_the_run(scenario, record):
+    """Per decision: change of the motion direction (deg; the robot may drive backwards, so
+    not of the body heading), clearance of R_X (m), nearest point (m), step (m)."""
+    world_r = scenario.world()
+    moves = np.diff(record.path, axis=0)
+    direction = np.arctan2(moves[:, 1], moves[:, 0])
+    turn, clear, near, step = [0.0], [], [], []
+    for i in range(len(record.path) - 1):
+        xy, cfg = record.path[i], record.configurations[i]
+        pts = world_r.observe((*xy, record.headings[i]), cfg, scenario.goal).obstacle_points
+        fp = catalogue[cfg]
+        clear.append(float(footprint_clearance(pts, xy[None], record.headings[i:i + 1], fp)[0]))
+        near.append(float(np.min(np.hypot(*(pts - xy).T))) if len(pts) else np.inf)
+        step.append(float(np.hypot(*(record.path[i + 1] - xy))))
+        if i > 0:
+            turn.append(math.degrees(math.remainder(direction[i] - direction[i - 1],
+                                                    2 * math.pi)))
+    return np.array(turn), np.array(clear), np.array(near), np.array(step)
+
+# %%
+turn_f, clear_f, _, _ = along_the_run(scenario, fixed_record)
+_, _, near_s, step_s = along_the_run(scenario, runs["shape-shifting"][1])
+bf = np.array([s == "boundary_following" for s in fixed_record.states[:len(clear_f)]])
+fig, axes = plt.subplots(1, 3, figsize=(14, 3.6))
+axes[0].plot(np.abs(turn_f), ".-")
+axes[0].axhline(params.deadlock_angle_deg, color="tab:red", ls="--", label="$\\varphi$")
+axes[0].set_xlabel("decision")
+axes[0].set_ylabel("$|\\Delta\\alpha_i|$ (deg)")
+axes[0].set_title("fixed: direction changes (Figs. 6, 7(a))")
+axes[0].legend()
+idx = np.arange(len(clear_f))
+axes[1].plot(idx[bf], clear_f[bf], "o", color="tab:red", ms=4, label="boundary following")
+axes[1].plot(idx[~bf], clear_f[~bf], "o", color="tab:blue", ms=3, label="other states")
+d_fo, xi = params.tracking_distance_m, params.tracking_tolerance_m
+axes[1].axhspan(d_fo - xi, d_fo + xi, color="tab:red", alpha=0.15, label="$D_{fo} \\pm \\xi$")
+axes[1].axhline(params.safe_distance_m, color="k", ls=":", label="$d_s$")
+axes[1].set_xlabel("decision")
+axes[1].set_ylabel("clearance $d_{ro}$ (m)")
+axes[1].set_title("fixed: tracking distance (Fig. 7(b))")
+axes[1].legend(fontsize=7)
+axes[2].plot(near_s, step_s, "o", ms=4)
+x = np.linspace(0, np.nanmax(near_s[np.isfinite(near_s)]), 50)
+axes[2].plot(x, np.clip(params.step_gain * x, params.min_step_m, params.max_step_m), "k--",
+             label="$c_1 \\min_j |q - p_j|$, bounded")
+axes[2].set_xlabel("nearest point $\\min_j |q_{i-1} - p_j|$ (m)")
+axes[2].set_ylabel("step (m)")
+axes[2].set_title("shape-shifting: the adaptive step (Fig. 8)")
+axes[2].legend(fontsize=7)
+fig.tight_layout()
+plt.show()
+print(f"{int(np.sum(np.abs(turn_f) >= params.deadlock_angle_deg))} heading change(s) "
+      f">= phi; {bf.sum()} boundary-following decisions, median clearance "
+      f"{np.median(clear_f[bf]):.2f} m")
+
+# %%
+shifting_record = runs["shape-shifting"][1]
+assert shifting_record.deadlock_count == 0 and shifting_record.reconfiguration_count >= 1
+assert fixed_record.deadlock_count >= 1
+assert fixed_record.path_length_m > shifting_record.path_length_m
+
+# %% [markdown]
+# The shape-shifting robot never deadlocks: in front of the wall the gap probe passes in
+# "d" (EV), as in notebook 5; it reconfigures, passes the gap and changes back (RE) once the
+# wall is behind it. The fixed robot deadlocks in front of the wall (X, the paper's point A)
+# and follows it (red) round one of its ends, until it is inside the dotted circle of
+# radius $D_{block}$ around the goal, where $D_{rG} < D_{block}$ ends the boundary following
+# (the point B): its path is longer (checked above), as in the paper's Fig. 9.
+
+# %% [markdown]
+# ## Exercises
+#
+# Replace `None` by your answer and run the cell; the solutions are folded underneath.
+#
+# **Exercise 1.** How many of the fixed robot's direction changes reached $\varphi$ (the
+# reversals the detector counts)? Compute it from `turn_f` and `params`.
+
+# %%
+def check_reversals(answer):
+    """Exercise 1: the number of direction changes |delta alpha_i| >= phi of the fixed run."""
+    if answer is None:
+        print("check_reversals: not answered yet")
+        return
+    expected = int(np.sum(np.abs(turn_f) >= params.deadlock_angle_deg))
+    assert int(answer) == expected, (
+        f"{answer}: count the points of the left plot on or above the dashed line")
+    print("check_reversals: correct")
+
+
+answer = None  # your answer
+check_reversals(answer)
+
+# %% [markdown]
+# <details><summary>Solution</summary>
+#
+# ```python
+# answer = int(np.count_nonzero(np.abs(turn_f) >= params.deadlock_angle_deg))
+# ```
+#
+# </details>
+
+# %% tags=["solution", "hide-input"]
+answer = int(np.count_nonzero(np.abs(turn_f) >= params.deadlock_angle_deg))
+check_reversals(answer)
+
+# %% [markdown]
+# **Exercise 2.** What is $D_{block}$ of the fixed run, in metres? Take the first deadlock's
+# transition (`reason == "DL"`) from `fixed_record.transitions`.
+
+# %%
+def check_d_block(answer):
+    """Exercise 2: D_block = |q - G| at the fixed run's first deadlock, m."""
+    if answer is None:
+        print("check_d_block: not answered yet")
+        return
+    first = next(t for t in fixed_record.transitions if t.reason == "DL")
+    expected = float(np.hypot(*(np.asarray(first.position) - np.asarray(scenario.goal))))
+    assert abs(float(answer) - expected) < 1e-6, (
+        f"{answer} m: the distance from the deadlock's position to the goal G")
+    print("check_d_block: correct")
+
+
+answer = None  # your answer
+check_d_block(answer)
+
+# %% [markdown]
+# <details><summary>Solution</summary>
+#
+# ```python
+# first = next(t for t in fixed_record.transitions if t.reason == "DL")
+# answer = math.dist(first.position, scenario.goal)
+# ```
+#
+# </details>
+
+# %% tags=["solution", "hide-input"]
+first = next(t for t in fixed_record.transitions if t.reason == "DL")
+answer = math.dist(first.position, scenario.goal)
+check_d_block(answer)
+
+# %% [markdown]
+# ## What to try next
+#
+# - Make the detector stricter: `params.replace(deadlock_reversals=2)` (two reversals within
+#   `deadlock_window` moves) and rerun the fixed robot: does it deadlock later?
+# - Follow the other side: `params.replace(follow_side="right")` (or `"left"`); how long is
+#   the path now?
+# - Change $D_{fo}$ and $\xi$ (`params.replace(D_fo=0.6, xi=0.15)`) and look at the middle
+#   plot.
+# - Next notebook: the Reconfiguration Memory, for when a change of shape led into a dead
+#   end.
