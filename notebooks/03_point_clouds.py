@@ -153,7 +153,6 @@ ax2.set_title("top view, by the last scan that saw each voxel")
 plt.show()
 
 # %%
-# %%
 world.close()
 
 # %% [markdown]

@@ -50,6 +50,7 @@ catalogue = planner_catalogue(names=("T", "d"))  # the URDF's shapes, as in note
 params = PlannerParams()
 print(f"l = {params.memory_radius_m} m, delta = {params.memory_arrival_m} m; codes:",
       {name: catalogue[name].code for name in ("T", "d")})
+assert (catalogue["T"].code, catalogue["d"].code) == ("00", "01")  # Table I's codes
 
 # %% [markdown]
 # ## 1. Fig. 11 with and without the memory

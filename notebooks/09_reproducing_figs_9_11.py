@@ -134,14 +134,17 @@ plt.show()
 # %% [markdown]
 # The claims, as checks on these numbers. Fig. 9: both reach the goal, the shape-shifting
 # path is shorter. Fig. 10: the fixed "T" robot never reaches the goal (the room's only
-# door fits "d" alone), the shape-shifting one does. Fig. 11 is the weakest claim here: on
-# our planar reading the memory's effect depends on the seed (compare the two first columns
-# of its row), which is what a reproduction must report.
+# door fits "d" alone), the shape-shifting one does. Fig. 11: with the memory the robot
+# reaches the goal at least as often as without it. Over so few seeds the numbers move with
+# every seed and every change of the planner: a reproduction reports them with their
+# spread (the table above), not one run.
 
 # %%
 assert table["fig9", "shape-shifting"]["path"][0] < table["fig9", "fixed"]["path"][0]
 assert table["fig10", "fixed"]["success"] == 0.0
 assert table["fig10", "shape-shifting"]["success"] > 0.0
+assert (table["fig11", "shape-shifting"]["success"]
+        >= table["fig11", "shape-shifting-no-memory"]["success"])
 for name in ("shape-shifting", "shape-shifting-no-memory"):
     s = table["fig11", name]
     print(f"fig11 {name:25s} success {s['success']:.0%}, boundary following {s['bf']:.1f}")

@@ -146,7 +146,7 @@ def test_browser_shows_a_notebook_figure(site, tmp_path):
 
 
 TYPESET_MIN = 20
-"""Typeset formulas notebook 03 must show at least (its prose and equations hold about 70)."""
+"""Typeset formulas notebook 04 must show at least (its prose and equations hold about 50)."""
 
 
 @pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed "
