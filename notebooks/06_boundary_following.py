@@ -41,16 +41,18 @@ import math
 
 import matplotlib.pyplot as plt
 import numpy as np
-from course_figures import draw_path, draw_world, run, state_legend
+from course_figures import draw_path, draw_rect, draw_world, run, state_legend
 from matplotlib.patches import Circle
 
 from amoeba_bullet.simulation import planner_catalogue
 from planner import PlannerParams
-from planner.boundary_following import DeadlockDetector, tracking_distance
+from planner.boundary_following import DeadlockDetector, select_following, tracking_distance
 from planner.geometry import footprint_clearance
+from planner.reaching_goal import generate_candidates, motion_admissible
 from planner.scenarios import SCENARIOS
 
 catalogue = planner_catalogue(names=("T", "d"))  # the URDF's shapes, as in notebooks 1-5
+T = catalogue["T"]
 params = PlannerParams()
 scenario = SCENARIOS["fig9"]()
 print(f"phi = {params.deadlock_angle_deg} deg, D_fo = {params.tracking_distance_m} m, "
@@ -125,6 +127,59 @@ leave = next((t for t in fixed_record.transitions if t.reason == "D_rG<D_block")
 if leave is not None:  # where D_rG < D_block ended the boundary following
     axes[1].annotate("B", leave.position, xytext=(6, 6), textcoords="offset points",
                      fontsize=12)
+plt.show()
+
+# %% [markdown]
+# ### Fig. 7(b): one decision of Boundary Following
+#
+# Just after the fixed robot's deadlock at A (where no candidate within $\varphi$ of the
+# motion was admissible, so the robot backed off first): the eq. (1) candidates in "T",
+# their clearance
+# $d_{ro}(i)(k)$ (eq. (4)'s $D_k$) and their heading change $\Delta\alpha$ from the last
+# move. The paper's rule keeps the admissible candidates with $|\Delta\alpha| \le \varphi$
+# and takes the one whose $d_{ro}$ is closest to $d_{fo}$ (`select_following`; on entering
+# the state $d_{fo} = D_{fo}$). The package's planner adds rules the paper leaves open (which
+# side to follow, staying on one contour), so its own choice may differ.
+
+# %%
+k = dl.decision_index + 1  # the decision after the one that declared DL at A
+pose_a = (*fixed_record.path[k], fixed_record.headings[k])
+obs_a = scenario.world().observe(pose_a, "T", scenario.goal)
+q_a, pts_a = obs_a.position, obs_a.obstacle_points
+cand_a = generate_candidates(pts_a, q_a, pose_a[2], np.array(scenario.goal), params,
+                             np.random.default_rng(0))
+d_ro, ok_a = motion_admissible(pts_a, q_a, pose_a[2], cand_a.positions, cand_a.body_headings,
+                               cand_a.turns, T, params)
+last_move = fixed_record.path[k] - fixed_record.path[k - 1]
+alpha_prev = math.atan2(last_move[1], last_move[0])
+d_alpha = np.array([math.remainder(h - alpha_prev, 2 * math.pi) for h in cand_a.headings])
+phi = math.radians(params.deadlock_angle_deg)
+d_fo = tracking_distance(math.inf, params)
+chosen = select_following(d_ro, d_alpha, ok_a, d_fo, phi, params.tracking_tie_m)
+assert chosen is not None and abs(d_alpha[chosen]) <= phi and ok_a[chosen]
+
+fig, ax = plt.subplots(figsize=(8, 6))
+draw_world(ax, scenario, xlim=(q_a[0] - 2.2, q_a[0] + 1.8), ylim=(q_a[1] - 2.0, q_a[1] + 2.0))
+ax.plot(*pts_a.T, ".", ms=3, color="k")
+draw_rect(ax, q_a, pose_a[2], T, fill=False, ec="tab:blue", lw=2)
+ax.annotate("", xy=q_a, xytext=fixed_record.path[k - 1],
+            arrowprops={"arrowstyle": "->", "color": "tab:blue"})
+for j, xy in enumerate(cand_a.positions):
+    within = abs(d_alpha[j]) <= phi
+    colour = "0.6" if not within else ("tab:green" if ok_a[j] else "tab:red")
+    ax.plot(*xy, "o", color=colour, mec="k", ms=6)
+    if within and ok_a[j]:
+        ax.annotate(f"{d_ro[j]:.2f}", xy, fontsize=7, xytext=(4, 3), textcoords="offset points")
+draw_rect(ax, cand_a.positions[chosen], cand_a.body_headings[chosen], T, facecolor="tab:red",
+          alpha=0.3, ec="k")
+ax.plot([], [], "o", color="tab:green", mec="k",
+        label="admissible, $|\\Delta\\alpha| \\leq \\varphi$ (labels: $d_{ro}$, m)")
+ax.plot([], [], "o", color="tab:red", mec="k", label="abolished")
+ax.plot([], [], "o", color="0.6", mec="k", label="$|\\Delta\\alpha| > \\varphi$")
+ax.legend(loc="upper left", fontsize=8)
+ax.set_title(f"After A: the choice closest to $d_{{fo}}$ = {d_fo:.2f} m: "
+             f"$d_{{ro}}$ = {d_ro[chosen]:.2f} m, $\\Delta\\alpha$ = "
+             f"{math.degrees(d_alpha[chosen]):.0f} deg", fontsize=10)
 plt.show()
 
 # %% [markdown]

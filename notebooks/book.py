@@ -106,7 +106,21 @@ def execute_notebook(source: Path, timeout_s: float = CELL_TIMEOUT_S):
         client.execute()
     except CellExecutionError as exc:
         raise BookError(f"{source.name}: a cell failed:\n{exc}") from exc
+    # an error while showing a cell's output (a figure that does not draw) is stored as an
+    # error output without failing the cell
+    errors = error_outputs(nb)
+    if errors:
+        raise BookError(f"{source.name}: {errors[0]}")
     return nb
+
+
+def error_outputs(nb) -> list[str]:
+    """One line per error output of the notebook's code cells (numbered from 1)."""
+    code = [c for c in nb.cells if c.cell_type == "code"]
+    return [f"code cell {i + 1} holds an error output ({out.get('ename')}: "
+            f"{out.get('evalue')})"
+            for i, cell in enumerate(code) for out in cell.get("outputs", [])
+            if out.get("output_type") == "error"]
 
 
 def write_executed(source: Path) -> Path:
@@ -131,12 +145,9 @@ def check_outputs(ipynb: Path) -> None:
 
     nb = nbformat.read(ipynb, as_version=4)
     code = [c for c in nb.cells if c.cell_type == "code"]
-    for i, cell in enumerate(code):
-        for out in cell.get("outputs", []):
-            if out.get("output_type") == "error":
-                raise BookError(f"{ipynb.name}: code cell {i + 1} holds an error output "
-                                f"({out.get('ename')}: {out.get('evalue')}); "
-                                "fix it and run `make notebooks`")
+    errors = error_outputs(nb)
+    if errors:
+        raise BookError(f"{ipynb.name}: {errors[0]}; fix it and run `make notebooks`")
     if code and not any(c.get("outputs") for c in code):
         raise BookError(f"{ipynb.name} holds no outputs: run `make notebooks` first")
 

@@ -95,6 +95,16 @@ def test_build_fails_on_a_notebook_without_outputs(tmp_path):
         book.build(tmp_path / "out", notebooks=[path])
 
 
+def test_execute_fails_on_a_figure_that_does_not_draw(tmp_path):
+    """A figure that fails only when shown (here bad mathtext) stores an error output
+    without failing its cell: execute must still stop, naming it."""
+    source = tmp_path / "99_bad_figure.py"
+    source.write_text('# %%\nimport matplotlib.pyplot as plt\n\n'
+                      'plt.plot([0, 1], label="$\\\\unknownsymbol$")\nplt.legend()\nplt.show()\n')
+    with pytest.raises(book.BookError, match="99_bad_figure.py: code cell 1 holds an error"):
+        book.execute_notebook(source)
+
+
 def test_stored_notebooks_have_no_error():
     for source in book.sources():
         book.check_outputs(source.with_suffix(".ipynb"))
