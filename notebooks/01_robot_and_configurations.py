@@ -158,7 +158,7 @@ for start, goal in (("T", "d"), ("d", "T"), ("T", "Tm")):
 # ## 3. A reconfiguration in physics
 #
 # `World()` opens a headless PyBullet client (`world.client` is its id; every PyBullet call
-# below passes it) with gravity, a 240 Hz time step and a floor plane. `Robot(world,
+# below passes it) with gravity, a fixed time step (printed below) and a floor plane. `Robot(world,
 # configuration="T")` loads the URDF and places the joints in "T" once, before the first
 # step. After that, shapes change only through `robot.reconfigure(name)`, which drives the
 # four arm joints with their (torque and speed limited) motors while the simulation steps.
@@ -172,6 +172,9 @@ cid = world.client
 robot = Robot(world, start_xy=(0.0, 0.0), configuration="T")
 world.step(48)  # let the robot settle on its road wheels
 print("spawned in", robot.configuration, "pose", np.round(robot.pose(), 3))
+print(f"physics at {1 / world.params.time_step_s:.0f} Hz, control updates at "
+      f"{robot.drive_params.control_rate_hz:.0f} Hz")
+assert robot.drive_params.control_rate_hz == 60  # the 60 Hz of the text
 
 
 def render(world, target, distance=2.8, yaw=35.0, pitch=-40.0, size=(400, 300)):
@@ -229,6 +232,8 @@ print(f"fastest joint motion {rate:.2f} rad/s (limit {geometry.arm_joint_speed} 
 # %%
 t_reconfigure = result.duration_s
 assert result.reached and abs(t_reconfigure - 5.5) < 0.3, t_reconfigure
+per_arm_s = (math.pi / 2) / (0.95 * geometry.arm_joint_speed)
+assert geometry.arm_joint_speed == 0.6 and abs(per_arm_s - 2.75) < 0.01  # the text's numbers
 frame_s = FILM_EVERY / robot.drive_params.control_rate_hz
 fig, axes = plt.subplots(1, len(frames), figsize=(1.6 * len(frames), 1.5))
 for i, (ax, frame) in enumerate(zip(axes, frames, strict=True)):
@@ -295,19 +300,26 @@ turn = robot.turn_to(math.pi / 2)
 print("turn_to: ", turn)
 
 x0, y0, yaw0 = robot.pose()
-robot.set_twist(0.3, 0.3)  # 0.3 m/s forward, 0.3 rad/s to the left
-for _ in range(120):  # 2 s of control updates at 60 Hz
-    world.step(4)
+V, W, TWIST_S = 0.3, 0.3, 2.0  # 0.3 m/s forward, 0.3 rad/s to the left, for 2 s
+steps = round(1.0 / (world.params.time_step_s * robot.drive_params.control_rate_hz))
+t_end = world.sim_time_s + TWIST_S
+robot.set_twist(V, W)
+while world.sim_time_s < t_end - 1e-9:  # one control update at a time
+    world.step(steps)
     trace.append(robot.pose())
 robot.stop()
 x1, y1, yaw1 = robot.pose()
-print(f"set_twist for 2 s: moved {math.hypot(x1 - x0, y1 - y0):.2f} m (ideal 0.60 m), "
-      f"turned {math.degrees(yaw1 - yaw0):.1f} deg (ideal {math.degrees(0.6):.1f} deg)")
+ideal_m, ideal_rad = V * TWIST_S, W * TWIST_S  # arc length and angle of an ideal drive
+turn_ratio = math.remainder(yaw1 - yaw0, 2 * math.pi) / ideal_rad
+print(f"set_twist for {TWIST_S:.0f} s: moved {math.hypot(x1 - x0, y1 - y0):.2f} m "
+      f"(ideal arc {ideal_m:.2f} m), turned {math.degrees(yaw1 - yaw0):.1f} deg "
+      f"(ideal {math.degrees(ideal_rad):.1f} deg): {turn_ratio:.0%} of the ideal angle")
 
 # %% [markdown]
-# The open-loop twist shows why the followers close the loop: the tracks slip sideways
-# while turning, so the robot turns and moves less than an ideal differential drive would
-# (here about three quarters of the ideal angle).
+# The open-loop twist shows why the followers close the loop: skid-steered tracks slip
+# sideways while turning, so the robot does not follow the ideal differential drive's arc
+# (the turned angle against the ideal one is printed above); `drive_to` and `turn_to`
+# correct for it from the measured pose.
 
 # %%
 trace = np.array(trace)

@@ -87,6 +87,11 @@ print("boxes:", [b.tag for b in scene.boxes])
 
 # %%
 assert DEFAULT_Z_BAND == (0.03, 0.45)  # the band of the text
+slab = next(b for b in scene.boxes if b.tag == "overhang_slab")
+assert abs(slab.center[2] - slab.size[2] / 2 - 0.6) < 1e-9  # its underside at 0.6 m
+walls = scene.walls  # three parts of the wall at x = 7 m, bottom to top
+gaps = [walls[i + 1].points[0][1] - walls[i].points[-1][1] for i in range(len(walls) - 1)]
+assert np.allclose(gaps, [0.70, 1.50])  # the gap and the doorway of the text below
 polygons = scene.obstacle_polygons()
 grid, origin, resolution = scene.occupancy_grid(resolution_m=0.05)
 print(f"z band {DEFAULT_Z_BAND} m: {len(polygons)} polygons; grid {grid.shape}, "
@@ -149,12 +154,18 @@ ax.set_title("generate_building(3): gaps by kind")
 plt.show()
 
 # %% [markdown]
-# Here the goal is reachable by "d" only, although doorways lead into its room: the goal
-# lies less than 0.3 m from a leaning slab (the block below the star), closer than half the
-# width of "T" (0.54 m). The generator checks reachability on the occupancy grid, where a
-# shape of width b can stand only where no obstacle lies within b / 2. (The room only "d"
-# can enter is the lower left one, behind the "d"-gap.) Another seed gives another
-# building; the same seed always gives the same one.
+# Who can reach the goal is a property of the building, which the generator checks with
+# the oracle of notebook 8 (a search over the robot's motion model): `meta.reachable_by`
+# lists the shapes that reach it alone ("T", "d") and "any" when a robot that may change
+# shape does:
+
+# %%
+alone = [name for name in meta.reachable_by if name != "any"]
+print(f"reached by a single shape: {alone or 'none'}; by a shape-shifting robot: "
+      f"{'any' in meta.reachable_by or bool(alone)}")
+
+# %% [markdown]
+# Another seed gives another building; the same seed always gives the same one.
 #
 # ## 2. Loading a scene into PyBullet
 #

@@ -63,6 +63,7 @@ from matplotlib.patches import FancyBboxPatch
 from amoeba_bullet.simulation import planner_catalogue
 from planner import PlannerParams
 from planner.geometry import footprint_clearance
+from planner.planar_world import ScannerLayout
 from planner.reaching_goal import (
     candidate_headings,
     generate_candidates,
@@ -131,6 +132,9 @@ params = PlannerParams()
 for symbol, field in PlannerParams.ALIASES.items():
     if symbol != "phi":
         print(f"{symbol:6s} {field:28s} {getattr(params, field)}")
+# the values the text below quotes
+assert (params.step_gain, params.step_disturbance, params.distance_factor_m,
+        params.safe_distance_m) == (0.5, 0.1, 1.0, 0.1)
 
 # %% [markdown]
 # Every symbol of the paper is a field of the frozen dataclass `PlannerParams` (the paper
@@ -163,6 +167,10 @@ obs = world.observe(pose, "T", scenario.goal)
 q = obs.position
 points = obs.obstacle_points
 print(f"{len(points)} obstacle points p_j")
+wall_x = min(float(np.min(np.asarray(poly)[:, 0])) for poly in scenario.polygons)
+assert abs(wall_x - pose[0] - 0.65) < 1e-9  # 0.65 m in front of the wall
+laser = ScannerLayout()  # what world.observe casts when given no layout
+assert (laser.beams, laser.max_range_m) == (360, 8.0)  # the laser of the text
 
 # %% [markdown]
 # **Eqs. (2)-(3), the step length.**

@@ -101,6 +101,8 @@ assert params.narrow_side_margin_m == 0.1  # the 0.1 m of the text below
 
 # %%
 pose_b = (2.5, 0.0, 0.0)
+wall_x = min(float(np.min(np.asarray(poly)[:, 0])) for poly in scenario.polygons)
+assert abs(wall_x - pose_b[0] - 1.5) < 1e-9  # 1.5 m before the wall
 obs_b = world.observe(pose_b, "T", scenario.goal)
 q_b, pts_b = obs_b.position, obs_b.obstacle_points
 cand_b = generate_candidates(pts_b, q_b, pose_b[2], goal, params, np.random.default_rng(3))

@@ -305,4 +305,5 @@ check_planner_status(answer)
 # - Let the physics run longer (raise `max_decisions`) and record the scans with
 #   `record_points=True` (the `export-cloud` command writes them as a point cloud).
 # - Compare the trajectories' `time_s` in the two engines: the planar world charges travel at
-#   0.5 m/s and 3 s per reconfiguration; physics measures both.
+#   `planner.planar_world.PLANAR_SPEED_M_S` and `PLANAR_RECONFIGURATION_S` per
+#   reconfiguration; physics measures both.
