@@ -89,6 +89,10 @@ print("boxes:", [b.tag for b in scene.boxes])
 assert DEFAULT_Z_BAND == (0.03, 0.45)  # the band of the text
 slab = next(b for b in scene.boxes if b.tag == "overhang_slab")
 assert abs(slab.center[2] - slab.size[2] / 2 - 0.6) < 1e-9  # its underside at 0.6 m
+assert np.allclose([slab.center[0] - slab.size[0] / 2, slab.center[0] + slab.size[0] / 2,
+                    slab.center[1] - slab.size[1] / 2, slab.center[1] + slab.size[1] / 2],
+                   [9.0, 11.0, 1.4, 2.6])  # x 9 to 11 m, y 1.4 to 2.6 m
+assert ScannerParams().sensor_height_m == 0.42  # the sensor height of the text
 walls = scene.walls  # three parts of the wall at x = 7 m, bottom to top
 gaps = [walls[i + 1].points[0][1] - walls[i].points[-1][1] for i in range(len(walls) - 1)]
 assert np.allclose(gaps, [0.70, 1.50])  # the gap and the doorway of the text below

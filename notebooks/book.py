@@ -5,7 +5,8 @@ Two commands, each one Makefile target:
 - ``python notebooks/book.py execute [NAME ...]`` (``make notebooks``): writes every
   ``notebooks/NN_*.ipynb`` from its jupytext ``.py`` source, executes it headless in a fresh
   kernel and stores it *with* its outputs, so a reader browsing the repository sees the
-  pictures. Fails (exit 1, naming the notebook and the cell) on the first cell error.
+  pictures. Fails (exit 1, naming the notebook and the cell) on the first cell error or
+  error output (a figure that fails to draw stores one without failing its cell).
 - ``python notebooks/book.py build [--out DIR]`` (``make book``): stages the READMEs, the
   pictures of ``docs/`` and the executed notebooks into ``DIR/src`` and runs ``mkdocs
   build`` with ``mkdocs.yml`` into ``DIR/site`` (default ``out/book``). It does not
