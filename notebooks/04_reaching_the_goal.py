@@ -155,7 +155,7 @@ assert D.width_m + 2 * params.safe_distance_m < 0.8 < T.width_m + 2 * params.saf
 
 
 # %% [markdown]
-# ## A. Reaching The Goal, eqs. (1)-(7), on one observation
+# ## One decision of Reaching The Goal, eqs. (1)-(7)
 #
 # The robot stands in "T" 0.65 m in front of the wall, a little off the gap's centre line.
 # `world.observe` casts the planar laser (360 beams, 8 m) and returns the `Observation` a

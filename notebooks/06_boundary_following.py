@@ -58,6 +58,7 @@ scenario = SCENARIOS["fig9"]()
 print(f"phi = {params.deadlock_angle_deg} deg, D_fo = {params.tracking_distance_m} m, "
       f"xi = {params.tracking_tolerance_m} m, d_s = {params.safe_distance_m} m")
 
+# %% [markdown]
 # ## 1. The deadlock and the tracking distance
 #
 # A deadlock shows as the direction of motion reversing again and again. The package counts
