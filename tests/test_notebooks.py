@@ -108,6 +108,15 @@ def test_exercises_have_checks_and_solutions(path):
     assert not missing, f"give a wrong answer for {missing} in WRONG"
 
 
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids(NOTEBOOKS))
+def test_no_heading_hides_in_a_code_cell(path):
+    """A "# %% [markdown]" marker lost in editing turns a section's heading and text into
+    comments of the cell above, out of the page's table of contents."""
+    for i, cell in enumerate(_code(jupytext.read(path))):
+        headings = [line for line in cell.source.splitlines() if re.match(r"# #+ ", line)]
+        assert not headings, f"{path.name}: code cell {i + 1} holds the heading {headings[0]!r}"
+
+
 def _wrong_answer_cell(checks):
     lines = ["_accepted = []"]
     for name in checks:
