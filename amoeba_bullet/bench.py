@@ -232,9 +232,11 @@ def compare_scan(cid: int, scanner, repeats: int, pose=None) -> dict:
     kw = {} if scanner.ray_mask == -1 else {"collisionFilterMask": scanner.ray_mask}
 
     def raw():
-        for k in range(0, len(start), 16383):  # rayTestBatch takes at most 16383 rays
-            p.rayTestBatch(start[k : k + 16383], end[k : k + 16383],
-                           numThreads=params.threads, physicsClientId=cid, **kw)
+        # the bodies the scanner looks through are skipped the way scan() skips them
+        with scanner.skipping_excluded():
+            for k in range(0, len(start), 16383):  # rayTestBatch takes at most 16383 rays
+                p.rayTestBatch(start[k : k + 16383], end[k : k + 16383],
+                               numThreads=params.threads, physicsClientId=cid, **kw)
 
     raw()
     scanner.scan(pose=pose)

@@ -10,7 +10,11 @@ azimuth ``azimuth_deg[b]`` (about z, 0 = forward, counter-clockwise positive) an
 Self-hits: the excluded bodies (the mount body by default, plus ``exclude_bodies``) are
 looked through, never reported. Each is given a collision filter group bit of its own
 (:data:`EXCLUSION_BITS`, its collision mask stays "all", so it collides as before) and the
-scanner's rays carry a mask without those bits, so Bullet skips them in one cast. Where that
+scanner's rays carry a mask without those bits, so Bullet skips them in one cast. For the
+time of the cast only, the mask of their links that touch nothing also leaves out the
+rays' own group (:data:`RAY_GROUP`): Bullet then skips them before testing their shapes,
+which the rays' mask alone does not do (same hits; the simulation's 8 x 360 scan on the
+robot takes a quarter of the time). Where that
 is not possible (single links given as (body, link), or no free bit), a ray whose first hit
 is excluded is cast again from just beyond that hit, up to ``ScannerParams.max_self_passes``
 times.
@@ -30,6 +34,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
+from contextlib import contextmanager
 from dataclasses import dataclass
 from operator import itemgetter
 
@@ -52,6 +57,14 @@ SELF_HIT_STEP_M = 1e-3
 #: (bit 0 is Bullet's default group of dynamic bodies, bit 1 that of static ones).
 EXCLUSION_BITS = tuple(1 << k for k in range(8, 31))
 _exclusion_bits: dict[int, dict[int, int]] = {}  # client id -> {body id: bit}
+#: The collision filter group of PyBullet's ray casts (Bullet's DefaultFilter). A ray whose
+#: mask lacks a body's group is still tested against that body's shapes and the hit thrown
+#: away afterwards (on the robot, whose 25 links the rays start among: about 28 of the
+#: 37 CPU ms of an 8 x 360 scan); a body whose own mask lacks the rays' group is skipped
+#: before any shape test.
+RAY_GROUP = 1
+#: The mask excluded bodies carry while a scan casts (every bit but :data:`RAY_GROUP`).
+SKIP_RAYS_MASK = -1 & ~RAY_GROUP
 
 
 def _exclusion_bit(client_id: int, body: int) -> int | None:
@@ -358,12 +371,16 @@ class LaserScanner:
         self.exclude_links = frozenset(pairs)
         self.ray_mask = -1
         recast = set(bodies)  # the excluded bodies the rays' mask does not skip
+        #: body -> (link, group bit) of every link the rays skip: during a cast its mask
+        #: may leave out the rays' group (see :meth:`skipping_excluded`)
+        self._filtered_links: dict[int, list[tuple[int, int]]] = {}
         for body in sorted(bodies) if filter_excluded else ():
             bit = _exclusion_bit(self.client_id, body)
             if bit is None:
                 continue  # re-cast instead
             for link in range(-1, p.getNumJoints(body, physicsClientId=self.client_id)):
                 p.setCollisionFilterGroupMask(body, link, bit, -1, physicsClientId=self.client_id)
+                self._filtered_links.setdefault(body, []).append((link, bit))
             self.ray_mask &= ~bit
             recast.discard(body)
         self._exclude_array = np.array(sorted(recast), dtype=np.int64)
@@ -452,6 +469,31 @@ class LaserScanner:
             pos, quat = state[4], state[5]
         return frame_matrix(pos, quat)
 
+    @contextmanager
+    def skipping_excluded(self):
+        """While inside, the links the rays look through that touch nothing also leave the
+        rays' group out of their collision mask, so Bullet skips them before any shape
+        test; their mask is "all" again on leaving.
+
+        PyBullet takes a link out of the collision world and puts it back to change its
+        filter, which drops the cached contact points of that link: a link with contact
+        points keeps its mask (the rays test its shapes as before). Links that touch
+        nothing lose nothing, so a run scans without changing its physics (a test drives
+        the robot with and without scans and compares the poses bit for bit)."""
+        cid, changed = self.client_id, []
+        for body, links in self._filtered_links.items():
+            touching = {c[3] for c in p.getContactPoints(bodyA=body, physicsClientId=cid)}
+            for link, bit in links:
+                if link not in touching:
+                    p.setCollisionFilterGroupMask(body, link, bit, SKIP_RAYS_MASK,
+                                                  physicsClientId=cid)
+                    changed.append((body, link, bit))
+        try:
+            yield
+        finally:
+            for body, link, bit in changed:
+                p.setCollisionFilterGroupMask(body, link, bit, -1, physicsClientId=cid)
+
     def _excluded(self, bodies: np.ndarray, links: np.ndarray) -> np.ndarray:
         excl = self._exclude_array
         if len(excl) == 1:  # the usual case, the mount body: one comparison, not np.isin
@@ -512,9 +554,10 @@ class LaserScanner:
         start, end = ends[:n], ends[n:]
         want_links = bool(len(self._pair_keys))
         check_self = want_links or bool(len(self._exclude_array))
-        if self._compiled and not check_self and n <= MAX_RAYS_PER_BATCH:
-            return self._scan_compiled(frame, start, end, rng, time_s)
-        bodies, hit, dist = self._cast_ranges(frame, start, end, check_self, want_links)
+        with self.skipping_excluded():
+            if self._compiled and not check_self and n <= MAX_RAYS_PER_BATCH:
+                return self._scan_compiled(frame, start, end, rng, time_s)
+            bodies, hit, dist = self._cast_ranges(frame, start, end, check_self, want_links)
         return self._scan_from_ranges(frame, bodies, hit, dist, rng, time_s)
 
     def _cast_ranges(self, frame, start, end, check_self: bool, want_links: bool):
