@@ -78,6 +78,7 @@ class ConfigurationCatalogue:
     """The nine configurations, looked up by name, with their transition sequences."""
 
     def __init__(self, urdf_path: str | Path = URDF_PATH) -> None:
+        self.urdf_path = Path(urdf_path)
         self.model = UrdfModel.load(urdf_path)
         self.limits = {j: (self.model.joints[j].lower, self.model.joints[j].upper)
                        for j in ARM_JOINTS}
@@ -302,11 +303,28 @@ def _planner_catalogue(hashed_cat, names: tuple[str, ...], travelling: str):
     kw = {}
     if "sweeps" in inspect.signature(FootprintCatalogue).parameters:
         sweeps = {}
+        for key, (length, width, ox, oy) in _sweep_envelopes(cat, names).items():
+            a, b = key.split("->")
+            sweeps[(a, b)] = Footprint(key, cat[b].code, length, width, (ox, oy))
+        kw["sweeps"] = sweeps
+    return FootprintCatalogue(fps, travelling=travelling, narrow="d", **kw)
+
+
+def _sweep_envelopes(cat: ConfigurationCatalogue, names: tuple[str, ...]) -> dict:
+    """``{"a->b": [length, width, offset x, offset y]}`` of every reconfiguration between
+    ``names``, m: kept in the file cache (:mod:`amoeba_bullet.disk_cache`) by the URDF's
+    content and this code, so each process does not sweep them again."""
+    from amoeba_bullet.disk_cache import cached, file_digest
+
+    def compute() -> dict:
+        out = {}
         for a in names:
             for b in names:
                 if a != b:
                     e = cat.transition_envelope(a, b)
-                    sweeps[(a, b)] = Footprint(f"{a}->{b}", cat[b].code, e.length_m,
-                                               e.width_m, e.offset_m)
-        kw["sweeps"] = sweeps
-    return FootprintCatalogue(fps, travelling=travelling, narrow="d", **kw)
+                    out[f"{a}->{b}"] = [e.length_m, e.width_m, *e.offset_m]
+        return out
+
+    inputs = {"urdf": file_digest(cat.urdf_path), "names": list(names)}
+    return cached("sweeps", inputs, ("amoeba_bullet.configurations", "amoeba_bullet.kinematics"),
+                  compute)

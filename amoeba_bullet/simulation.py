@@ -89,15 +89,42 @@ def _oracle_for(scene, fp_catalogue, safe_distance_m: float):
     return Oracle(grid, origin, res, fp_catalogue.value, safe_distance_m)
 
 
+#: The modules whose code decides an oracle length (a change to any makes new cache entries).
+ORACLE_CODE = ("planner.oracle", "planner.lattice", "planner.footprint", "planner.geometry")
+
+
 @functools.lru_cache(maxsize=ORACLE_CACHE_SIZE)
 def _oracle_length(scene, fp_catalogue, safe_distance_m: float, start_pose, goal_xy,
                    start_shape: str, only_start_shape: bool) -> float | None:
     """The oracle's path length from the start pose in ``start_shape`` (with every shape,
-    or in that shape alone), None when no path exists."""
-    oracle = _oracle_for(scene, fp_catalogue, safe_distance_m)
-    shapes = [start_shape] if only_start_shape else None
-    path = oracle.plan(start_pose, goal_xy, start_shape, shapes)
-    return None if path is None else round(float(path.length_m), 4)
+    or in that shape alone), None when no path exists; kept in the file cache
+    (:mod:`amoeba_bullet.disk_cache`) by the map, the catalogue and the oracle's code, so
+    batch workers and later runs do not plan it again."""
+    from amoeba_bullet.disk_cache import cached
+
+    def compute():
+        oracle = _oracle_for(scene, fp_catalogue, safe_distance_m)
+        shapes = [start_shape] if only_start_shape else None
+        path = oracle.plan(start_pose, goal_xy, start_shape, shapes)
+        return None if path is None else round(float(path.length_m), 4)
+
+    grid, origin, res = scene.value.occupancy_grid(ORACLE_RESOLUTION_M)
+    inputs = {"map": scene.key, "origin": [float(v) for v in origin], "resolution": float(res),
+              "catalogue": _catalogue_content(fp_catalogue.value),
+              "safe_distance_m": float(safe_distance_m),
+              "start": [float(v) for v in start_pose], "goal": [float(v) for v in goal_xy],
+              "start_shape": start_shape, "only_start_shape": bool(only_start_shape)}
+    return cached("oracle-length", inputs, ORACLE_CODE, compute)
+
+
+def _catalogue_content(fp_catalogue) -> dict:
+    """Every number of a planner footprint catalogue the oracle plans with."""
+    def row(fp):
+        return [fp.name, fp.code, fp.length_m, fp.width_m, list(fp.offset_m)]
+
+    return {"shapes": [row(fp_catalogue[n]) for n in fp_catalogue],
+            "sweeps": sorted(row(fp) for fp in fp_catalogue.sweeps.values()),
+            "travelling": fp_catalogue.travelling, "narrow": fp_catalogue.narrow}
 
 
 class Simulation:
