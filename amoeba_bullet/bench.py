@@ -15,7 +15,8 @@ given as its median with the spread (min, max and every value) over the repeats:
   360-beam scan and the simulation's 8 x 360 scanner on the robot.
 * ``plan_ms``: median ``decide()`` at 360 obstacle points, c3 = 16, every planner.
 * ``planar_decisions_per_s``: whole planar-engine runs, one core, every planner.
-* ``batch_speedup_2_workers``: :func:`amoeba_bullet.batch.run_batch` with 2 workers over 1.
+* ``batch_speedup_2_workers``: :func:`amoeba_bullet.batch.run_batch` with 2 workers over 1,
+  each batch a fresh Python process as the command is (``batch_cpu_s``: their CPU time).
 * ``rss_growth_mb_per_100_runs``: resident memory growth over bullet runs that reuse one
   loaded world, as batch workers do.
 
@@ -62,9 +63,9 @@ class BenchSettings:
     plan_repeats: int = 150
     planar_decisions: int = 200  # decision budget per planar run
     planar_seeds: int = 2
-    batch_seeds: int = 3
+    batch_seeds: int = 4  # of each of two planners: 8 runs
     batch_engine: str = "bullet"
-    batch_decisions: int = 8
+    batch_decisions: int = 16
     rss_runs: int = 15
     rss_warmup: int = 2
     quick: bool = False
@@ -346,32 +347,66 @@ def measure_planar_loop(settings: BenchSettings, scene=None) -> dict:
 
 
 # -- batches and memory -----------------------------------------------------------------------
-def batch_runs_per_min(engine: str, workers: int, seeds: int, max_decisions: int) -> float:
-    """Runs per minute of :func:`~amoeba_bullet.batch.run_batch` on narrow-passage with the
-    shape-shifting and the fixed planner, ``seeds`` seeds each."""
-    from amoeba_bullet.batch import check_spec, run_batch
+#: What one batch of the batch figure runs, in a fresh Python process (``-c``): the sweep
+#: ``sys.argv[2]`` (JSON) into folder ``sys.argv[3]`` with ``sys.argv[1]`` workers.
+_BATCH_SCRIPT = """
+import json, sys
+from amoeba_bullet.batch import check_spec, run_batch
+info = run_batch(check_spec(json.loads(sys.argv[2])), sys.argv[3], workers=int(sys.argv[1]),
+                 progress=False)
+print(json.dumps({"ran": info["ran"], "failed": info["failed"]}))
+"""
 
-    spec = check_spec({"scenes": ["narrow-passage"], "planners": ["shape-shifting", "fixed"],
-                       "seeds": seeds, "engine": engine, "max_decisions": max_decisions})
+
+def batch_run(engine: str, workers: int, seeds: int, max_decisions: int) -> dict:
+    """One :func:`~amoeba_bullet.batch.run_batch` on narrow-passage with the shape-shifting
+    and the fixed planner, ``seeds`` seeds each, in a new Python process, as
+    ``amoeba-bullet batch`` runs it: with 1 worker the runs are made in that process, with
+    more each worker process starts, imports and loads the world as well. Wall seconds,
+    CPU seconds of the process and its workers, and the runs made."""
+    import json
+    import resource
+    import subprocess
+    import sys
+
+    spec = {"scenes": ["narrow-passage"], "planners": ["shape-shifting", "fixed"],
+            "seeds": seeds, "engine": engine, "max_decisions": max_decisions}
     with tempfile.TemporaryDirectory() as out:
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
-        info = run_batch(spec, out, workers=workers, progress=False)
-        dt = time.perf_counter() - t0
-    return info["ran"] / dt * 60.0
+        proc = subprocess.run([sys.executable, "-c", _BATCH_SCRIPT, str(workers),
+                               json.dumps(spec), out], capture_output=True, text=True)
+        wall = time.perf_counter() - t0
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if proc.returncode != 0:
+        raise RuntimeError(f"bench batch with {workers} workers failed: "
+                           f"{proc.stderr.strip().splitlines()[-1:]}")
+    info = json.loads(proc.stdout.strip().splitlines()[-1])
+    if info["failed"] or info["ran"] != 2 * seeds:
+        raise RuntimeError(f"bench batch with {workers} workers: {info}")
+    cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+    return {"wall_s": wall, "cpu_s": cpu, "ran": info["ran"]}
 
 
 def measure_batch(settings: BenchSettings) -> dict:
-    """The same small sweep with 1 and 2 workers, interleaved."""
+    """The same sweep with 1 and 2 workers, each a fresh process, interleaved: the wall
+    time ratio, runs per minute, and the CPU seconds each took (what the second worker's
+    start-up costs, whatever the machine's load)."""
     engine, budget = settings.batch_engine, settings.batch_decisions
-    speedups, one, two = [], [], []
+    speedups, one, two, cpu1, cpu2 = [], [], [], [], []
     for _ in range(settings.repeats):
-        r1 = batch_runs_per_min(engine, 1, settings.batch_seeds, budget)
-        r2 = batch_runs_per_min(engine, 2, settings.batch_seeds, budget)
-        one.append(r1)
-        two.append(r2)
-        speedups.append(r2 / r1)
+        r1 = batch_run(engine, 1, settings.batch_seeds, budget)
+        r2 = batch_run(engine, 2, settings.batch_seeds, budget)
+        one.append(r1["ran"] / r1["wall_s"] * 60.0)
+        two.append(r2["ran"] / r2["wall_s"] * 60.0)
+        cpu1.append(r1["cpu_s"])
+        cpu2.append(r2["cpu_s"])
+        speedups.append(r1["wall_s"] / r2["wall_s"])
     return {"batch_speedup_2_workers": spread(speedups, 3),
-            "batch_runs_per_min": {"1": spread(one, 1), "2": spread(two, 1)}}
+            "batch_runs_per_min": {"1": spread(one, 1), "2": spread(two, 1)},
+            "batch_cpu_s": {"1": spread(cpu1, 2), "2": spread(cpu2, 2)},
+            "batch_sweep": {"runs": 2 * settings.batch_seeds, "engine": engine,
+                            "max_decisions": budget}}
 
 
 def rss_mb() -> float:
@@ -473,5 +508,6 @@ def format_figures(figures: dict) -> list[str]:
     return lines
 
 
-__all__ = ["BENCH_BUILDING", "FIGURES", "BenchSettings", "compare_scan", "decision_latency",
+__all__ = ["BENCH_BUILDING", "FIGURES", "BenchSettings", "batch_run", "compare_scan",
+           "decision_latency",
            "format_figures", "grid_route", "run_bench", "spread"]

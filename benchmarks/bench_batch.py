@@ -1,11 +1,13 @@
 """Batch throughput: runs per minute with 1 and 2 local worker processes, planar and bullet
 engines. Prints figures; not a test."""
 
-from amoeba_bullet.bench import batch_runs_per_min
+from amoeba_bullet.bench import batch_run
 
 
 def measure(engine: str, workers: int, seeds: int, max_decisions: int) -> float:
-    return batch_runs_per_min(engine, workers, seeds, max_decisions)
+    """Runs per minute of one batch (a fresh process, as the command runs)."""
+    r = batch_run(engine, workers, seeds, max_decisions)
+    return r["ran"] / r["wall_s"] * 60.0
 
 
 if __name__ == "__main__":
