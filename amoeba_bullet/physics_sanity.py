@@ -100,7 +100,7 @@ class PhysicsMonitor:
         self.updates += 1
         pos, orn = p.getBasePositionAndOrientation(self.robot_body, physicsClientId=self.client)
         lin, ang = p.getBaseVelocity(self.robot_body, physicsClientId=self.client)
-        if not all(math.isfinite(v) for v in (*pos, *orn, *lin, *ang)):
+        if not all(map(math.isfinite, (*pos, *orn, *lin, *ang))):
             if not self.nan_pose:
                 self.nan_pose, self.nan_update = True, self.updates
             if self.raise_on_nan:

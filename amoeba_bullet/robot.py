@@ -170,6 +170,7 @@ class Robot:
                 self.wheels.names.append(name)
                 self.wheels.module.append(name.split("_wheel_")[0])
         self.laser_link = self.link_index["laser_link"]
+        self._wheel_forces = [self.geometry.wheel_effort] * len(self.wheels.indices)
         # Each road wheel's frame in its module's frame is fixed (its own joint spins about
         # its axle, which moves neither its centre nor its rolling direction): the wheel
         # geometry of a shape needs the module frames only.
@@ -277,6 +278,14 @@ class Robot:
         lim = math.radians(self.drive_params.tip_over_deg)
         return abs(r) > lim or abs(pt) > lim
 
+    def _pose_tipped(self) -> tuple[float, float, float, bool]:
+        """:meth:`pose` and :meth:`tipped_over` from one reading of the base state (the
+        followers need both at every control update)."""
+        pos, orn = p.getBasePositionAndOrientation(self.body, physicsClientId=self.cid)
+        r, pt, yaw = p.getEulerFromQuaternion(orn)
+        lim = math.radians(self.drive_params.tip_over_deg)
+        return float(pos[0]), float(pos[1]), float(yaw), abs(r) > lim or abs(pt) > lim
+
     def arm_angles(self) -> np.ndarray:
         states = p.getJointStates(self.body, self.arm_idx, physicsClientId=self.cid)
         return np.array([s[0] for s in states])
@@ -312,11 +321,10 @@ class Robot:
         self._command_wheels(self.wheel_speeds(v, w))
 
     def _command_wheels(self, speeds: np.ndarray) -> None:
-        n = len(speeds)
         p.setJointMotorControlArray(
             self.body, self.wheels.indices, p.VELOCITY_CONTROL,
             targetVelocities=speeds.tolist(),
-            forces=[self.geometry.wheel_effort] * n,
+            forces=self._wheel_forces,
             physicsClientId=self.cid,
         )
 
@@ -355,14 +363,14 @@ class Robot:
         t0 = self.world.sim_time_s
         watch = _MotionWatch(self, t0, timeout_s)
         while True:
-            x, y, yaw = self.pose()
+            x, y, yaw, tipped = self._pose_tipped()
             dx, dy = xy[0] - x, xy[1] - y
             dist = math.hypot(dx, dy)
             t = self.world.sim_time_s
             if dist < tol:
                 self.stop()
                 return DriveResult(True, t - t0, dist)
-            reason = watch.interrupt(t, -dist)
+            reason = watch.interrupt(t, -dist, tipped)
             if reason:
                 self.stop()
                 return DriveResult(False, t - t0, dist, reason=reason)
@@ -413,7 +421,7 @@ class Robot:
         ux, uy = dx / length, dy / length
         watch = _MotionWatch(self, t0, timeout_s)
         while True:
-            x, y, yaw = self.pose()
+            x, y, yaw, tipped = self._pose_tipped()
             t = self.world.sim_time_s
             along = (x - x0) * ux + (y - y0) * uy
             cross = -(x - x0) * uy + (y - y0) * ux
@@ -421,7 +429,7 @@ class Robot:
             if remaining < dp.position_tolerance_m * 0.5:
                 self.stop()
                 return DriveResult(True, t - t0, math.hypot(target_xy[0] - x, target_xy[1] - y))
-            reason = watch.interrupt(t, along)
+            reason = watch.interrupt(t, along, tipped)
             if reason:
                 self.stop()
                 return DriveResult(False, t - t0, remaining, reason=reason)
@@ -615,9 +623,10 @@ class _MotionWatch:
         self.robot, self.t0, self.timeout_s = robot, t0, timeout_s
         self.best, self.best_t = -math.inf, t0
 
-    def interrupt(self, t: float, progress: float) -> str | None:
-        """``progress`` (m) grows as the motion advances; returns why to stop, or None."""
-        if self.robot.tipped_over():
+    def interrupt(self, t: float, progress: float, tipped: bool | None = None) -> str | None:
+        """``progress`` (m) grows as the motion advances; ``tipped``: whether the robot is
+        tipped over now (read here when not given). Returns why to stop, or None."""
+        if self.robot.tipped_over() if tipped is None else tipped:
             return "tipped_over"
         if progress > self.best + 0.02:
             self.best, self.best_t = progress, t
