@@ -11,8 +11,10 @@ given as its median with the spread (min, max and every value) over the repeats:
   robot's own Python) over the time inside ``stepSimulation`` (counted by
   :meth:`amoeba_bullet.world.World.step`).
 * ``scan_ms`` / ``scan_wrapper_ratio``: :meth:`LaserScanner.scan` against raw
-  ``rayTestBatch`` on the same rays, interleaved (:func:`compare_scan`), for a planar
-  360-beam scan and the simulation's 8 x 360 scanner on the robot.
+  ``rayTestBatch`` on the same rays, interleaved (:func:`compare_scan`, a physics step
+  before each cast as in a run), for a planar 360-beam scan and the simulation's 8 x 360
+  scanner on the robot; ``raw_ray_ms`` the bare cast with the robot's links skipped as
+  ``scan()`` skips them.
 * ``plan_ms``: median ``decide()`` at 360 obstacle points, c3 = 16, every planner.
 * ``planar_decisions_per_s``: whole planar-engine runs, one core, every planner.
 * ``batch_speedup_2_workers``: :func:`amoeba_bullet.batch.run_batch` with 2 workers over 1,
@@ -219,10 +221,14 @@ def measure_loop(settings: BenchSettings, scene=None) -> dict:
 
 
 # -- scans ------------------------------------------------------------------------------------
-def compare_scan(cid: int, scanner, repeats: int, pose=None) -> dict:
+def compare_scan(cid: int, scanner, repeats: int, pose=None,
+                 between: Callable[[], None] | None = None) -> dict:
     """``scanner.scan(pose)`` against rayTestBatch on the same rays with the same thread
     count and ray mask, interleaved so that load changes hit both alike: medians (ms), their
-    ratio, and the median difference of each pair (us, what the wrapper adds)."""
+    ratio, and the median difference of each pair (us, what the wrapper adds).
+    ``between`` (untimed) runs before each cast, e.g. a physics step: in a run every scan
+    follows steps, and the robot's links cost rays more after a step than right after the
+    scanner put them back (:meth:`LaserScanner.skipping_excluded`)."""
     import pybullet as p
 
     params = scanner.params
@@ -243,13 +249,18 @@ def compare_scan(cid: int, scanner, repeats: int, pose=None) -> dict:
     scanner.scan(pose=pose)
     raw_t, scan_t = [], []
     for _ in range(repeats):
+        if between:
+            between()
         t0 = time.perf_counter()
         raw()
         t1 = time.perf_counter()
+        if between:
+            between()
+        t1b = time.perf_counter()
         scanner.scan(pose=pose)
         t2 = time.perf_counter()
         raw_t.append(t1 - t0)
-        scan_t.append(t2 - t1)
+        scan_t.append(t2 - t1b)
     raw_ms, scan_ms = 1e3 * statistics.median(raw_t), 1e3 * statistics.median(scan_t)
     added_us = 1e6 * statistics.median(s - r for r, s in zip(raw_t, scan_t, strict=True))
     return {"raw_ms": raw_ms, "scan_ms": scan_ms, "ratio": scan_ms / raw_ms,
@@ -267,9 +278,11 @@ def measure_scans(settings: BenchSettings, scene=None) -> dict:
         cid = sim.world.client
         planar = LaserScanner(cid, ScannerParams(beams=360),
                               mount=(sim.robot.body, sim.robot.laser_link))
+        sim.world.step(30)  # on its tracks, in contact with the floor, as in a run
         for _ in range(settings.repeats):
             for name, scanner in (("planar_360", planar), ("8x360", sim.scanner)):
-                r = compare_scan(cid, scanner, settings.scan_repeats)
+                r = compare_scan(cid, scanner, settings.scan_repeats,
+                                 between=lambda: sim.world.step(1))
                 for k in ("scan_ms", "raw_ms", "ratio"):
                     out[name].setdefault(k, []).append(r[k])
     return {
