@@ -11,8 +11,9 @@ Self-hits: the excluded bodies (the mount body by default, plus ``exclude_bodies
 looked through, never reported. Each is given a collision filter group bit of its own
 (:data:`EXCLUSION_BITS`, its collision mask stays "all", so it collides as before) and the
 scanner's rays carry a mask without those bits, so Bullet skips them in one cast. For the
-time of the cast only, the mask of their links that touch nothing also leaves out the
-rays' own group (:data:`RAY_GROUP`): Bullet then skips them before testing their shapes,
+time of the cast only (on scanners with beams below the horizontal, by default), the mask
+of their links that touch nothing also leaves out the rays' own group (:data:`RAY_GROUP`):
+Bullet then skips them before testing their shapes,
 which the rays' mask alone does not do (same hits; the simulation's 8 x 360 scan on the
 robot takes a quarter of the time). Where that
 is not possible (single links given as (body, link), or no free bit), a ray whose first hit
@@ -320,6 +321,11 @@ class LaserScanner:
     that the rays skip (module docstring); this sets their group with
     ``setCollisionFilterGroupMask`` (mask all), so rays of other callers that pass a
     ``collisionFilterMask`` without that bit miss them too. False: re-cast only.
+    ``prune_excluded``: during each cast, also take the untouched filtered links out of the
+    rays' group (:meth:`skipping_excluded`); it costs about 40 us a scan and saves where
+    rays run among the robot's links. None (default): when some beam points below the
+    sensor's horizontal plane, where the body it is mounted on lies (a level scan from the
+    top of the robot crosses none of its links and would only pay the 40 us).
     A client that is not connected, or a mount or excluded body or link that does not exist
     in it, raises :class:`UserInputError` naming the value.
     """
@@ -332,6 +338,7 @@ class LaserScanner:
         exclude_bodies: Iterable[int | tuple[int, int]] = (),
         exclude_mount_body: bool = True,
         filter_excluded: bool = True,
+        prune_excluded: bool | None = None,
     ) -> None:
         if not is_int(client_id) or not p.isConnected(physicsClientId=int(client_id)):
             raise UserInputError(
@@ -347,6 +354,9 @@ class LaserScanner:
         ):
             if not isinstance(flag, bool):
                 raise UserInputError(f"scanner {name}: expected True or False (got {flag!r})")
+        if prune_excluded is not None and not isinstance(prune_excluded, bool):
+            raise UserInputError("scanner prune_excluded: expected True, False or None "
+                                 f"(got {prune_excluded!r})")
         if mount is not None:
             mount = self._body_link(mount, "mount")
         self.params = params or ScannerParams()
@@ -383,6 +393,10 @@ class LaserScanner:
                 self._filtered_links.setdefault(body, []).append((link, bit))
             self.ray_mask &= ~bit
             recast.discard(body)
+        if prune_excluded is None:
+            prune_excluded = bool((self._dirs[:, 2] < 0).any())
+        if not prune_excluded:
+            self._filtered_links.clear()
         self._exclude_array = np.array(sorted(recast), dtype=np.int64)
         self._pair_keys = np.array(sorted(b * 100003 + (l + 1) for b, l in pairs), dtype=np.int64)
         # ray starts then ray ends in sensor coordinates (2 * rays, 3), moved into the world

@@ -101,3 +101,30 @@ def test_masks_are_restored_after_a_scan(context):
         assert z > 0.2  # on the robot (its top is 0.25 m), not through it to the floor
     finally:
         p.removeBody(box, physicsClientId=cid)
+
+
+def test_a_level_scan_leaves_the_masks_alone(context, monkeypatch):
+    """A level scan from the top of the robot crosses none of its links: by default it
+    does not pay for changing their masks; asked to, it does."""
+    from amoeba_bullet.scanner import ScannerParams
+
+    context.reset()
+    cid, robot = context.world.client, context.robot
+    calls = []
+    real = p.setCollisionFilterGroupMask
+    level = LaserScanner(cid, ScannerParams(beams=360), mount=(robot.body, robot.laser_link))
+    forced = LaserScanner(cid, ScannerParams(beams=360), mount=(robot.body, robot.laser_link),
+                          prune_excluded=True)
+    monkeypatch.setattr(p, "setCollisionFilterGroupMask",
+                        lambda *a, **k: calls.append(a) or real(*a, **k))
+    a = level.scan()
+    assert calls == []
+    b = forced.scan()
+    assert calls and np.array_equal(a.ranges, b.ranges)
+
+
+def test_prune_excluded_must_be_a_bool_or_none(context):
+    from amoeba_bullet.errors import UserInputError
+
+    with pytest.raises(UserInputError, match=r"prune_excluded: expected True, False or None"):
+        LaserScanner(context.world.client, scanner_params(), prune_excluded="yes")
