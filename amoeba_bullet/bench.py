@@ -11,11 +11,14 @@ given as its median with the spread (min, max and every value) over the repeats:
   robot's own Python) over the time inside ``stepSimulation`` (counted by
   :meth:`amoeba_bullet.world.World.step`).
 * ``scan_ms`` / ``scan_wrapper_ratio``: :meth:`LaserScanner.scan` against raw
-  ``rayTestBatch`` on the same rays, interleaved (:func:`compare_scan`), for a planar
-  360-beam scan and the simulation's 8 x 360 scanner on the robot.
+  ``rayTestBatch`` on the same rays, interleaved (:func:`compare_scan`, a physics step
+  before each cast as in a run), for a planar 360-beam scan and the simulation's 8 x 360
+  scanner on the robot; ``raw_ray_ms`` the bare cast with the robot's links skipped as
+  ``scan()`` skips them.
 * ``plan_ms``: median ``decide()`` at 360 obstacle points, c3 = 16, every planner.
 * ``planar_decisions_per_s``: whole planar-engine runs, one core, every planner.
-* ``batch_speedup_2_workers``: :func:`amoeba_bullet.batch.run_batch` with 2 workers over 1.
+* ``batch_speedup_2_workers``: :func:`amoeba_bullet.batch.run_batch` with 2 workers over 1,
+  each batch a fresh Python process as the command is (``batch_cpu_s``: their CPU time).
 * ``rss_growth_mb_per_100_runs``: resident memory growth over bullet runs that reuse one
   loaded world, as batch workers do.
 
@@ -62,9 +65,9 @@ class BenchSettings:
     plan_repeats: int = 150
     planar_decisions: int = 200  # decision budget per planar run
     planar_seeds: int = 2
-    batch_seeds: int = 3
+    batch_seeds: int = 4  # of each of two planners: 8 runs
     batch_engine: str = "bullet"
-    batch_decisions: int = 8
+    batch_decisions: int = 16
     rss_runs: int = 15
     rss_warmup: int = 2
     quick: bool = False
@@ -218,10 +221,14 @@ def measure_loop(settings: BenchSettings, scene=None) -> dict:
 
 
 # -- scans ------------------------------------------------------------------------------------
-def compare_scan(cid: int, scanner, repeats: int, pose=None) -> dict:
+def compare_scan(cid: int, scanner, repeats: int, pose=None,
+                 between: Callable[[], None] | None = None) -> dict:
     """``scanner.scan(pose)`` against rayTestBatch on the same rays with the same thread
     count and ray mask, interleaved so that load changes hit both alike: medians (ms), their
-    ratio, and the median difference of each pair (us, what the wrapper adds)."""
+    ratio, and the median difference of each pair (us, what the wrapper adds).
+    ``between`` (untimed) runs before each cast, e.g. a physics step: in a run every scan
+    follows steps, and the robot's links cost rays more after a step than right after the
+    scanner put them back (:meth:`LaserScanner.skipping_excluded`)."""
     import pybullet as p
 
     params = scanner.params
@@ -232,21 +239,28 @@ def compare_scan(cid: int, scanner, repeats: int, pose=None) -> dict:
     kw = {} if scanner.ray_mask == -1 else {"collisionFilterMask": scanner.ray_mask}
 
     def raw():
-        for k in range(0, len(start), 16383):  # rayTestBatch takes at most 16383 rays
-            p.rayTestBatch(start[k : k + 16383], end[k : k + 16383],
-                           numThreads=params.threads, physicsClientId=cid, **kw)
+        # the bodies the scanner looks through are skipped the way scan() skips them
+        with scanner.skipping_excluded():
+            for k in range(0, len(start), 16383):  # rayTestBatch takes at most 16383 rays
+                p.rayTestBatch(start[k : k + 16383], end[k : k + 16383],
+                               numThreads=params.threads, physicsClientId=cid, **kw)
 
     raw()
     scanner.scan(pose=pose)
     raw_t, scan_t = [], []
     for _ in range(repeats):
+        if between:
+            between()
         t0 = time.perf_counter()
         raw()
         t1 = time.perf_counter()
+        if between:
+            between()
+        t1b = time.perf_counter()
         scanner.scan(pose=pose)
         t2 = time.perf_counter()
         raw_t.append(t1 - t0)
-        scan_t.append(t2 - t1)
+        scan_t.append(t2 - t1b)
     raw_ms, scan_ms = 1e3 * statistics.median(raw_t), 1e3 * statistics.median(scan_t)
     added_us = 1e6 * statistics.median(s - r for r, s in zip(raw_t, scan_t, strict=True))
     return {"raw_ms": raw_ms, "scan_ms": scan_ms, "ratio": scan_ms / raw_ms,
@@ -264,9 +278,11 @@ def measure_scans(settings: BenchSettings, scene=None) -> dict:
         cid = sim.world.client
         planar = LaserScanner(cid, ScannerParams(beams=360),
                               mount=(sim.robot.body, sim.robot.laser_link))
+        sim.world.step(30)  # on its tracks, in contact with the floor, as in a run
         for _ in range(settings.repeats):
             for name, scanner in (("planar_360", planar), ("8x360", sim.scanner)):
-                r = compare_scan(cid, scanner, settings.scan_repeats)
+                r = compare_scan(cid, scanner, settings.scan_repeats,
+                                 between=lambda: sim.world.step(1))
                 for k in ("scan_ms", "raw_ms", "ratio"):
                     out[name].setdefault(k, []).append(r[k])
     return {
@@ -344,32 +360,66 @@ def measure_planar_loop(settings: BenchSettings, scene=None) -> dict:
 
 
 # -- batches and memory -----------------------------------------------------------------------
-def batch_runs_per_min(engine: str, workers: int, seeds: int, max_decisions: int) -> float:
-    """Runs per minute of :func:`~amoeba_bullet.batch.run_batch` on narrow-passage with the
-    shape-shifting and the fixed planner, ``seeds`` seeds each."""
-    from amoeba_bullet.batch import check_spec, run_batch
+#: What one batch of the batch figure runs, in a fresh Python process (``-c``): the sweep
+#: ``sys.argv[2]`` (JSON) into folder ``sys.argv[3]`` with ``sys.argv[1]`` workers.
+_BATCH_SCRIPT = """
+import json, sys
+from amoeba_bullet.batch import check_spec, run_batch
+info = run_batch(check_spec(json.loads(sys.argv[2])), sys.argv[3], workers=int(sys.argv[1]),
+                 progress=False)
+print(json.dumps({"ran": info["ran"], "failed": info["failed"]}))
+"""
 
-    spec = check_spec({"scenes": ["narrow-passage"], "planners": ["shape-shifting", "fixed"],
-                       "seeds": seeds, "engine": engine, "max_decisions": max_decisions})
+
+def batch_run(engine: str, workers: int, seeds: int, max_decisions: int) -> dict:
+    """One :func:`~amoeba_bullet.batch.run_batch` on narrow-passage with the shape-shifting
+    and the fixed planner, ``seeds`` seeds each, in a new Python process, as
+    ``amoeba-bullet batch`` runs it: with 1 worker the runs are made in that process, with
+    more each worker process starts, imports and loads the world as well. Wall seconds,
+    CPU seconds of the process and its workers, and the runs made."""
+    import json
+    import resource
+    import subprocess
+    import sys
+
+    spec = {"scenes": ["narrow-passage"], "planners": ["shape-shifting", "fixed"],
+            "seeds": seeds, "engine": engine, "max_decisions": max_decisions}
     with tempfile.TemporaryDirectory() as out:
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
-        info = run_batch(spec, out, workers=workers, progress=False)
-        dt = time.perf_counter() - t0
-    return info["ran"] / dt * 60.0
+        proc = subprocess.run([sys.executable, "-c", _BATCH_SCRIPT, str(workers),
+                               json.dumps(spec), out], capture_output=True, text=True)
+        wall = time.perf_counter() - t0
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if proc.returncode != 0:
+        raise RuntimeError(f"bench batch with {workers} workers failed: "
+                           f"{proc.stderr.strip().splitlines()[-1:]}")
+    info = json.loads(proc.stdout.strip().splitlines()[-1])
+    if info["failed"] or info["ran"] != 2 * seeds:
+        raise RuntimeError(f"bench batch with {workers} workers: {info}")
+    cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+    return {"wall_s": wall, "cpu_s": cpu, "ran": info["ran"]}
 
 
 def measure_batch(settings: BenchSettings) -> dict:
-    """The same small sweep with 1 and 2 workers, interleaved."""
+    """The same sweep with 1 and 2 workers, each a fresh process, interleaved: the wall
+    time ratio, runs per minute, and the CPU seconds each took (what the second worker's
+    start-up costs, whatever the machine's load)."""
     engine, budget = settings.batch_engine, settings.batch_decisions
-    speedups, one, two = [], [], []
+    speedups, one, two, cpu1, cpu2 = [], [], [], [], []
     for _ in range(settings.repeats):
-        r1 = batch_runs_per_min(engine, 1, settings.batch_seeds, budget)
-        r2 = batch_runs_per_min(engine, 2, settings.batch_seeds, budget)
-        one.append(r1)
-        two.append(r2)
-        speedups.append(r2 / r1)
+        r1 = batch_run(engine, 1, settings.batch_seeds, budget)
+        r2 = batch_run(engine, 2, settings.batch_seeds, budget)
+        one.append(r1["ran"] / r1["wall_s"] * 60.0)
+        two.append(r2["ran"] / r2["wall_s"] * 60.0)
+        cpu1.append(r1["cpu_s"])
+        cpu2.append(r2["cpu_s"])
+        speedups.append(r1["wall_s"] / r2["wall_s"])
     return {"batch_speedup_2_workers": spread(speedups, 3),
-            "batch_runs_per_min": {"1": spread(one, 1), "2": spread(two, 1)}}
+            "batch_runs_per_min": {"1": spread(one, 1), "2": spread(two, 1)},
+            "batch_cpu_s": {"1": spread(cpu1, 2), "2": spread(cpu2, 2)},
+            "batch_sweep": {"runs": 2 * settings.batch_seeds, "engine": engine,
+                            "max_decisions": budget}}
 
 
 def rss_mb() -> float:
@@ -471,5 +521,6 @@ def format_figures(figures: dict) -> list[str]:
     return lines
 
 
-__all__ = ["BENCH_BUILDING", "FIGURES", "BenchSettings", "compare_scan", "decision_latency",
+__all__ = ["BENCH_BUILDING", "FIGURES", "BenchSettings", "batch_run", "compare_scan",
+           "decision_latency",
            "format_figures", "grid_route", "run_bench", "spread"]
