@@ -37,6 +37,7 @@ from planner.state_boundary_following import BoundaryFollowingState
 from planner.state_memory import MemoryState
 from planner.state_narrow_space import NarrowSpaceState, ReconfigurationPlan
 from planner.state_reaching_goal import ReachingGoalState
+from planner.state_scan_route import ScanRouteState
 from planner.step import Step
 
 RG = PlannerState.REACHING_GOAL
@@ -50,7 +51,7 @@ planned reconfiguration position can extend) plus this cannot change a decision,
 
 
 class ShapeShiftingPlanner(ReachingGoalState, NarrowSpaceState, BoundaryFollowingState,
-                           MemoryState, Planner):
+                           ScanRouteState, MemoryState, Planner):
     """The paper's method (section III) for any footprint catalogue.
 
     Args:
@@ -111,6 +112,9 @@ class ShapeShiftingPlanner(ReachingGoalState, NarrowSpaceState, BoundaryFollowin
         self._failed: list[dict] = []
         self._plan: ReconfigurationPlan | None = None
         self._plan_cooldown = 0
+        self._route: list | None = None
+        self._route_plans = 0
+        self._route_hits = np.zeros((0, 2))
         narrow = [n for n in self.allowed if n != self.home]
         self._narrow = None
         if narrow:
@@ -195,6 +199,10 @@ class ShapeShiftingPlanner(ReachingGoalState, NarrowSpaceState, BoundaryFollowin
         """One decision q_i from the observation at q_{i-1} (see the module docstring)."""
         s = self._begin(obs)
         self._feedback(s)
+        if self._route is not None:
+            decision = self._route_step(s)
+            if decision is not None:
+                return decision
         if self.mode == RM:
             decision = self._return_step(s)
             if decision is not None:
@@ -227,6 +235,9 @@ class ShapeShiftingPlanner(ReachingGoalState, NarrowSpaceState, BoundaryFollowin
             backed = self._back_off(s)
             if backed is not None:
                 return backed
+            route = self._start_route(s)  # hemmed in: a way out through the scan
+            if route is not None:
+                return route
             return self._stay(s, "no_admissible_candidate")
         new_config = str(s.configs[choice])
         change = new_config != s.config

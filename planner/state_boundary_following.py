@@ -6,7 +6,9 @@ the bug algorithms prove (Lumelsky & Stepanov's Bug1/Bug2, Kamon et al.'s Tangen
 boundary, tracked where it is beside the robot, with a fixed side; the side towards the
 cheaper wall end the scan shows; leave only where progress is guaranteed (below the best
 D_block by a margin, a step towards the target free in the scan); a return to the episode's
-own path closes the loop: then the other side, then the memory, then "unreachable".
+own path closes the loop: then a route through what the scan shows
+(:mod:`planner.state_scan_route`), else the other side, then the memory, then
+"unreachable".
 
 A mixin of :class:`planner.shape_shifting.ShapeShiftingPlanner`; every method takes the
 decision's :class:`planner.step.Step`.
@@ -129,7 +131,13 @@ class BoundaryFollowingState:
         d = math.dist(s.q, s.target)
         if d >= ep.leave_below_m:
             return False
+        return self._free_towards(s)
+
+    def _free_towards(self, s: Step) -> bool:
+        """A straight step of ``leave_lookahead_m`` (at most to the target) towards the
+        target is admissible in the scan."""
         p = self.params
+        d = math.dist(s.q, s.target)
         look = min(d, p.leave_lookahead_m)
         if look <= 0:
             return True
@@ -179,14 +187,18 @@ class BoundaryFollowingState:
                               self.follow_side, limit_rad)
 
     def _side_done(self, s: Step, why: str) -> Decision | None:
-        """The followed side closed on itself (``why``): follow the other side from here;
-        when both are done, return to the memory (rule 1), else lift rule 2's ban once,
-        else the target is unreachable. Returns a decision when one is made here (a memory
+        """The followed side closed on itself (``why``): a route through the current scan
+        (:mod:`planner.state_scan_route`) when it holds one, else follow the other side
+        from here; when both are done, return to the memory (rule 1), else lift rule 2's
+        ban once, else the target is unreachable. Returns a decision when one is made here (a memory
         return or "unreachable"), else None (choose again)."""
         ep = self.episode
         ep.sides_done.append(ep.side)
         other = ep.other_side()
         s.reasons.append(why)
+        route = self._start_route(s)  # a route through what the scan shows (TangentBug)
+        if route is not None:
+            return route
         if other is not None:
             ep.side, ep.first_row = other, s.row
             self.follow_side = other
@@ -205,4 +217,5 @@ class BoundaryFollowingState:
         x, y = ep.hit_xy
         return self._unreachable(
             s, f"both sides of the boundary met at ({x:.2f}, {y:.2f}) closed on themselves "
-               f"without a way closer to the goal than {ep.d_block:.2f} m")
+               f"without a way closer to the goal than {ep.d_block:.2f} m, "
+               f"{self._route_note()}")

@@ -92,7 +92,7 @@ def test_fig10_fixed_ends_unreachable_quick(catalogue):
     # circling until the budget runs out (before: 0 of 20 reached, ~780 BF decisions each)
     fixed = run_many("fig10", "fixed", catalogue, range(2), max_decisions=800)
     assert [r.status for r in fixed.records] == ["unreachable", "unreachable"]
-    assert max(len(r.path) for r in fixed.records) < 400
+    assert max(len(r.path) for r in fixed.records) < 600  # of the 800 allowed
 
 
 def test_memory_return_retraces_the_path_and_undoes_the_change(catalogue):

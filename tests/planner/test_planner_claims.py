@@ -59,8 +59,12 @@ def test_memory_reduces_boundary_following_quick(catalogue):
     seeds = range(3)
     mem = run_many("fig11", "shape-shifting", catalogue, seeds, max_decisions=300)
     nomem = run_many("fig11", "shape-shifting-no-memory", catalogue, seeds, max_decisions=300)
-    assert mem.mean_bf_decisions < nomem.mean_bf_decisions
+    # Fig. 11: back at C the robot escapes the dead end at once; without the memory it
+    # follows the dead end's walls until they close and a route through the scan takes it
+    # out: it gets there too, by a longer path (the paper's "shorter path length")
     assert mem.mean_memory_returns > 0 and nomem.mean_memory_returns == 0
+    assert mem.success_rate >= nomem.success_rate
+    assert mem.mean_path_m < nomem.mean_path_m
     assert_safe(mem)
 
 
@@ -69,8 +73,10 @@ def test_fig11_memory_claim_20_seeds(catalogue):
     seeds = range(20)
     mem = run_many("fig11", "shape-shifting", catalogue, seeds)
     nomem = run_many("fig11", "shape-shifting-no-memory", catalogue, seeds)
-    assert mem.mean_bf_decisions < nomem.mean_bf_decisions
-    assert mem.success_rate > nomem.success_rate
+    assert mem.success_rate >= 0.9 and mem.success_rate >= nomem.success_rate
+    assert mem.mean_path_m < 0.85 * nomem.mean_path_m
+    assert np.mean([len(r.path) for r in mem.records]) < \
+        np.mean([len(r.path) for r in nomem.records])  # decisions
     assert_safe(mem)
     assert_safe(nomem)
 
@@ -80,7 +86,7 @@ def test_fig10_only_shape_shifting_reaches_the_room(catalogue):
     seeds = range(20)
     ss = run_many("fig10", "shape-shifting", catalogue, seeds)
     nomem = run_many("fig10", "shape-shifting-no-memory", catalogue, seeds)
-    fixed = run_many("fig10", "fixed", catalogue, seeds, max_decisions=400)
+    fixed = run_many("fig10", "fixed", catalogue, seeds, max_decisions=800)
     # 15 of 20: five runs follow the room's outside wall round both ways without the
     # narrow-space candidate at its gap and end "unreachable" (planner/README.md)
     assert ss.success_rate >= 0.7

@@ -1,0 +1,85 @@
+"""A route through what the current scan shows: the oracle's lattice planner run on a grid
+made of one scan, the way TangentBug (Kamon, Rivlin & Rimon 1998) plans its motion in the
+visible region ("local tangent graph") instead of over a map.
+
+The paper's method uses it where a followed boundary closes on itself
+(:mod:`planner.state_scan_route`). Each scan point
+(and the surfaces the scan completion joins between beams) marks its cell occupied; every
+other cell, seen free or never seen, is free, so the route is optimistic where the scan is
+blind, as a bug algorithm's straight line to the goal is. The route keeps the robot's motion
+model (turns in place, reconfigurations in place where the sweep has room, straight drives)
+and d_s to the points; each of its moves is checked again against the scan of the decision
+that executes it, so a route through space the scan did not see is given up (and planned
+again from the new scan) before it breaks d_s.
+
+No route in the scan is the strongest "no way on" the reactive method can state: from here,
+with what it sees, no motion of the robot reaches the goal.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from planner.oracle import Oracle, OraclePath
+
+ROUTE_RESOLUTION_M = 0.05
+"""Cell size of the scan grid, m: a T of 1.08 m in a 1.46 m doorway keeps 0.09 m each side
+after d_s, so cells must be well under that."""
+
+ROUTE_LATTICE_M = 0.1
+"""Spacing of the route's lattice points, m (two cells)."""
+
+ROUTE_HEADINGS = 32
+"""Heading bins of the route's lattice (11.25 deg): lining a body up with a doorway needs
+them."""
+
+ROUTE_PAD_M = 1.5
+"""The grid reaches this far beyond the scan points, the robot and the goal, m."""
+
+ROUTE_RECONFIGURATION_COST_M = 1.0
+"""Cost of one reconfiguration on the route, in path metres (the oracle's default)."""
+
+
+def scan_grid(points: np.ndarray, q, goal, resolution_m: float = ROUTE_RESOLUTION_M,
+              pad_m: float = ROUTE_PAD_M) -> tuple[np.ndarray, tuple[float, float]]:
+    """Occupancy grid (True = a scan point in the cell) covering the points, q and the goal
+    with ``pad_m`` around them; returns (grid[ny, nx], origin_xy)."""
+    pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    every = np.vstack([pts, np.asarray(q, dtype=float)[None, :2],
+                       np.asarray(goal, dtype=float)[None, :2]])
+    lo = every.min(axis=0) - pad_m
+    hi = every.max(axis=0) + pad_m
+    shape = np.ceil((hi - lo) / resolution_m).astype(int) + 1
+    grid = np.zeros((int(shape[1]), int(shape[0])), dtype=bool)
+    if len(pts):
+        ij = np.floor((pts - lo) / resolution_m).astype(int)
+        grid[ij[:, 1], ij[:, 0]] = True
+    return grid, (float(lo[0]), float(lo[1]))
+
+
+def plan_scan_route(points: np.ndarray, pose, configuration: str, goal, catalogue,
+                    shapes, safe_distance_m: float, goal_tolerance_m: float,
+                    resolution_m: float = ROUTE_RESOLUTION_M) -> OraclePath | None:
+    """The cheapest route of the robot from ``pose`` (x, y, heading) in ``configuration`` to
+    ``goal`` through the free cells of the scan grid, using the shapes ``shapes`` (which
+    must include ``configuration``); None when there is none.
+
+    The lattice keeps ``safe_distance_m`` less half a cell to the occupied cells' squares,
+    as the oracle does: at least that, and ``safe_distance_m`` on average, to the points in
+    them (the executor adjusts each move's end by up to a cell to keep d_s itself)."""
+    grid, origin = scan_grid(points, pose[:2], goal, resolution_m)
+    names = list(dict.fromkeys([configuration, *shapes]))
+    oracle = Oracle(grid, origin, resolution_m, catalogue,
+                    safe_distance_m=safe_distance_m,
+                    reconfiguration_cost_m=ROUTE_RECONFIGURATION_COST_M,
+                    configurations=names, headings=ROUTE_HEADINGS,
+                    goal_tolerance_m=goal_tolerance_m, lattice_m=ROUTE_LATTICE_M)
+    return oracle.plan(tuple(float(v) for v in pose[:3]), tuple(float(v) for v in goal[:2]),
+                       configuration, names)
+
+
+def route_length_m(path: OraclePath | None) -> float:
+    """Length of a route (inf for None), m."""
+    return math.inf if path is None else float(path.length_m)

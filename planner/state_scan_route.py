@@ -1,0 +1,210 @@
+"""The route through the current scan (:mod:`planner.scan_route`) where a followed boundary
+closes on itself.
+
+When the side it follows has closed on itself (the robot is back on its own path, going the
+same way), the boundary did not lead closer to the target; instead of following the other
+side blind, the robot plans its own motion through what its scan shows, as TangentBug does
+in the visible region, and drives that route move by move, each move checked against the
+scan of the decision that makes it. It leaves the route where Boundary Following may be left
+(closer to the target than the best D_block of the run by ``exit_margin_m``, with a free
+step towards it) or at the end of the route; a move the new scan forbids makes it record the
+points that blocked it and plan again from there. When the scan holds no route, the paper's
+order goes on (the other side, the memory, "unreachable"); after :data:`ROUTE_PLANS` plans
+in a run, so does a blocked route.
+
+A mixin of :class:`planner.shape_shifting.ShapeShiftingPlanner`; every method takes the
+decision's :class:`planner.step.Step`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from planner.geometry import body_heading, footprint_clearance, wrap_angle
+from planner.observation import Decision, PlannerState
+from planner.oracle import plan_moves
+from planner.reaching_goal import motion_admissible
+from planner.scan_route import plan_scan_route
+from planner.step import Step
+
+RG = PlannerState.REACHING_GOAL
+
+ROUTE_PLANS = 30
+"""Routes planned in one run before the goal is called unreachable: every route
+either makes progress below the best D_block (so this bounds the runs of following and
+routes) or is planned again because a new scan blocked it."""
+
+ROUTE_STARTED = "scan_route"
+"""Transition reason: a route through the scan replaces the closed boundary."""
+
+ROUTE_LEFT = "scan_route_left"
+"""Transition reason: the route brought the robot closer than the best D_block."""
+
+ROUTE_BLOCKED = "scan_route_blocked"
+"""Transition reason: a scan blocked the route and no new one was planned."""
+
+ROUTE_HITS_KEPT = 4000
+"""The newest blocking points kept in the record for the routes (a few scans' worth)."""
+
+HIT_SAME_M = 0.01
+"""Blocking points this close to a recorded one are the same point, m."""
+
+ADJUST_M = (0.0, 0.025, -0.025, 0.05, -0.05)
+"""Offsets of a route drive's end (along x and y) tried, smallest first, m: half a cell
+and a cell of the scan grid."""
+
+ADJUST_RAD = tuple(math.radians(a) for a in (0.0, 1.5, -1.5, 3.0, -3.0))
+"""Offsets of a route turn's end heading tried, smallest first, rad."""
+
+_OFFSETS = np.array(sorted(((dx, dy) for dx in ADJUST_M for dy in ADJUST_M),
+                           key=lambda o: (math.hypot(*o), o)))
+
+SAME_POSE_M = 1e-6
+"""A move ending where the robot is (within this, m) and in its heading is skipped."""
+
+
+class ScanRouteState:
+    """The route through the scan (see the module docstring)."""
+
+    def _route_shapes(self, config: str) -> list[str]:
+        """The shapes a route may use: the current one, the travelling one and the narrow
+        one, as far as the robot may take them."""
+        want = [config, self.home] + ([self._narrow] if self._narrow else [])
+        return [n for n in dict.fromkeys(want) if n in self.allowed or n == config]
+
+    def _plan_route(self, s: Step) -> bool:
+        """Plan a route from q_{i-1} to the target through the whole current scan; True
+        when there is one (then ``self._route`` holds its moves)."""
+        p = self.params
+        if self._route_plans >= ROUTE_PLANS:
+            self._route = None
+            return False
+        self._route_plans += 1
+        # the raw points: the surfaces the scan completion joins between beams (0.3 m
+        # apart at most) are narrower than any shape plus 2 d_s, and its occluding-edge
+        # extensions, seen from many places, would close openings that are there
+        pts = s.obs.obstacle_points
+        if len(self._route_hits):
+            pts = np.vstack([pts, self._route_hits])
+        path = plan_scan_route(pts, (s.q[0], s.q[1], s.heading), s.config, s.target,
+                               self.catalogue, self._route_shapes(s.config),
+                               p.safe_distance_m, p.goal_tolerance_m)
+        self._route = None if path is None else plan_moves(path, p.max_step_m)
+        return self._route is not None
+
+    def _remember_block(self, s: Step, xy, config: str) -> bool:
+        """The scan points that blocked a route move (those within the shape's bounding
+        radius plus d_s of its drive) join the robot's record, as a bug algorithm records
+        its hit points: the next route avoids them although a later scan may not show
+        them (without it two routes blocked behind each other's occluders alternated).
+        Returns whether a point was new to the record (else a new route would be the same
+        one)."""
+        pts = s.raw
+        if not len(pts):
+            return False
+        a, b = np.asarray(s.q, dtype=float), np.asarray(xy, dtype=float)
+        ab = b - a
+        t = np.clip(((pts - a) @ ab) / max(float(ab @ ab), 1e-12), 0.0, 1.0)
+        near = np.hypot(*(pts - (a + t[:, None] * ab)).T)
+        reach = self.catalogue[config].bounding_radius_m + self.params.safe_distance_m
+        hits = pts[near <= reach]
+        if len(self._route_hits) and len(hits):  # only points not recorded yet (1 cm)
+            known = {tuple(k) for k in np.round(self._route_hits / HIT_SAME_M).astype(int)}
+            hits = hits[[tuple(k) not in known for k in
+                         np.round(hits / HIT_SAME_M).astype(int)]]
+        if len(hits):
+            self._route_hits = np.vstack([self._route_hits, hits])[-ROUTE_HITS_KEPT:]
+        return bool(len(hits))
+
+    def _start_route(self, s: Step) -> Decision | None:
+        """A side closed: a route through the scan and its first move; None when the scan
+        holds none (the caller goes on as the paper does)."""
+        if not self._plan_route(s):
+            return None
+        self.episode = None
+        self.mode = RG  # the route steers to the target: reported as Reaching The Goal
+        self.detector.clear()                    # (or Narrow Space in another shape)
+        self._record(self._reported(s.config), ROUTE_STARTED, s.q)
+        s.reasons.append(ROUTE_STARTED)
+        return self._route_step(s, replan=False)
+
+    def _route_done(self, s: Step, reason: str) -> None:
+        self._route = None
+        self.episode = None
+        self._last_motion = None
+        self.detector.clear()
+        self._restart_progress(s)
+        self.mode = RG
+        self._record(self._reported(s.config), reason, s.q)
+
+    def _route_step(self, s: Step, replan: bool = True) -> Decision | None:
+        """The route's next move, or None when the route ends here: at the target, below
+        the best D_block, or blocked with no new route (the planner then decides as in
+        Reaching The Goal)."""
+        p = self.params
+        if math.dist(s.q, s.target) <= p.goal_tolerance_m:
+            self._route = None
+            self.mode = RG
+            return None
+        if math.dist(s.q, s.target) < self._best_block - p.exit_margin_m and \
+                self._free_towards(s):
+            self._route_done(s, ROUTE_LEFT)
+            return None
+        while self._route:
+            move = self._route[0]
+            head = float(move.heading)
+            xy = np.asarray(move.target, dtype=float)
+            if move.configuration == s.config and math.dist(xy, s.q) < SAME_POSE_M and \
+                    abs(wrap_angle(head - s.heading)) < 1e-6:
+                self._route.pop(0)
+                continue
+            end, end_head, d, ok = self._route_move(s, xy, head, move.configuration)
+            if ok:
+                self._route.pop(0)
+                motion = None if math.dist(end, s.q) > SAME_POSE_M else self._last_motion
+                return self._emit(s, end, end_head, d, move.configuration, motion=motion,
+                                  extra={"scan_route": True})
+            if not self._remember_block(s, xy, move.configuration) or not replan or \
+                    not self._plan_route(s):
+                break
+            replan = False
+        self._route_done(s, ROUTE_BLOCKED)  # the paper's method decides from here
+        return None
+
+    def _route_note(self) -> str:
+        """What the routes said, for an "unreachable" reason."""
+        if self._route_plans >= ROUTE_PLANS:
+            return f"after {self._route_plans} routes through the scan"
+        return "and the scan holds no route"
+
+    def _route_move(self, s: Step, xy, head: float, config: str):
+        """The route move as it is made: (end xy, body heading, D_k, admissible) against
+        this decision's scan. A change of shape is made in place (its envelope keeps d_s);
+        a drive or a turn may end up to :data:`ADJUST_M` (or :data:`ADJUST_RAD`) off the
+        lattice pose, the smallest offset that keeps every check (the lattice keeps d_s
+        to cell squares less half a cell, the planner d_s to the points themselves)."""
+        p = self.params
+        if config != s.config:
+            if math.dist(xy, s.q) > SAME_POSE_M:  # a change and a drive: not a route move
+                return xy, head, 0.0, False
+            fp = self.catalogue[config]
+            sweep = self.catalogue.sweep(s.config, config)
+            d = float(footprint_clearance(s.points, s.q, np.array([s.heading]), fp,
+                                          p.clearance_metric)[0])
+            room = float(footprint_clearance(s.points, s.q, np.array([s.heading]), sweep,
+                                             p.clearance_metric)[0])
+            return xy, head, d, bool(d > p.safe_distance_m and room >= p.safe_distance_m)
+        if math.dist(xy, s.q) > SAME_POSE_M:  # a drive: its end moved, the axis along it
+            ends = np.asarray(xy, dtype=float)[None, :] + _OFFSETS
+            motion = np.arctan2(ends[:, 1] - s.q[1], ends[:, 0] - s.q[0])
+            heads = body_heading(motion, head)[0]
+        else:  # a turn in place
+            ends = np.repeat(np.asarray(s.q, dtype=float)[None, :], len(ADJUST_RAD), axis=0)
+            heads = head + np.asarray(ADJUST_RAD)
+        turns = wrap_angle(heads - s.heading)
+        d, ok = motion_admissible(s.points, s.q, s.heading, ends, heads, turns,
+                                  self.catalogue[config], p)
+        k = int(np.flatnonzero(ok)[0]) if ok.any() else 0  # offsets are smallest first
+        return ends[k], float(heads[k]), float(d[k]), bool(ok[k])
