@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import hashlib
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.sparse import csr_matrix
@@ -67,6 +67,17 @@ _SHARED: dict = {}
 DENSE_FRACTION = 0.15
 """A mask asked for at more than this fraction of the lattice is computed for all of it
 (strided views are cheaper than gathers there)."""
+
+BOUND_FACTOR = 1.25
+"""The goal-directed search (:meth:`Lattice.shortest_towards`) first bounds the cost by
+this factor times the driven-metre lower bound ...; the result does not depend on it."""
+
+BOUND_SLACK_M = 1.0
+"""... plus this (turns, a detour the bound does not see), m."""
+
+REACH_ROUNDING = 4
+"""An update finds where a kernel may have changed from its bounding box rounded out to
+this many cells (kernels of about one size share one look-up; exact either way)."""
 
 DISC_SIDES = 16
 """The margin disc is replaced by the regular polygon of this many sides around it."""
@@ -261,17 +272,18 @@ class RowPrefix:
 
     def blocked_at(self, runs, jj: np.ndarray, ii: np.ndarray) -> np.ndarray:
         """Whether the kernel ``runs`` placed at grid cells (jj, ii) touches an occupied
-        cell, bool like ``jj``."""
+        cell, bool like ``jj`` (all rows in one gather)."""
         rows, b0, b1 = runs
         p = self.pad
         if len(rows) and (max(abs(rows).max(), abs(b0).max(), abs(b1).max()) >= p):
             raise ValueError("kernel larger than the grid padding")
-        base = (np.asarray(jj) + p) * self.width + (np.asarray(ii) + p)
-        hit = np.zeros(base.shape, dtype=bool)
-        for a, c0, c1 in zip(rows.tolist(), b0.tolist(), b1.tolist(), strict=True):
-            row = base + a * self.width
-            hit |= self.flat[row + c1 + 1] > self.flat[row + c0]
-        return hit
+        jj = np.asarray(jj)
+        base = ((jj + p) * self.width + (np.asarray(ii) + p)).reshape(-1, 1)
+        if not len(rows):
+            return np.zeros(jj.shape, dtype=bool)
+        hi = rows * self.width + b1 + 1
+        lo = rows * self.width + b0
+        return (self.flat[base + hi] > self.flat[base + lo]).any(axis=1).reshape(jj.shape)
 
 
 @dataclass
@@ -281,12 +293,30 @@ class LatticeMasks:
     Attributes:
         free: (S, H, NY, NX) the state's footprint is free.
         turn: (S, H, NY, NX) the turn from heading h to h + 1 is free (both ends too).
-        sweep: {(a, b): (H, NY, NX)} the change a -> b is free (both shapes too).
+        sweep: {(a, b): (H, NY, NX)} the change a -> b is free (both shapes too, and the
+            gate of b where it has one).
+        base: {(a, b): (H, NY, NX)} the sweep alone (before the gates); twins share one.
+        gate: {b: (H, NY, NX)} the gate of shape b holds no occupied cell (computed where
+            some change into b is free).
     """
 
     free: np.ndarray
     turn: np.ndarray
     sweep: dict
+    base: dict = field(default_factory=dict)
+    gate: dict = field(default_factory=dict)
+
+    def copy(self) -> LatticeMasks:
+        """A deep copy (twins keep sharing one base array)."""
+        memo: dict = {}
+
+        def cp(arr):
+            return memo.setdefault(id(arr), arr.copy())
+
+        base = {k: cp(v) for k, v in self.base.items()}
+        gate = {k: cp(v) for k, v in self.gate.items()}
+        sweep = {k: (base[k] if v is self.base.get(k) else cp(v)) for k, v in self.sweep.items()}
+        return LatticeMasks(self.free.copy(), self.turn.copy(), sweep, base, gate)
 
 
 class Lattice:
@@ -301,11 +331,17 @@ class Lattice:
         margin_m: the clearance every footprint, turn and sweep keeps to occupied cells, m.
         headings: 8, 16 or 32.
         stride: lattice spacing in grid cells (an integer >= 1).
+        gates: {shape name: body-frame polygon (K, 2) m}: a change into that shape is
+            planned only where the polygon, placed at the state, covers no occupied cell
+            (no margin); e.g. eq. (8)'s region A_d. Default none.
+        share: lattices on the same map share their masks and edges (``SHARED_MAPS``); a
+            lattice that :meth:`update` moves to a new map leaves the shared ones first.
     """
 
     def __init__(self, grid, origin_xy, resolution_m: float, catalogue, names,
-                 margin_m: float, headings: int = 32, stride: int = 1) -> None:
-        self.grid = np.asarray(grid, dtype=bool)
+                 margin_m: float, headings: int = 32, stride: int = 1, gates=None,
+                 share: bool = True) -> None:
+        self.grid = np.array(grid, dtype=bool)  # a copy: update() compares against it
         self.origin = (float(origin_xy[0]), float(origin_xy[1]))
         self.r = float(resolution_m)
         if isinstance(stride, bool) or int(stride) != stride or stride < 1:
@@ -325,6 +361,17 @@ class Lattice:
                 raise ValueError(f"configuration {n!r} is {catalogue[n].length_m:.3f} m long, "
                                  f"shorter than the lattice's longest drive step "
                                  f"{longest:.3f} m; use a finer lattice or fewer headings")
+        self.gates = {}
+        for n, poly in (gates or {}).items():
+            if n not in self.names:
+                raise ValueError(f"gate for {n!r}: not a shape of the lattice "
+                                 f"({', '.join(self.names)})")
+            poly = np.asarray(poly, dtype=float)
+            if poly.ndim != 2 or poly.shape[1] != 2 or len(poly) < 3 or \
+                    not np.isfinite(poly).all():
+                raise ValueError(f"gate for {n!r} must be a (K >= 3, 2) polygon, got shape "
+                                 f"{poly.shape}")
+            self.gates[n] = poly
         ny, nx = self.grid.shape
         self.first = self.stride // 2
         self.shape = (max((ny - self.first + self.stride - 1) // self.stride, 1),
@@ -333,26 +380,36 @@ class Lattice:
                      for a in self.names for b in self.names)
         pad = int(math.ceil((radius + self.margin + TURN_SAMPLE_M + 1.0) / self.r)) + 4
         self.prefix = RowPrefix(self.grid, pad)
-        key = self._key()
-        shared = _SHARED.get(key)
-        if shared is None:
-            shared = _SHARED[key] = {"masks": None, "edges": {}}
-            while len(_SHARED) > SHARED_MAPS:
-                _SHARED.pop(next(iter(_SHARED)))
+        reach = max([float(np.hypot(*p.T).max()) for p in self.gates.values()], default=0.0)
+        # the gates' own padding: a region may reach farther than the footprints
+        self.gate_prefix = RowPrefix(self.grid, int(math.ceil(reach / self.r)) + 4 +
+                                     self.stride) if self.gates else None
+        self._sums_pad = max(self.prefix.pad, self.gate_prefix.pad if self.gates else 0)
+        self._kernels: dict = {}
+        if share:
+            key = self._key()
+            shared = _SHARED.get(key)
+            if shared is None:
+                shared = _SHARED[key] = {"masks": None, "edges": {}}
+                while len(_SHARED) > SHARED_MAPS:
+                    _SHARED.pop(next(iter(_SHARED)))
+        else:
+            shared = {"masks": None, "edges": {}}
         self._shared = shared
         self._edges = shared["edges"]
 
     def _key(self) -> tuple:
         """What the masks depend on: the grid, its placement, the shapes and sweeps, the
-        margin and the lattice."""
+        margin, the lattice and the gates."""
         fps = tuple((n, self.catalogue[n].length_m, self.catalogue[n].width_m,
                      self.catalogue[n].offset_m) for n in self.names)
         sweeps = tuple((a, b, env.length_m, env.width_m, env.offset_m)
                        for a in self.names for b in self.names if a != b
                        for env in (self.catalogue.sweep(a, b),))
+        gates = tuple((n, p.tobytes()) for n, p in self.gates.items())
         digest = hashlib.sha1(np.packbits(self.grid).tobytes()).hexdigest()
         return (digest, self.grid.shape, self.origin, self.r, fps, sweeps, self.margin,
-                self.H, self.stride)
+                self.H, self.stride, gates)
 
     @property
     def _masks(self) -> LatticeMasks | None:
@@ -384,17 +441,23 @@ class Lattice:
         """(NY, NX) bool: the hull of ``corners`` placed at each lattice point keeps the
         margin (only the points of ``where`` are tested; the others read False)."""
         m = self.margin if margin is None else margin
-        runs = self.runs(corners, m)
+        return self._free_runs(self.runs(corners, m), where)
+
+    def _free_runs(self, runs, where: np.ndarray | None, prefix: RowPrefix | None = None
+                   ) -> np.ndarray:
+        """:meth:`free_at` of a kernel given as row runs, on ``prefix`` (the grid's)."""
+        prefix = prefix or self.prefix
         if len(runs[0]) and max(np.abs(runs[0]).max(), np.abs(runs[1]).max(),
-                                np.abs(runs[2]).max()) >= self.prefix.pad - self.stride:
+                                np.abs(runs[2]).max()) >= prefix.pad - self.stride:
             raise ValueError("kernel larger than the grid padding")
         if where is None or np.count_nonzero(where) > DENSE_FRACTION * where.size:
-            out = ~self.prefix.blocked_grid(runs, self.first, self.stride, self.shape)
+            out = ~prefix.blocked_grid(runs, self.first, self.stride, self.shape)
             return out if where is None else out & where
         out = np.zeros(self.shape, dtype=bool)
         J, I = np.nonzero(where)  # noqa: E741
-        jf, i_f = self.fine(J, I)
-        out[J, I] = ~self.prefix.blocked_at(runs, jf, i_f)
+        if len(J):
+            jf, i_f = self.fine(J, I)
+            out[J, I] = ~prefix.blocked_at(runs, jf, i_f)
         return out
 
     def pose_free(self, xy, corners: np.ndarray, margin: float | None = None) -> bool:
@@ -414,40 +477,157 @@ class Lattice:
         n = max(int(math.ceil(abs(turn) * footprint.bounding_radius_m / TURN_SAMPLE_M)), 1)
         return [footprint_corners(footprint, h0 + turn * k / n) for k in range(n + 1)]
 
+    def _sweep_envelope(self, a: int, b: int) -> tuple[Footprint, bool]:
+        """The envelope whose mask serves the change a -> b, and whether b -> a shares it."""
+        env = self.catalogue.sweep(self.names[a], self.names[b])
+        back = self.catalogue.sweep(self.names[b], self.names[a])
+        twin = _alike(env, back)
+        return (_holding(env, back) if twin else env), twin
+
+    def _kernel(self, kind: str, s: int, h: int, b: int = -1):
+        """Row runs of one kernel (cached): the footprint of shape s at heading h
+        ("free"), its turn to heading h + 1 ("turn"), the change s -> b's envelope
+        ("sweep"), shape s's gate ("gate")."""
+        key = (kind, s, h, b)
+        runs = self._kernels.get(key)
+        if runs is None:
+            th = self.thetas[h]
+            fp = self.catalogue[self.names[s]]
+            if kind == "free":
+                runs = self.runs(footprint_corners(fp, th), self.margin)
+            elif kind == "turn":
+                gap = (self.thetas[(h + 1) % self.H] - th) % (2 * math.pi)
+                runs = self.runs(self.turn_corners(fp, th, gap),
+                                 self.margin + 0.5 * TURN_SAMPLE_M)
+            elif kind == "sweep":
+                runs = self.runs(footprint_corners(self._sweep_envelope(s, b)[0], th),
+                                 self.margin)
+            else:
+                c, sn = math.cos(th), math.sin(th)
+                runs = self.runs(self.gates[self.names[s]] @ np.array([[c, sn], [-sn, c]]),
+                                 0.0)
+            self._kernels[key] = runs
+        return runs
+
     def masks(self) -> LatticeMasks:
-        """The free masks (computed once)."""
-        if self._masks is not None:
-            return self._masks
-        S, H = len(self.names), self.H
-        free = np.zeros((S, H, *self.shape), dtype=bool)
-        turn = np.zeros((S, H, *self.shape), dtype=bool)
-        for s, name in enumerate(self.names):
-            fp = self.catalogue[name]
-            for h in range(H):
-                free[s, h] = self.free_at(footprint_corners(fp, self.thetas[h]))
-            for h in range(H):
-                gap = (self.thetas[(h + 1) % H] - self.thetas[h]) % (2 * math.pi)
-                ends = free[s, h] & free[s, (h + 1) % H]
-                turn[s, h] = self.free_at(self.turn_corners(fp, self.thetas[h], gap), ends,
-                                          self.margin + 0.5 * TURN_SAMPLE_M)
-        sweep = {}
-        for a, na in enumerate(self.names):
-            for b, nb in enumerate(self.names):
-                if a == b or (a, b) in sweep:
-                    continue
-                env, back = self.catalogue.sweep(na, nb), self.catalogue.sweep(nb, na)
-                both = free[a] & free[b]
-                twin = _alike(env, back)
-                if twin:  # one mask serves both directions: the box holding both envelopes
-                    env = _holding(env, back)
-                sweep[(a, b)] = np.stack([
-                    self.free_at(footprint_corners(env, self.thetas[h]), both[h])
-                    if h % RECONFIGURE_EVERY == 0 else np.zeros(self.shape, dtype=bool)
-                    for h in range(H)])
-                if twin:
-                    sweep[(b, a)] = sweep[(a, b)]
-        self._shared["masks"] = LatticeMasks(free, turn, sweep)
+        """The free masks (computed once, then kept up to date by :meth:`update`)."""
+        if self._masks is None:
+            self._shared["masks"] = self._fill(None, None)
         return self._masks
+
+    def _fill(self, m: LatticeMasks | None, changed: np.ndarray | None) -> LatticeMasks:
+        """Compute the masks: all of them (``m`` None), or those of ``m`` after the cells
+        ``changed`` (ny, nx) bool changed, each kernel only at the lattice points it
+        reaches a changed cell from (:meth:`_reaches`) or where a mask it needs changed."""
+        S, H = len(self.names), self.H
+        sums = None if changed is None else self._changed_sums(changed)
+        memo: dict = {}
+
+        def put(dst, runs, need, prefix=None, also=None):
+            """dst = the kernel free (and ``need``) where it may have changed; returns
+            those points (None: everywhere)."""
+            if sums is None:
+                dst[...] = self._free_runs(runs, need, prefix)
+                return None
+            region = self._reaches(sums, runs, memo)
+            for r in also or ():
+                region = region | r
+            w = region if need is None else need & region
+            out = self._free_runs(runs, w, prefix)
+            dst[region] = out[region]
+            return region
+
+        if m is None:
+            m = LatticeMasks(np.zeros((S, H, *self.shape), dtype=bool),
+                             np.zeros((S, H, *self.shape), dtype=bool), {})
+        free, turn = m.free, m.turn
+        where = {}
+        for s in range(S):
+            for h in range(H):
+                where[s, h] = put(free[s, h], self._kernel("free", s, h), None)
+            for h in range(H):
+                put(turn[s, h], self._kernel("turn", s, h), free[s, h] & free[s, (h + 1) % H],
+                    also=(where[s, h], where[s, (h + 1) % H]))
+        new = not m.base
+        for a in range(S):
+            for b in range(S):
+                if a == b or (not new and (a, b) not in m.base) or (new and (a, b) in m.base):
+                    continue
+                owner, twin = (a, b), self._sweep_envelope(a, b)[1]
+                if new:
+                    m.base[owner] = np.zeros((H, *self.shape), dtype=bool)
+                    if twin:  # one mask serves both directions: the box holding both
+                        m.base[(b, a)] = m.base[owner]
+                elif twin and m.base[(b, a)] is m.base[owner] and (b, a) < owner:
+                    continue  # computed as (b, a)
+                for h in range(0, H, RECONFIGURE_EVERY):
+                    put(m.base[owner][h], self._kernel("sweep", a, h, b), free[a, h] & free[b, h],
+                        also=(where[a, h], where[b, h]))
+        for n in self.gates:
+            b = self.names.index(n)
+            g = m.gate.setdefault(b, np.zeros((H, *self.shape), dtype=bool))
+            for h in range(0, H, RECONFIGURE_EVERY):
+                put(g[h], self._kernel("gate", b, h), None, self.gate_prefix)
+        for key, arr in m.base.items():
+            m.sweep[key] = arr & m.gate[key[1]] if key[1] in m.gate else arr
+        return m
+
+    def _changed_sums(self, changed: np.ndarray) -> np.ndarray:
+        """Summed-area table of the changed cells, padded by the kernels' reach (cells
+        outside the grid never change)."""
+        p = self._sums_pad
+        c = np.pad(np.asarray(changed, dtype=np.int32), p)
+        out = np.zeros((c.shape[0] + 1, c.shape[1] + 1), dtype=np.int32)
+        np.cumsum(np.cumsum(c, axis=0), axis=1, out=out[1:, 1:])
+        return out
+
+    def _reaches(self, sums: np.ndarray, runs, memo: dict) -> np.ndarray:
+        """(NY, NX) bool: the lattice points from which the kernel ``runs`` reaches a
+        changed cell (its bounding box of rows and columns holds one; the box rounded out
+        to ``REACH_ROUNDING`` cells so that kernels of about one size share it)."""
+        rows, b0, b1 = runs
+        if not len(rows):
+            return np.zeros(self.shape, dtype=bool)
+        q = REACH_ROUNDING
+        box = (int(rows.min()) // q * q, -(-int(rows.max()) // q) * q,
+               int(b0.min()) // q * q, -(-int(b1.max()) // q) * q)
+        out = memo.get(box)
+        if out is None:
+            p, st = self._sums_pad, self.stride
+            NY, NX = self.shape
+            j0, j1 = self.first + p + box[0], self.first + p + box[1] + 1
+            i0, i1 = self.first + p + box[2], self.first + p + box[3] + 1
+
+            def at(j, i):
+                return sums[j:j + st * (NY - 1) + 1:st, i:i + st * (NX - 1) + 1:st]
+
+            out = memo[box] = (at(j1, i1) - at(j0, i1) - at(j1, i0) + at(j0, i0)) > 0
+        return out
+
+    def update(self, grid) -> int:
+        """Move the lattice to a new occupancy grid of the same shape and placement: the
+        masks (when computed) are recomputed only at the lattice points whose kernels
+        reach a changed cell; the edges are rebuilt when next asked for. Returns the
+        number of changed cells."""
+        new = np.asarray(grid, dtype=bool)
+        if new.shape != self.grid.shape:
+            raise ValueError(f"grid must keep the shape {self.grid.shape}, got {new.shape}")
+        changed = new != self.grid
+        count = int(np.count_nonzero(changed))
+        if not count:
+            return 0
+        masks = self._masks
+        if any(v is self._shared for v in _SHARED.values()):  # leave the shared masks
+            self._shared = {"masks": None if masks is None else masks.copy(), "edges": {}}
+            masks = self._masks
+        self._shared["edges"] = self._edges = {}
+        self.grid = new.copy()
+        self.prefix = RowPrefix(self.grid, self.prefix.pad)
+        if self.gate_prefix is not None:
+            self.gate_prefix = RowPrefix(self.grid, self.gate_prefix.pad)
+        if masks is not None:
+            self._fill(masks, changed)
+        return count
 
     # ------------------------------------------------------------------------------------
     def state_index(self, s, h, J, I):  # noqa: E741
@@ -470,8 +650,15 @@ class Lattice:
         """(source, target, cost) arrays of the lattice's edges among ``shapes`` (indices),
         cached."""
         key = (tuple(shapes), turn_cost_m_per_rad, reconfiguration_cost_m)
-        if key in self._edges:
-            return self._edges[key]
+        if key not in self._edges:
+            self._edges[key] = self._edge_arrays(shapes, turn_cost_m_per_rad,
+                                                 reconfiguration_cost_m)
+        return self._edges[key]
+
+    def _edge_arrays(self, shapes, turn_cost_m_per_rad: float, reconfiguration_cost_m: float,
+                     keep: np.ndarray | None = None):
+        """:meth:`edges`, only between states at the lattice points of ``keep`` (NY, NX)
+        bool when given."""
         masks = self.masks()
         NY, NX = self.shape
         src, dst, cost = [], [], []
@@ -485,35 +672,32 @@ class Lattice:
         for s in shapes:
             for h in range(self.H):
                 di, dj = (int(v) for v in self.steps[h])
-                f = masks.free[s, h]
+                f = masks.free[s, h] if keep is None else masks.free[s, h] & keep
                 j0, j1 = max(0, -dj), NY - max(0, dj)
                 i0, i1 = max(0, -di), NX - max(0, di)
                 jj, ii = np.nonzero(f[j0:j1, i0:i1] & f[j0 + dj:j1 + dj, i0 + di:i1 + di])
                 jj, ii = jj + j0, ii + i0
                 add(self.state_index(s, h, jj, ii), self.state_index(s, h, jj + dj, ii + di),
                     float(self.step_m[h]))
-                jj, ii = np.nonzero(masks.turn[s, h])
+                t = masks.turn[s, h] if keep is None else masks.turn[s, h] & keep
+                jj, ii = np.nonzero(t)
                 gap = (self.thetas[(h + 1) % self.H] - self.thetas[h]) % (2 * math.pi)
                 add(self.state_index(s, h, jj, ii),
                     self.state_index(s, (h + 1) % self.H, jj, ii), turn_cost_m_per_rad * gap)
         for (a, b), m in masks.sweep.items():
             if a in shapes and b in shapes:
-                hh, jj, ii = np.nonzero(m[::RECONFIGURE_EVERY])
+                m = m[::RECONFIGURE_EVERY] if keep is None else m[::RECONFIGURE_EVERY] & keep
+                hh, jj, ii = np.nonzero(m)
                 hh = hh * RECONFIGURE_EVERY
                 add(self.state_index(a, hh, jj, ii), self.state_index(b, hh, jj, ii),
                     reconfiguration_cost_m, both=False)
-        out = ((np.concatenate(src), np.concatenate(dst), np.concatenate(cost)) if src
-               else (np.zeros(0, int), np.zeros(0, int), np.zeros(0)))
-        self._edges[key] = out
-        return out
+        return ((np.concatenate(src), np.concatenate(dst), np.concatenate(cost)) if src
+                else (np.zeros(0, int), np.zeros(0, int), np.zeros(0)))
 
-    def shortest(self, shapes, starts: dict, turn_cost_m_per_rad: float,
-                 reconfiguration_cost_m: float):
-        """Dijkstra from a virtual start node joined to the states ``starts`` ({flat index:
-        cost}); returns (distance to every state (inf where unreached), predecessor array,
-        the virtual node's index)."""
+    def _dijkstra(self, edges, starts: dict, limit: float = np.inf):
+        """Dijkstra over ``edges`` from a virtual start node joined to ``starts``."""
         n = self.n_states
-        src, dst, cost = self.edges(shapes, turn_cost_m_per_rad, reconfiguration_cost_m)
+        src, dst, cost = edges
         keys = np.fromiter(starts.keys(), dtype=np.int64, count=len(starts))
         vals = np.fromiter(starts.values(), dtype=float, count=len(starts))
         src = np.concatenate([src, np.full(len(keys), n)])
@@ -521,5 +705,66 @@ class Lattice:
         # a zero cost would vanish from the sparse matrix: a tiny positive one instead
         cost = np.maximum(np.concatenate([cost, vals]), 1e-12)
         graph = csr_matrix((cost, (src, dst)), shape=(n + 1, n + 1))
-        dist, pred = dijkstra(graph, directed=True, indices=n, return_predecessors=True)
+        dist, pred = dijkstra(graph, directed=True, indices=n, return_predecessors=True,
+                              limit=limit)
         return dist, pred, n
+
+    def shortest(self, shapes, starts: dict, turn_cost_m_per_rad: float,
+                 reconfiguration_cost_m: float):
+        """Dijkstra from a virtual start node joined to the states ``starts`` ({flat index:
+        cost}); returns (distance to every state (inf where unreached), predecessor array,
+        the virtual node's index)."""
+        return self._dijkstra(self.edges(shapes, turn_cost_m_per_rad, reconfiguration_cost_m),
+                              starts)
+
+    def position_distances(self, shapes, sources) -> np.ndarray:
+        """Driven metres from the lattice points ``sources`` (flat J NX + I) to every
+        lattice point, through the points some state of ``shapes`` holds free, with the
+        lattice's drive steps, (NY, NX) (inf where none leads): a lower bound of every
+        path's metres, turns and shapes aside."""
+        masks = self.masks()
+        NY, NX = self.shape
+        ok = masks.free[list(shapes)].any(axis=(0, 1))
+        src, dst, cost = [], [], []
+        for h in range(self.H):
+            di, dj = (int(v) for v in self.steps[h])
+            j0, j1 = max(0, -dj), NY - max(0, dj)
+            i0, i1 = max(0, -di), NX - max(0, di)
+            jj, ii = np.nonzero(ok[j0:j1, i0:i1] & ok[j0 + dj:j1 + dj, i0 + di:i1 + di])
+            jj, ii = jj + j0, ii + i0
+            src.append(jj * NX + ii)
+            dst.append((jj + dj) * NX + ii + di)
+            cost.append(np.full(len(jj), float(self.step_m[h])))
+        graph = csr_matrix((np.concatenate(cost), (np.concatenate(src), np.concatenate(dst))),
+                           shape=(NY * NX, NY * NX))
+        sources = np.unique(np.asarray(sources, dtype=np.int64))
+        return dijkstra(graph, directed=True, indices=sources, min_only=True).reshape(NY, NX)
+
+    def shortest_towards(self, shapes, starts: dict, goals: np.ndarray,
+                         turn_cost_m_per_rad: float, reconfiguration_cost_m: float):
+        """:meth:`shortest` with the same cheapest cost to the states ``goals``, searched
+        only near the way there: a path costing at most L passes only lattice points whose
+        driven-metre bounds from the starts and to the goals (:meth:`position_distances`)
+        sum to at most L; the search keeps those points and stops at L, from
+        ``BOUND_FACTOR`` x the bound plus ``BOUND_SLACK_M`` (plus one reconfiguration),
+        doubling L until a goal state lies within it (then its cost is the cheapest)."""
+        NY, NX = self.shape
+        keys = np.fromiter(starts.keys(), dtype=np.int64, count=len(starts))
+        goals = np.asarray(goals, dtype=np.int64)
+        to_start = self.position_distances(shapes, keys % (NY * NX))
+        to_goal = self.position_distances(shapes, goals % (NY * NX))
+        bound = to_start + to_goal
+        low = float(bound.min())
+        if not math.isfinite(low):  # no lattice point leads from a start to a goal
+            n = self.n_states
+            return np.full(n + 1, np.inf), np.full(n + 1, -9999, dtype=np.int32), n
+        limit = BOUND_FACTOR * low + BOUND_SLACK_M + reconfiguration_cost_m
+        reachable = np.isfinite(bound)
+        while True:
+            keep = bound <= limit
+            last = bool(keep[reachable].all())
+            edges = self._edge_arrays(shapes, turn_cost_m_per_rad, reconfiguration_cost_m, keep)
+            dist, pred, node = self._dijkstra(edges, starts, np.inf if last else limit)
+            if last or np.isfinite(dist[goals]).any():
+                return dist, pred, node
+            limit *= 2.0

@@ -20,7 +20,6 @@ import numpy as np
 
 from planner.base import Planner
 from planner.geometry import wrap_angle
-from planner.lattice import RowPrefix
 from planner.mapping import OccupancyGrid
 from planner.narrow_space import region_size
 from planner.observation import Decision, Observation, PlannerState, Reason
@@ -215,47 +214,35 @@ class MapPlanner(Planner):
         return self.grid.log_odds.copy(), self.grid.origin, self.grid.r
 
     # -- planning ------------------------------------------------------------------------
-    def _apply_access_test(self, oracle: Oracle) -> None:
-        """Keep a lattice change into a non-travelling shape Y only where eq. (8)'s region
-        A_d ahead of the pose (l_Y + d_s long, b_Y wide, from the reference point) holds no
-        occupied cell of the map."""
-        lat = oracle.lattice
-        masks = lat.masks()
-        if getattr(masks, "access_tested", False):  # the lattice's masks are shared
-            return
-        reach = max(region_size(self.catalogue[n], self.params)[0] for n in lat.names)
-        # its own padding: A_d reaches farther than the footprints the lattice pads for
-        prefix = RowPrefix(lat.grid, int(math.ceil(reach / lat.r)) + 4)
-        for (a, b), m in list(masks.sweep.items()):
-            name = lat.names[b]
+    def _gates(self) -> dict:
+        """Eq. (8) on the map: a change into a non-travelling shape Y only where the region
+        A_d ahead of the pose (l_Y + d_s long, b_Y wide, from the reference point) holds
+        no occupied cell, as the lattice's gate of Y."""
+        if not self.map_params.access_test:
+            return {}
+        out = {}
+        for name in self.names:
             if name == self.catalogue.travelling:
                 continue
             length, width = region_size(self.catalogue[name], self.params)  # eq. (8)
-            region = np.array([[0.0, -0.5 * width], [length, -0.5 * width],
-                               [length, 0.5 * width], [0.0, 0.5 * width]])
-            out = m.copy()
-            for h in range(lat.H):
-                if not out[h].any():
-                    continue
-                c, s = math.cos(lat.thetas[h]), math.sin(lat.thetas[h])
-                J, I = np.nonzero(out[h])  # noqa: E741
-                jf, i_f = lat.fine(J, I)
-                runs = lat.runs(region @ np.array([[c, s], [-s, c]]), 0.0)
-                out[h, J, I] = ~prefix.blocked_at(runs, jf, i_f)
-            masks.sweep[(a, b)] = out  # a new array: a twin (b, a) keeps its own
-        masks.access_tested = True
+            out[name] = np.array([[0.0, -0.5 * width], [length, -0.5 * width],
+                                  [length, 0.5 * width], [0.0, 0.5 * width]])
+        return out
 
     def _plan(self, obs: Observation) -> None:
         mp = self.map_params
         t0 = time.perf_counter()
-        safe = self.params.safe_distance_m + 0.5 * mp.resolution_m + mp.extra_margin_m
-        self.oracle = Oracle(self.grid.occupied, self.grid.origin, self.grid.r, self.catalogue,
-                             safe, mp.reconfiguration_cost_m, configurations=self.names,
-                             headings=mp.headings, turn_cost_m_per_rad=mp.turn_cost_m_per_rad,
-                             goal_tolerance_m=self.params.goal_tolerance_m,
-                             lattice_m=mp.lattice_m)
-        if mp.access_test:
-            self._apply_access_test(self.oracle)
+        if self.oracle is None:
+            safe = self.params.safe_distance_m + 0.5 * mp.resolution_m + mp.extra_margin_m
+            self.oracle = Oracle(self.grid.occupied, self.grid.origin, self.grid.r,
+                                 self.catalogue, safe, mp.reconfiguration_cost_m,
+                                 configurations=self.names, headings=mp.headings,
+                                 turn_cost_m_per_rad=mp.turn_cost_m_per_rad,
+                                 goal_tolerance_m=self.params.goal_tolerance_m,
+                                 lattice_m=mp.lattice_m, gates=self._gates(), share=False,
+                                 goal_directed=True)
+        else:  # only the masks near the cells that changed since the last plan
+            self.oracle.update(self.grid.occupied)
         cfg = obs.configuration if obs.configuration in self.names else None
         self.path = self.oracle.plan(tuple(obs.pose), self.goal, cfg)
         self._moves = [] if self.path is None else plan_moves(self.path, mp.step_m)

@@ -100,6 +100,12 @@ class Oracle:
         turn_cost_m_per_rad: cost of turning in place, m per rad.
         goal_tolerance_m: the plan ends at the first lattice point this near the goal, m.
         lattice_m: lattice spacing, m (rounded to whole grid cells, at least one).
+        gates: {shape: body-frame polygon}: changes into that shape only where it covers no
+            occupied cell (``Lattice``'s gates). Default none.
+        share: share masks with oracles on the same map (``Lattice``'s ``share``).
+        goal_directed: search only near the way to each goal
+            (:meth:`Lattice.shortest_towards`: the same cheapest cost, far fewer states
+            searched; each search serves one goal).
     """
 
     def __init__(self, grid, origin_xy, resolution_m: float, catalogue,
@@ -107,7 +113,8 @@ class Oracle:
                  configurations=None, headings: int = DEFAULT_HEADINGS,
                  turn_cost_m_per_rad: float = DEFAULT_TURN_COST_M_PER_RAD,
                  goal_tolerance_m: float = DEFAULT_GOAL_TOLERANCE_M,
-                 lattice_m: float = DEFAULT_LATTICE_M) -> None:
+                 lattice_m: float = DEFAULT_LATTICE_M, gates=None, share: bool = True,
+                 goal_directed: bool = False) -> None:
         occ = np.asarray(grid, dtype=bool)
         if occ.ndim != 2 or occ.size == 0:
             raise ValueError(f"grid must be a non-empty 2-D array, got shape {occ.shape}")
@@ -142,8 +149,19 @@ class Oracle:
             raise ValueError(f"lattice_m must be a number > 0, got {lattice_m!r}")
         stride = max(int(round(lattice_m / self.resolution)), 1)
         self.lattice = Lattice(occ, self.origin, self.resolution, self.catalogue, self.names,
-                               self.margin, headings, stride)
+                               self.margin, headings, stride, gates=gates, share=share)
+        self.goal_directed = bool(goal_directed)
         self._searches: dict = {}
+
+    def update(self, grid) -> int:
+        """Move the oracle to a new occupancy grid of the same shape: the lattice updates
+        its masks near the changed cells (:meth:`Lattice.update`) and earlier searches are
+        dropped. Returns the number of changed cells."""
+        count = self.lattice.update(np.asarray(grid, dtype=bool))
+        self.grid = self.lattice.grid
+        if count:
+            self._searches.clear()
+        return count
 
     @classmethod
     def from_world(cls, world, catalogue, resolution_m: float = 0.1, **kw) -> Oracle:
@@ -231,8 +249,9 @@ class Oracle:
                                 out[idx] = (total, float(beta))
         return out
 
-    def _search(self, start, start_configuration, configurations):
-        """The Dijkstra tables from a start (cached per start and shape set)."""
+    def _search(self, start, start_configuration, configurations, goal_xy=None):
+        """The Dijkstra tables from a start (cached per start and shape set, and goal when
+        goal-directed)."""
         pose = np.asarray(start, dtype=float).reshape(-1)
         if pose.size not in (2, 3) or not np.isfinite(pose).all():
             raise ValueError(f"start must be (x, y) or (x, y, heading), got {start!r}")
@@ -246,7 +265,8 @@ class Oracle:
         shapes = sorted(self.names.index(n) for n in use)
         first = [self.names.index(start_configuration)] if start_configuration else shapes
         first = [s for s in first if s in shapes]
-        key = (tuple(pose), tuple(shapes), tuple(first))
+        goal = tuple(goal_xy) if self.goal_directed else None
+        key = (tuple(pose), tuple(shapes), tuple(first), goal)
         if key not in self._searches:
             starts = self._start_edges(pose, first, heading, self.margin)
             if not starts:  # no way out keeping the margin: a quarter of it at the start
@@ -255,9 +275,14 @@ class Oracle:
             if not starts:
                 self._searches[key] = None
             else:
-                dist, pred, node = self.lattice.shortest(
-                    shapes, {k: c for k, (c, _) in starts.items()}, self.turn_cost,
-                    self.reconfiguration_cost)
+                costs = {k: c for k, (c, _) in starts.items()}
+                if goal is None:
+                    dist, pred, node = self.lattice.shortest(
+                        shapes, costs, self.turn_cost, self.reconfiguration_cost)
+                else:
+                    dist, pred, node = self.lattice.shortest_towards(
+                        shapes, costs, self._goal_states(goal, shapes), self.turn_cost,
+                        self.reconfiguration_cost)
                 self._searches[key] = (dist, pred, node, starts, pose, heading)
             if len(self._searches) > 16:
                 self._searches.pop(next(iter(self._searches)))
@@ -297,7 +322,7 @@ class Oracle:
             configurations: the shapes the path may use (default all).
         """
         self.cell(goal_xy, "goal")
-        found = self._search(start_xy, start_configuration, configurations)
+        found = self._search(start_xy, start_configuration, configurations, goal_xy)
         if found is None:
             return None
         dist, pred, node, starts, pose, heading = found
