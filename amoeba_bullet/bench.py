@@ -14,6 +14,9 @@ given as its median with the spread (min, max and every value) over the repeats:
   ``rayTestBatch`` on the same rays, interleaved (:func:`compare_scan`), for a planar
   360-beam scan and the simulation's 8 x 360 scanner on the robot.
 * ``plan_ms``: median ``decide()`` at 360 obstacle points, c3 = 16, every planner.
+* ``map_decide_ms``: the mapping planner's ``decide()`` over a whole planar run on a
+  generated 20 x 12 m building (:data:`MAP_BUILDING_SEED`, 0.05 m map): the run's median
+  and P90 (``run_median``, ``run_p90``), and the median of its plans (``plan``).
 * ``planar_decisions_per_s``: whole planar-engine runs, one core, every planner.
 * ``batch_speedup_2_workers``: :func:`amoeba_bullet.batch.run_batch` with 2 workers over 1.
 * ``rss_growth_mb_per_100_runs``: resident memory growth over bullet runs that reuse one
@@ -50,6 +53,10 @@ ROUTE_MARGIN_M = 0.04
 #: Cell size of the grid the route is planned on, m.
 ROUTE_RESOLUTION_M = 0.05
 
+#: The generated building (generator defaults: 20 x 12 m, six rooms) of ``map_decide_ms``:
+#: the study's second building, whose run takes about 60 decisions.
+MAP_BUILDING_SEED = 1001
+
 
 @dataclass(frozen=True)
 class BenchSettings:
@@ -60,6 +67,7 @@ class BenchSettings:
     loop_decisions: int = 20  # decisions of each bullet-engine run
     scan_repeats: int = 100
     plan_repeats: int = 150
+    map_decisions: int = 1500  # decision budget of each mapping-planner run
     planar_decisions: int = 200  # decision budget per planar run
     planar_seeds: int = 2
     batch_seeds: int = 3
@@ -76,8 +84,8 @@ class BenchSettings:
     @classmethod
     def quick_settings(cls) -> BenchSettings:
         return cls(repeats=2, route_s=3.0, loop_decisions=1, scan_repeats=5, plan_repeats=6,
-                   planar_decisions=10, planar_seeds=1, batch_seeds=1, batch_engine="planar",
-                   batch_decisions=20, rss_runs=1, rss_warmup=1, quick=True)
+                   map_decisions=3, planar_decisions=10, planar_seeds=1, batch_seeds=1,
+                   batch_engine="planar", batch_decisions=20, rss_runs=1, rss_warmup=1, quick=True)
 
 
 def spread(values: list[float], digits: int = 4) -> dict:
@@ -315,7 +323,28 @@ def measure_planning(settings: BenchSettings) -> dict:
         for name in PLANNER_NAMES:
             plan[name].append(1e3 * statistics.median(decision_latency(name,
                                                                        settings.plan_repeats)))
-    return {"plan_ms": {n: spread(v) for n, v in plan.items()}}
+    med, p90, plans = [], [], []
+    for _ in range(settings.repeats):
+        dec, pl = map_decision_times(settings.map_decisions)
+        med.append(1e3 * float(np.median(dec)))
+        p90.append(1e3 * float(np.percentile(dec, 90)))
+        plans.append(1e3 * float(np.median(pl)) if pl else 0.0)
+    return {"plan_ms": {n: spread(v) for n, v in plan.items()},
+            "map_decide_ms": {"run_median": spread(med), "run_p90": spread(p90),
+                              "plan": spread(plans)}}
+
+
+def map_decision_times(max_decisions: int) -> tuple[list[float], list[float]]:
+    """Seconds of every ``decide()`` and of every plan of the mapping planner over a
+    planar run on the generated building :data:`MAP_BUILDING_SEED`."""
+    from amoeba_bullet.scene import generate_building
+    from amoeba_bullet.simulation import Simulation
+
+    scene, _ = generate_building(MAP_BUILDING_SEED)
+    with Simulation(scene, planner="shape-shifting-map", engine="planar",
+                    max_decisions=max_decisions) as sim:
+        sim.run()
+        return list(sim.planner.decision_times_s), list(sim.planner.plan_times_s)
 
 
 def measure_planar_loop(settings: BenchSettings, scene=None) -> dict:
@@ -429,7 +458,7 @@ GROUPS: tuple[tuple[str, Callable], ...] = (
 
 #: The keys every bench result holds (the JSON file's top level).
 FIGURES = ("physics_rtf", "physics_rtf_cpu", "step_ms", "loop_overhead_ratio", "scan_ms",
-           "scan_wrapper_ratio", "plan_ms", "planar_decisions_per_s",
+           "scan_wrapper_ratio", "plan_ms", "map_decide_ms", "planar_decisions_per_s",
            "batch_speedup_2_workers", "rss_growth_mb_per_100_runs")
 
 

@@ -4,7 +4,7 @@ Each decision fuses the scan into an :class:`~planner.mapping.OccupancyGrid` (th
 known), plans on its occupied cells with the oracle's lattice over (x, y, heading, shape)
 (unknown space counts as free) and executes the plan one turn, reconfiguration or straight
 drive at a time, each first checked with the paper's local rule against the current scan.
-It plans again only when a cell on the rest of the path turned occupied, the robot is not
+It plans again only when a cell on the path ahead turned occupied, the robot is not
 where the last decision should have left it, the local rule refuses the next move, or the
 plan is used up. See planner/README.md, "Mapping planner".
 """
@@ -47,7 +47,8 @@ class MapPlannerParams:
         step_m: longest straight drive of one decision, m.
         replan_horizon_m: a cell turned occupied since the last plan makes the planner plan
             again when it blocks the plan within this path distance ahead (drives; turns
-            and changes of shape count 0), m; farther blocks wait until they come this near.
+            and changes of shape count 0), m; farther blocks wait until they come this near
+            (by then more of the same obstacle is seen, and one plan serves all of it).
         occupied_log_odds: log-odds added to a cell holding a hit.
         free_log_odds: log-odds added to a cell a beam crosses (< 0).
         log_odds_clamp: bound of every cell's log-odds.
@@ -69,7 +70,7 @@ class MapPlannerParams:
     reconfiguration_cost_m: float = 2.0
     turn_cost_m_per_rad: float = 0.1
     step_m: float = 0.5
-    replan_horizon_m: float = 3.0
+    replan_horizon_m: float = 1.0
     occupied_log_odds: float = 0.85
     free_log_odds: float = -0.4
     log_odds_clamp: float = 4.0
