@@ -57,6 +57,32 @@ def write_map(out_dir: Path, log_odds, origin_xy, resolution_m: float,
     return {"map": f"{stem}.npz", "map_pgm": f"{stem}.pgm", "map_yaml": f"{stem}.yaml"}
 
 
+def occupied_points(log_odds: np.ndarray, origin_xy, resolution_m: float, z_m: float = 0.0
+                    ) -> np.ndarray:
+    """Centres of the cells the ROS map calls occupied (P(occupied) above
+    ``OCCUPIED_THRESH``), at height ``z_m``, (K, 3) m, row by row from the grid's first."""
+    j, i = np.nonzero(probability(log_odds) > OCCUPIED_THRESH)
+    r = float(resolution_m)
+    return np.stack([origin_xy[0] + (i + 0.5) * r, origin_xy[1] + (j + 0.5) * r,
+                     np.full(len(j), float(z_m))], axis=1)
+
+
+def read_map(path) -> tuple[np.ndarray, tuple[float, float], float]:
+    """(log_odds grid[ny, nx], origin (x0, y0) m, resolution m) of a ``map.npz``;
+    ValueError naming the file when it is not one."""
+    try:
+        with np.load(path) as z:
+            lo = np.asarray(z["log_odds"], dtype=np.float32)
+            origin = tuple(float(v) for v in np.asarray(z["origin"], dtype=float).reshape(-1))
+            res = float(z["resolution"])
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ValueError(f"{path}: not a map.npz ({str(exc).splitlines()[0]})") from None
+    if lo.ndim != 2 or len(origin) != 2 or not res > 0 or not np.isfinite(lo).all():
+        raise ValueError(f"{path}: not a map.npz (log_odds {lo.shape}, origin {origin}, "
+                         f"resolution {res})")
+    return lo, origin, res
+
+
 def read_pgm(path) -> np.ndarray:
     """A binary (P5, 8-bit) PGM's pixels, (rows, columns) uint8 (comments allowed)."""
     data = Path(path).read_bytes()

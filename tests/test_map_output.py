@@ -104,3 +104,62 @@ def test_the_mapping_planner_runs_in_physics():
     assert result["decisions"] >= 1 and result["path_length_m"] > 0.3
     assert result["contacts_with_scene"] == 0
     assert np.isfinite(grid).all() and (grid > 0).any() and (grid < 0).any()  # seen: both
+
+
+def fake_run(tmp_path, with_map=True):
+    """A run folder with a scans.npz of two scans and (optionally) a planner's map."""
+    run = tmp_path / "run"
+    run.mkdir()
+    pts = np.array([[1.02, 0.51, 0.3], [1.04, 0.53, 0.3], [2.0, 1.0, 0.32]])
+    np.savez_compressed(run / "scans.npz", points=pts,
+                        scan_index=np.array([0, 0, 1], np.int32), time_s=np.array([0.0, 2.5]),
+                        origins=np.zeros((2, 3)))
+    if with_map:
+        log_odds = np.full((20, 40), -2.0, dtype=np.float32)
+        log_odds[10, 20] = log_odds[10, 21] = 3.0   # occupied
+        log_odds[5, 5] = 0.2                         # P = 0.55: not occupied in the ROS map
+        log_odds[0, 0] = 0.0                         # unknown
+        write_map(run, log_odds, (0.0, 0.0), 0.05)
+    return run
+
+
+def test_cloud_export_can_include_the_map(tmp_path):
+    from amoeba_bullet.commands.export_cloud_cmd import MAP_SCAN_INDEX, export_run_cloud
+    from amoeba_bullet.pointcloud import read_cloud
+
+    run = fake_run(tmp_path)
+    plain = export_run_cloud(run, tmp_path / "scans.ply", 0.05)
+    assert "map_points" not in plain and plain["points"] == 2  # the two close hits merge
+    both = export_run_cloud(run, tmp_path / "both.ply", 0.05, with_map=True,
+                            map_out=tmp_path / "map.pcd")
+    assert both["map_points"] == 2 and both["points"] == plain["points"] + 2
+    cloud = read_cloud(tmp_path / "both.ply")
+    grid = cloud.scan_index == MAP_SCAN_INDEX
+    assert grid.sum() == 2 and (cloud.scan_index[~grid] >= 0).all()
+    # the occupied cells' centres, at the scans' median height, the last scan's time
+    expect = np.array([[20.5 * 0.05, 10.5 * 0.05, 0.3], [21.5 * 0.05, 10.5 * 0.05, 0.3]])
+    assert np.allclose(np.sort(cloud.points[grid], axis=0), expect)
+    assert np.allclose(cloud.time_s[grid], 2.5)
+    alone = read_cloud(tmp_path / "map.pcd")
+    assert np.allclose(np.sort(alone.points, axis=0), expect)
+
+
+def test_cloud_export_with_map_needs_a_map(tmp_path, capsys):
+    from amoeba_bullet.cli import main
+
+    run = fake_run(tmp_path, with_map=False)
+    base = ["export-cloud", "--run", str(run), "--out", str(tmp_path / "c.ply")]
+    for extra, needle in ((["--with-map"], "has no map.npz"),
+                          (["--map-out", str(tmp_path / "m.txt")], "has no map.npz")):
+        assert main(base + extra) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and needle in err and str(run) in err
+    write_map(run, np.zeros((2, 2), np.float32), (0.0, 0.0), 0.05)
+    assert main(base + ["--map-out", str(tmp_path / "m.txt")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--map-out" in err and "m.txt" in err
+    (run / "map.npz").write_bytes(b"not a zip")
+    assert main(base + ["--with-map"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "not a map.npz" in err
+    assert not (tmp_path / "c.ply").exists()
