@@ -91,22 +91,26 @@ class OccupancyGrid:
             return np.zeros(0, np.int64), np.zeros(0, np.int64)
         d = np.hypot(pts[:, 0] - ox, pts[:, 1] - oy) / self.r  # in cells
         free_len = d - HIT_STANDOFF_FRACTION
-        n = int(math.ceil(max(float(free_len.max()), 0.0) / BEAM_SAMPLE_FRACTION)) + 1
-        k = np.arange(n, dtype=np.float32) * np.float32(BEAM_SAMPLE_FRACTION)
+        # each beam's own samples only (not all padded to the longest): beam b holds the
+        # samples k = 0, 1, ... while k < free_len[b]
+        count = np.ceil(np.maximum(free_len, 0.0) / BEAM_SAMPLE_FRACTION).astype(np.int64) + 1
+        beam = np.repeat(np.arange(len(pts)), count)
+        first = np.cumsum(count) - count
+        k = (np.arange(len(beam), dtype=np.int64) - first[beam]).astype(np.float32) * \
+            np.float32(BEAM_SAMPLE_FRACTION)
         with np.errstate(invalid="ignore", divide="ignore"):
             ux = np.where(d > 0, (pts[:, 0] - ox) / (d * self.r), 0.0).astype(np.float32)
             uy = np.where(d > 0, (pts[:, 1] - oy) / (d * self.r), 0.0).astype(np.float32)
-        cx = np.float32((ox - self.origin[0]) / self.r) + ux[:, None] * k[None, :]
-        cy = np.float32((oy - self.origin[1]) / self.r) + uy[:, None] * k[None, :]
-        ok = (k[None, :] < free_len[:, None]) & (cx >= 0) & (cx < self.nx) & (cy >= 0) & \
-            (cy < self.ny)
+        cx = np.float32((ox - self.origin[0]) / self.r) + ux[beam] * k
+        cy = np.float32((oy - self.origin[1]) / self.r) + uy[beam] * k
+        ok = (k < free_len[beam]) & (cx >= 0) & (cx < self.nx) & (cy >= 0) & (cy < self.ny)
         size = self.nx * self.ny
         # samples off the beam or the grid land on the spare last cell of the marks
         samples = np.where(ok, cy.astype(np.int64) * self.nx + cx.astype(np.int64), size)
         hj, hi, hin = self.cells(pts)
         hit = hj[hin] * self.nx + hi[hin]
         mark = self._mark
-        mark[samples.ravel()] = True
+        mark[samples] = True
         mark[hit] = False  # a hit of this scan outweighs its own beams crossing the cell
         mark[size] = False
         free = np.flatnonzero(mark)
