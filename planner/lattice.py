@@ -65,8 +65,9 @@ this many maps are kept."""
 _SHARED: dict = {}
 
 DENSE_FRACTION = 0.15
-"""A mask asked for at more than this fraction of the lattice is computed for all of it
-(strided views are cheaper than gathers there)."""
+"""A mask asked for at more than this fraction of the window (lattice rows and columns)
+holding its points is computed for all of that window (strided views are cheaper than
+gathers there)."""
 
 BOUND_FACTOR = 1.25
 """The goal-directed search (:meth:`Lattice.shortest_towards`) first bounds the cost by
@@ -254,18 +255,20 @@ class RowPrefix:
         self.flat = self.sums.ravel()
         self.width = self.sums.shape[1]
 
-    def blocked_grid(self, runs, first: int, stride: int, shape) -> np.ndarray:
+    def blocked_grid(self, runs, first: int, stride: int, shape, corner=(0, 0)) -> np.ndarray:
         """:meth:`blocked_at` for the cells (first + stride J, first + stride I) of a
-        lattice of ``shape`` (NY, NX), with strided views instead of gathers."""
+        lattice of ``shape`` (NY, NX), with strided views instead of gathers; ``corner``
+        (J0, I0) shifts the lattice (a window of a larger one)."""
         rows, b0, b1 = runs
         p = self.pad
         NY, NX = shape
+        fj, fi = first + stride * corner[0], first + stride * corner[1]
         out = np.zeros(shape, dtype=bool)
         for a, c0, c1 in zip(rows.tolist(), b0.tolist(), b1.tolist(), strict=True):
-            r0 = p + first + a
+            r0 = p + fj + a
             band = self.sums[r0:r0 + stride * (NY - 1) + 1:stride]
-            h0 = p + first + c1 + 1
-            l0 = p + first + c0
+            h0 = p + fi + c1 + 1
+            l0 = p + fi + c0
             out |= band[:, h0:h0 + stride * (NX - 1) + 1:stride] > \
                 band[:, l0:l0 + stride * (NX - 1) + 1:stride]
         return out
@@ -450,12 +453,18 @@ class Lattice:
         if len(runs[0]) and max(np.abs(runs[0]).max(), np.abs(runs[1]).max(),
                                 np.abs(runs[2]).max()) >= prefix.pad - self.stride:
             raise ValueError("kernel larger than the grid padding")
-        if where is None or np.count_nonzero(where) > DENSE_FRACTION * where.size:
-            out = ~prefix.blocked_grid(runs, self.first, self.stride, self.shape)
-            return out if where is None else out & where
+        if where is None:
+            return ~prefix.blocked_grid(runs, self.first, self.stride, self.shape)
         out = np.zeros(self.shape, dtype=bool)
         J, I = np.nonzero(where)  # noqa: E741
-        if len(J):
+        if not len(J):
+            return out
+        j0, j1, i0, i1 = J.min(), J.max() + 1, I.min(), I.max() + 1
+        if len(J) > DENSE_FRACTION * (j1 - j0) * (i1 - i0):  # dense: the window holding them
+            win = ~prefix.blocked_grid(runs, self.first, self.stride, (j1 - j0, i1 - i0),
+                                       (j0, i0))
+            out[j0:j1, i0:i1] = win & where[j0:j1, i0:i1]
+        else:
             jf, i_f = self.fine(J, I)
             out[J, I] = ~prefix.blocked_at(runs, jf, i_f)
         return out
