@@ -23,7 +23,7 @@ from planner.geometry import wrap_angle
 from planner.mapping import OccupancyGrid
 from planner.narrow_space import region_size
 from planner.observation import Decision, Observation, PlannerState, Reason
-from planner.oracle import REPLAN_HEADING_RAD, REPLAN_POSITION_M, Oracle, plan_moves
+from planner.oracle import REPLAN_HEADING_RAD, REPLAN_POSITION_M, Oracle, _Move, plan_moves
 from planner.reaching_goal import motion_admissible
 
 SAME_SHAPE_M = 1e-3
@@ -245,6 +245,9 @@ class MapPlanner(Planner):
         else:  # only the masks near the cells that changed since the last plan
             self.oracle.update(self.grid.occupied)
         cfg = obs.configuration if obs.configuration in self.names else None
+        # the first move (the turn and drive onto the lattice) must pass the local rule
+        self.oracle.set_start_check(lambda x, y, heading, name: self._check(
+            obs, _Move((float(x), float(y)), float(heading), name))[1])
         self.path = self.oracle.plan(tuple(obs.pose), self.goal, cfg)
         self._moves = [] if self.path is None else plan_moves(self.path, mp.step_m)
         self._expected = (tuple(obs.pose), obs.configuration)

@@ -151,7 +151,18 @@ class Oracle:
         self.lattice = Lattice(occ, self.origin, self.resolution, self.catalogue, self.names,
                                self.margin, headings, stride, gates=gates, share=share)
         self.goal_directed = bool(goal_directed)
+        self.start_check = None
+        """None, or a callable (x, y, heading, configuration) -> bool: whether the start
+        manoeuvre that turns to ``heading`` and drives to the lattice point (x, y) may be
+        taken (e.g. a local rule against the current scan), besides keeping the margin."""
         self._searches: dict = {}
+
+    def set_start_check(self, check) -> None:
+        """Set :attr:`start_check` (None for none); earlier searches are dropped."""
+        if check is not None and not callable(check):
+            raise ValueError(f"start_check must be callable or None, got {check!r}")
+        self.start_check = check
+        self._searches.clear()
 
     def update(self, grid) -> int:
         """Move the oracle to a new occupancy grid of the same shape: the lattice updates
@@ -234,6 +245,10 @@ class Oracle:
                             hull = np.vstack([c0, c0 + [px - x, py - y]])
                             if not lat.pose_free((x, y), hull, margin):
                                 continue
+                        moves = dist >= 1e-9 or cost > 0
+                        if self.start_check is not None and moves and \
+                                not self.start_check(px, py, beta, self.names[s]):
+                            continue
                         diff = wrap_angle(lat.thetas - beta)
                         for h in {int(np.argmin(np.where(diff >= -1e-12, diff, np.inf))),
                                   int(np.argmax(np.where(diff <= 1e-12, diff, -np.inf)))}:

@@ -149,3 +149,27 @@ def test_map_planner_masks_after_a_run_equal_a_rebuild_on_its_map():
     ma, mb = lat.masks(), fresh.masks()
     assert np.array_equal(ma.free, mb.free) and np.array_equal(ma.turn, mb.turn)
     assert all(np.array_equal(ma.sweep[k], mb.sweep[k]) for k in mb.sweep)
+
+
+def test_start_check_decides_which_start_manoeuvres_may_be_taken():
+    world = PlanarWorld([box(3.0, 0.0, 3.2, 1.5)], (0.0, 0.0, 8.0, 4.0))
+    grid, origin, res = world.to_grid(RES)
+    oracle = Oracle(grid, origin, res, three_shapes(), 0.16, configurations=["T", "d"],
+                    headings=16, share=False, goal_directed=True)
+    start, goal = (1.03, 2.02, 0.0), (7.0, 2.0)  # off the lattice: the start must move
+    free = oracle.plan(start, goal, "T")
+    assert free is not None
+    asked = []
+
+    def no_straight(x, y, heading, name):
+        asked.append((x, y, heading, name))
+        return abs(heading) > 0.2
+
+    oracle.set_start_check(no_straight)
+    bent = oracle.plan(start, goal, "T")
+    assert asked and all(name == "T" for *_, name in asked)
+    assert bent is not None and abs(bent.headings[1]) > 0.2  # the turn at the start
+    oracle.set_start_check(lambda *a: False)
+    assert oracle.plan(start, goal, "T") is None
+    with pytest.raises(ValueError, match="start_check"):
+        oracle.set_start_check(3)
