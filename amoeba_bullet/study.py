@@ -20,8 +20,8 @@ import numpy as np
 FIRST_SEED = 1000
 """The first generator seed of the study's buildings."""
 
-PLANAR_PLANNERS = ("shape-shifting", "shape-shifting-no-memory", "fixed", "bug2", "apf",
-                   "oracle")
+PLANAR_PLANNERS = ("shape-shifting", "shape-shifting-no-memory", "shape-shifting-map", "fixed",
+                   "bug2", "apf", "oracle")
 BULLET_PLANNERS = ("shape-shifting", "fixed")
 PRESETS = ("narrow-passage", "building-s7", "building-small")
 FIXED_SHAPE_PLANNERS = ("fixed", "bug2", "apf")

@@ -107,6 +107,16 @@ class DrivenPath:
                 return True
         return False
 
+    def dithers(self, first_row: int, rows: int, leave_m: float = LOOP_LEAVE_M) -> bool:
+        """Whether the last ``rows`` rows (all since ``first_row``) stay within ``leave_m``
+        of the first of them: the robot moved back and forth without getting anywhere (a
+        follower shuttling at a wall closes no loop, as it never gets ``leave_m`` away)."""
+        last = len(self._xy) - 1
+        if rows < 1 or last - first_row < rows:
+            return False
+        xy = np.array(self._xy[last - rows:last + 1])
+        return bool(np.hypot(xy[:, 0] - xy[0, 0], xy[:, 1] - xy[0, 1]).max() < leave_m)
+
 
 @dataclass
 class FollowEpisode:

@@ -208,8 +208,11 @@ class ShapeShiftingPlanner(ReachingGoalState, NarrowSpaceState, BoundaryFollowin
             if decision is not None:
                 return decision
         if self.mode == BF:
-            if self.path.closes_loop(self.episode.first_row):
-                decision = self._side_done(s, "loop_closed")
+            closed = "loop_closed" if self.path.closes_loop(self.episode.first_row) else \
+                "dithering" if self.path.dithers(self.episode.first_row,
+                                                 self.params.stall_decisions) else None
+            if closed is not None:
+                decision = self._side_done(s, closed)
                 if decision is not None:
                     return decision
             elif self._may_leave(s):

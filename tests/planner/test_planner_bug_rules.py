@@ -61,6 +61,19 @@ def test_loop_closure_needs_out_and_back_the_same_way():
     assert not corridor.closes_loop(0)
 
 
+def test_dithering_is_caught_where_no_loop_closes():
+    shuttle = DrivenPath()
+    for k in range(80):  # back and forth along 1 m of wall: never 1.5 m away, no loop
+        shuttle.append((0.25 * (k % 5), 0.0), 0.0, "T")
+    assert not shuttle.closes_loop(0)
+    assert shuttle.dithers(0, 60)
+    assert not shuttle.dithers(30, 60)  # not 60 rows since the episode began
+    walk = DrivenPath()
+    for k in range(80):  # along a wall: gets somewhere
+        walk.append((0.3 * k, 0.0), 0.0, "T")
+    assert not walk.dithers(0, 60)
+
+
 def test_memory_table_methods():
     table = MemoryTable()
     a = table.store(MemoryEntry((0.0, 0.0), "01", "d", "T", decision_index=3, path_row=3))
