@@ -197,7 +197,8 @@ class BulletEngine:
         dist = math.dist(decision.target_xy, self.pose()[:2])
         timeout = DRIVE_TIMEOUT_BASE_S + \
             DRIVE_TIMEOUT_SPEED_FACTOR * dist / robot.drive_params.max_speed_m_s
-        robot.drive_segment(decision.target_xy, timeout_s=timeout, line_start=before)
+        robot.drive_segment(decision.target_xy, timeout_s=timeout, line_start=before,
+                            body_heading=decision.heading_rad)
         if self.world.gui:
             self._draw_gui(before, decision)
         return Outcome(configuration, entry)

@@ -389,23 +389,37 @@ class Robot:
 
     def drive_segment(self, target_xy: tuple[float, float], timeout_s: float = 60.0,
                       turn_first_deg: float = 12.0, lookahead_m: float = 0.4,
-                      line_start: tuple[float, float] | None = None) -> DriveResult:
+                      line_start: tuple[float, float] | None = None,
+                      body_heading: float | None = None) -> DriveResult:
         """Execute one planner step as the planar model does: turn on the spot to the
         segment's heading, then drive along the straight segment to ``target_xy``, ending
         when the along-track progress reaches the segment's end.
 
         The segment starts at ``line_start`` (the position the step was planned from; by
         default the current position), so a drift since planning (e.g. during a
-        reconfiguration) is steered out instead of carried along."""
+        reconfiguration) is steered out instead of carried along. ``body_heading`` (rad) is
+        the heading the step was planned in: when the segment points more than 90 deg away
+        from it the robot drives backwards, as planned, instead of turning round; a step
+        that does not move (a turn in place) turns to it."""
         dp = self.drive_params
         x, y, yaw = self.pose()
         x0, y0 = (x, y) if line_start is None else line_start
         dx, dy = target_xy[0] - x0, target_xy[1] - y0
         length = math.hypot(dx, dy)
         t0 = self.world.sim_time_s
-        if length < 1e-3:
+        if length < 1e-3 or math.hypot(target_xy[0] - x, target_xy[1] - y) < 1e-3:
+            if body_heading is not None and \
+                    abs(wrap_angle(body_heading - yaw)) > math.radians(turn_first_deg / 3):
+                turn = self.turn_to(body_heading, timeout_s=10.0 + abs(wrap_angle(
+                    body_heading - yaw)) / dp.min_turn_rate_rad_s, tolerance_deg=4.0)
+                return DriveResult(turn.reached, self.world.sim_time_s - t0, 0.0,
+                                   turn.final_yaw_error_deg, reason=turn.reason)
             return DriveResult(True, 0.0, length)
         heading = math.atan2(dy, dx)
+        backwards = body_heading is not None and \
+            abs(wrap_angle(heading - body_heading)) > math.pi / 2
+        if backwards:  # the body faces away from the motion
+            heading = wrap_angle(heading + math.pi)
         turn_angle = abs(wrap_angle(heading - yaw))
         if turn_angle > math.radians(turn_first_deg):
             # Long shapes turn slowly on their tracks (d: about 0.15 rad/s): allow for it.
@@ -440,7 +454,7 @@ class Robot:
             err = wrap_angle(heading - yaw) - fade * math.atan(cross / lookahead_m)
             w = clamp(dp.heading_gain * err, -dp.max_yaw_rate_rad_s, dp.max_yaw_rate_rad_s)
             v = min(dp.max_speed_m_s, dp.speed_gain * remaining + 0.05) * max(math.cos(err), 0)
-            self.set_twist(v, w)
+            self.set_twist(-v if backwards else v, w)
             self._advance()
 
     def turn_to(self, yaw_target: float, timeout_s: float = 30.0,
