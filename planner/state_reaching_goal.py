@@ -13,7 +13,12 @@ import math
 import numpy as np
 
 from planner.boundary_following import heading_change
-from planner.geometry import Placement, footprint_clearance, rectangle_signed_distance
+from planner.geometry import (
+    Placement,
+    footprint_clearance,
+    rectangle_signed_distance,
+    turn_is_clear,
+)
 from planner.narrow_space import passage_probes
 from planner.observation import Decision, PlannerState
 from planner.reaching_goal import (
@@ -32,6 +37,11 @@ the axis, tried in this order (backwards first: forwards is where it got stuck).
 
 BACKOFF_GAIN_M = 0.01
 """A step out of a pose already closer than d_s must open the clearance by at least this, m."""
+
+RECOVERY_TURNS_RAD = tuple(math.radians(a) for a in (0.0, 2.5, -2.5, 5.0, -5.0, 10.0, -10.0,
+                                                      20.0, -20.0, 30.0, -30.0))
+"""Turns in place tried, with a step, to get out of a pose already closer than d_s (the
+small ones are steering corrections, checked as every turn up to 5 deg is), rad."""
 
 PASSAGE_BEYOND_M = 0.3
 """A passage candidate (``narrow_space.passage_probes``) needs the shape's corridor free for a
@@ -143,7 +153,44 @@ class ReachingGoalState:
             good = (here <= p.safe_distance_m) & (d > here + BACKOFF_GAIN_M) & \
                 (swept > 0) & (swept >= here - 1e-9)
         if not good.any():
-            return None
+            return self._recover(s)
         j = int(np.flatnonzero(good)[0])
         s.reasons.append("back_off")
         return self._emit(s, ends[j], h, float(d[j]), s.config, motion=self._last_motion)
+
+    def _recover(self, s: Step) -> Decision | None:
+        """Closer than d_s with no step along the axis that opens the clearance (the
+        executor drifted in beside a wall): the turn in place (up to 30 deg) and straight
+        step (up to a body length) that opens the clearance most, the turn and the drive
+        checked as every motion is (turn clearance, sweep tolerance); only the end pose
+        is allowed below d_s, as long as it is farther out than the robot is now."""
+        p = self.params
+        if not len(s.points):
+            return None
+        fp = self.catalogue[s.config]
+        h = s.heading
+        here = float(footprint_clearance(s.points, s.q, np.array([h]), fp)[0])
+        if here > p.safe_distance_m:
+            return None
+        best = None
+        # up to a body length: beside a post the clearance opens only once it is passed
+        steps = np.array(BACKOFF_FRACTIONS) * max(p.backoff_step_m, fp.length_m)
+        turns = np.array(RECOVERY_TURNS_RAD)
+        clear = turn_is_clear(s.points, s.q, h, turns, fp, p.sweep_tolerance_m,
+                              p.turn_clearance_m)
+        for turn in turns[clear]:
+            head = h + float(turn)
+            axis = np.array([math.cos(head), math.sin(head)])
+            ends = s.q[None, :] + steps[:, None] * axis[None, :]
+            n = len(steps)
+            d = footprint_clearance(s.points, ends, np.full(n, head), fp)
+            swept = rectangle_signed_distance(s.points, ends, np.full(n, head), fp,
+                                              extend_back_m=steps).min(axis=1)
+            ok = (d > here + BACKOFF_GAIN_M) & (swept > p.sweep_tolerance_m)
+            for j in np.flatnonzero(ok):
+                if best is None or d[j] > best[2]:
+                    best = (ends[j], head, float(d[j]))
+        if best is None:
+            return None
+        s.reasons.append("back_off")
+        return self._emit(s, best[0], best[1], best[2], s.config, motion=self._last_motion)

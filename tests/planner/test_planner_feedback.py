@@ -91,5 +91,23 @@ def test_backs_off_when_nothing_is_admissible(catalogue):
     assert dec.target_xy[1] == pytest.approx(0.0)
     off = make_planner("fixed", catalogue, {**params, "backoff_step_m": 0.0}, seed=0)
     off.reset((0.0, 0.0, 0.0), (3.0, 0.0), "T")
-    assert off.decide(world.observe((0.0, 0.0, 0.0), "T", (3.0, 0.0))).reason == \
-        "no_admissible_candidate"
+    # without the step back, a route through the scan (round the wall) is the way on
+    dec = off.decide(world.observe((0.0, 0.0, 0.0), "T", (3.0, 0.0)))
+    assert "scan_route" in dec.reason and dec.info.get("scan_route")
+
+
+def test_recovers_from_a_drift_inside_d_s_beside_a_wall(catalogue):
+    # the executor left the T 0.07 m beside a long wall (inside d_s): no step along the
+    # axis opens the clearance, a small turn away and a drive does
+    fp = catalogue["T"]
+    y_wall = -(fp.width_m / 2 + 0.07)
+    world = PlanarWorld([box(-4.0, y_wall - 0.2, 4.0, y_wall)], (-6, -6, 6, 6))
+    params = {"c3": 1, "c4": 1000.0, "perturbation_m": 0.0, "passage_probes": False}
+    pl = make_planner("fixed", catalogue, params, seed=0)
+    goal = (0.0, -3.0)  # beyond the wall: the one candidate heads into it
+    pl.reset((0.0, 0.0, 0.0), goal, "T")
+    obs = world.observe((0.0, 0.0, 0.0), "T", goal)
+    dec = pl.decide(obs)
+    assert dec.reason is not None and "back_off" in dec.reason
+    assert dec.clearance_m > 0.07 + 0.01  # farther out than it was
+    assert abs(dec.heading_rad) <= math.radians(30.0) + 1e-9
