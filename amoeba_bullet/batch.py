@@ -41,6 +41,11 @@ import yaml
 from amoeba_bullet.errors import UserInputError
 from planner.checks import is_int
 
+BULLET_RUNS_PER_WORKER = 20
+"""A worker process of a physics sweep makes this many runs, then a new one takes over:
+PyBullet does not free all the memory of a closed world (measured about +60 MB per 100
+runs in one process), the new process starts from nothing (a few seconds)."""
+
 SPEC_KEYS = ("scenes", "generator_seeds", "planners", "seeds", "engine", "configuration",
              "params", "max_time_s", "max_decisions", "workers")
 
@@ -439,7 +444,12 @@ def _run_sweep(spec: dict, out: Path, workers: int | None, scheduler: str | None
         from concurrent.futures import ProcessPoolExecutor, as_completed
 
         ctx = mp.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+        # PyBullet keeps memory of the mesh shapes it loaded after the world is closed
+        # (bullet3 issue #2898): physics workers are replaced every few runs
+        recycle = BULLET_RUNS_PER_WORKER if any(r.get("engine") == "bullet" for r in todo) \
+            else None
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
+                                 max_tasks_per_child=recycle) as pool:
             futures = {pool.submit(execute_run, r, gen_dir): r for r in todo}
             for fut in as_completed(futures):
                 collect(fut, futures[fut])
