@@ -18,8 +18,6 @@ with what it sees, no motion of the robot reaches the goal.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from planner.oracle import Oracle, OraclePath
@@ -37,9 +35,6 @@ them."""
 
 ROUTE_PAD_M = 1.5
 """The grid reaches this far beyond the scan points, the robot and the goal, m."""
-
-ROUTE_RECONFIGURATION_COST_M = 1.0
-"""Cost of one reconfiguration on the route, in path metres (the oracle's default)."""
 
 
 def scan_grid(points: np.ndarray, q, goal, resolution_m: float = ROUTE_RESOLUTION_M,
@@ -73,13 +68,8 @@ def plan_scan_route(points: np.ndarray, pose, configuration: str, goal, catalogu
     names = list(dict.fromkeys([configuration, *shapes]))
     oracle = Oracle(grid, origin, resolution_m, catalogue,
                     safe_distance_m=safe_distance_m,
-                    reconfiguration_cost_m=ROUTE_RECONFIGURATION_COST_M,
                     configurations=names, headings=ROUTE_HEADINGS,
                     goal_tolerance_m=goal_tolerance_m, lattice_m=ROUTE_LATTICE_M)
     return oracle.plan(tuple(float(v) for v in pose[:3]), tuple(float(v) for v in goal[:2]),
                        configuration, names)
 
-
-def route_length_m(path: OraclePath | None) -> float:
-    """Length of a route (inf for None), m."""
-    return math.inf if path is None else float(path.length_m)
