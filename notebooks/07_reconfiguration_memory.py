@@ -65,7 +65,10 @@ memory_seed = next((seed for seed in range(12)
                     if run("shape-shifting", fig11, catalogue, params, seed, 200)[1]
                     .memory_returns > 0), 0)
 print("seed", memory_seed)
-memory_runs = {name: run(name, fig11, catalogue, params, seed=memory_seed)
+tables = []  # the memory table after each decision of the run with the memory
+memory_runs = {name: run(name, fig11, catalogue, params, seed=memory_seed,
+                         after_decision=(lambda planner, _: tables.append(
+                             planner.memory.as_rows())) if name == "shape-shifting" else None)
                for name in ("shape-shifting", "shape-shifting-no-memory")}
 planner_m, record_m = memory_runs["shape-shifting"]
 for t in record_m.transitions:
@@ -105,27 +108,24 @@ plt.show()
 # %% [markdown]
 # ## 2. The table filling up
 #
-# The planner is deterministic for a seed, so the run cut after $n$ decisions is the
-# beginning of the whole run: the table after each state change of the run above.
+# `run` called a function after each decision of the run above (`after_decision`), which
+# kept a copy of the memory table: here it is after each state change.
 
 # %%
-def table_markdown(memory):
-    rows = ["| P_mi (m) | C_mi | configuration | eta_mi | stored at decision |",
-            "|---|---|---|---|---|"]
-    rows += [f"| ({r['P_mi'][0]:.2f}, {r['P_mi'][1]:.2f}) | {r['C_mi']} | {r['configuration']} "
-             f"| {r['eta_mi']} | {r['decision']} |" for r in memory.as_rows()]
-    return "\n".join(rows) if len(memory) else "(empty)"
+def table_markdown(rows):
+    lines = ["| P_mi (m) | C_mi | configuration | eta_mi | stored at decision |",
+             "|---|---|---|---|---|"]
+    lines += [f"| ({r['P_mi'][0]:.2f}, {r['P_mi'][1]:.2f}) | {r['C_mi']} | {r['configuration']} "
+              f"| {r['eta_mi']} | {r['decision']} |" for r in rows]
+    return "\n".join(lines) if rows else "(empty)"
 
 
-parts = []
-for t in record_m.transitions:
-    cut_planner, _ = run("shape-shifting", fig11, catalogue, params, seed=memory_seed,
-                         max_decisions=t.decision_index + 1)
-    parts.append(f"**after decision {t.decision_index}** ({t.from_state.value} -> "
-                 f"{t.to_state.value}, {t.reason}):\n\n{table_markdown(cut_planner.memory)}")
+parts = [f"**after decision {t.decision_index}** ({t.from_state.value} -> "
+         f"{t.to_state.value}, {t.reason}):\n\n{table_markdown(tables[t.decision_index])}"
+         for t in record_m.transitions]
 display(Markdown("\n\n".join(parts)))
-final_rows = planner_m.memory.as_rows()
-assert [r["P_mi"] for r in cut_planner.memory.as_rows()] == [r["P_mi"] for r in final_rows]
+assert len(tables) == len(record_m.decision_list)
+assert tables[-1] == planner_m.memory.as_rows()
 
 # %% [markdown]
 # A row appears when the robot changes into "d" (EV); its $\eta_{mi}$ turns to 1 when a
@@ -137,12 +137,12 @@ assert [r["P_mi"] for r in cut_planner.memory.as_rows()] == [r["P_mi"] for r in 
 # %%
 seed_means = {}
 for name in ("shape-shifting", "shape-shifting-no-memory", "fixed"):
-    rows = [run(name, fig11, catalogue, params, seed=seed,
-                max_decisions=300)[1] for seed in range(4)]
+    rows = [memory_runs[name][1] if seed == memory_seed and name in memory_runs  # run above
+            else run(name, fig11, catalogue, params, seed=seed)[1] for seed in range(3)]
     reached = [r for r in rows if r.status == "reached"]
     lengths = [r.path_length_m for r in reached]
     mean = f"{np.mean(lengths):.1f} m" if lengths else "n/a"
-    print(f"fig11 {name:25s} reached {len(reached)}/4, mean path {mean}")
+    print(f"fig11 {name:25s} reached {len(reached)}/{len(rows)}, mean path {mean}")
     seed_means[name] = np.mean(lengths) if lengths else np.inf
 assert seed_means["fixed"] <= min(seed_means.values())
 

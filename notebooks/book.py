@@ -29,7 +29,8 @@ NOTEBOOK_DIR = ROOT / "notebooks"
 CONFIG = ROOT / "mkdocs.yml"
 DEFAULT_OUT = ROOT / "out" / "book"
 CELL_TIMEOUT_S = 180
-"""Per-cell execution limit; a notebook's whole budget (60 s) is checked by the tests."""
+"""Per-cell execution limit, s (a notebook's whole budget, 60 s of CPU, is measured by
+benchmarks/bench_notebooks.py)."""
 
 FIGURE_DPI = 72
 """Resolution of the inline figures stored in the committed notebooks (small files)."""
@@ -88,13 +89,16 @@ HEADLESS_ENV = "AMOEBA_HEADLESS"
 """Set to "1" in the kernel's environment: interactive cells (sliders) draw fixed values."""
 
 
-def execute_notebook(source: Path, timeout_s: float = CELL_TIMEOUT_S):
-    """Read ``source`` (py:percent), execute it in a fresh kernel; return the notebook."""
+def execute_notebook(source: Path, timeout_s: float = CELL_TIMEOUT_S, extra_cells=()):
+    """Read ``source`` (py:percent), execute it in a fresh kernel, with the code cells
+    ``extra_cells`` (sources) appended; return the notebook."""
     import jupytext
     import nbclient
+    import nbformat
     from nbclient.exceptions import CellExecutionError
 
     nb = jupytext.read(source)
+    nb.cells.extend(nbformat.v4.new_code_cell(code) for code in extra_cells)
     nb.metadata.setdefault("kernelspec", {"name": "python3", "display_name": "Python 3",
                                           "language": "python"})
     client = nbclient.NotebookClient(

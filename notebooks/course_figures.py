@@ -33,9 +33,21 @@ def draw_rect(ax, xy, heading, footprint, **kw):
     ax.add_patch(Polygon(rectangle_corners(xy, heading, footprint), closed=True, **kw))
 
 
-def run(name, scenario, catalogue, params, seed=0, max_decisions=400):
-    """One planar episode of planner ``name`` on ``scenario``: (planner, EpisodeRecord)."""
+def run(name, scenario, catalogue, params, seed=0, max_decisions=400, after_decision=None):
+    """One planar episode of planner ``name`` on ``scenario``: (planner, EpisodeRecord).
+
+    ``after_decision(planner, decision)``, when given, is called after each decision (to
+    look at the planner's state along the run, e.g. its memory table)."""
     planner = make_planner(name, catalogue, params, seed=seed)
+    if after_decision is not None:
+        decide = planner.decide
+
+        def watched(*args, **kwargs):
+            decision = decide(*args, **kwargs)
+            after_decision(planner, decision)
+            return decision
+
+        planner.decide = watched
     record = run_episode(scenario.world(), planner, scenario.start_pose, scenario.goal,
                          max_decisions=max_decisions)
     return planner, record
