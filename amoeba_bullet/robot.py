@@ -407,14 +407,20 @@ class Robot:
         dx, dy = target_xy[0] - x0, target_xy[1] - y0
         length = math.hypot(dx, dy)
         t0 = self.world.sim_time_s
-        if length < 1e-3 or math.hypot(target_xy[0] - x, target_xy[1] - y) < 1e-3:
+        left = math.hypot(target_xy[0] - x, target_xy[1] - y)
+        if length < dp.position_tolerance_m or left < dp.position_tolerance_m:
+            # Shorter than the position tolerance: a turn in place (a planned one, or its
+            # end moved by a few cm to keep d_s); turning to the segment's own heading
+            # instead would turn the body somewhere nobody planned.
             if body_heading is not None and \
                     abs(wrap_angle(body_heading - yaw)) > math.radians(turn_first_deg / 3):
                 turn = self.turn_to(body_heading, timeout_s=10.0 + abs(wrap_angle(
                     body_heading - yaw)) / dp.min_turn_rate_rad_s, tolerance_deg=4.0)
-                return DriveResult(turn.reached, self.world.sim_time_s - t0, 0.0,
+                x, y, _ = self.pose()
+                return DriveResult(turn.reached, self.world.sim_time_s - t0,
+                                   math.hypot(target_xy[0] - x, target_xy[1] - y),
                                    turn.final_yaw_error_deg, reason=turn.reason)
-            return DriveResult(True, 0.0, length)
+            return DriveResult(True, 0.0, left)
         heading = math.atan2(dy, dx)
         backwards = body_heading is not None and \
             abs(wrap_angle(heading - body_heading)) > math.pi / 2

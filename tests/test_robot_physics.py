@@ -173,3 +173,38 @@ def test_wheel_geometry_matches_the_full_forward_kinematics(world):
     assert np.allclose(sub["front_module"], full["front_module"])
     with pytest.raises(ValueError, match="unknown link 'nose'"):
         model.link_poses({}, ("nose",))
+
+
+@pytest.mark.slow
+def test_a_step_planned_backwards_is_driven_backwards(world):
+    """A segment behind the body, planned in the body's heading, is reversed along, not
+    turned round for (the planner checked the swept hull of a reverse, not of a turn)."""
+    robot = Robot(world, configuration="T")
+    world.step(60)
+    x, y, yaw = robot.pose()
+    res = robot.drive_segment((x - 0.6, y), timeout_s=20.0, body_heading=yaw)
+    x1, y1, yaw1 = robot.pose()
+    assert res.reached, res
+    assert math.hypot(x1 - (x - 0.6), y1 - y) < 0.08
+    assert abs(math.degrees(wrap(yaw1 - yaw))) < 10.0  # never turned round
+
+
+@pytest.mark.slow
+def test_a_step_shorter_than_the_tolerance_turns_to_the_planned_heading(world):
+    """A 3 cm step planned with a heading 90 deg away is the planner's turn in place (its
+    end moved a little to keep d_s): the body turns to that heading and stays put."""
+    robot = Robot(world, configuration="T")
+    world.step(60)
+    x, y, yaw = robot.pose()
+    goal_yaw = yaw + math.pi / 2
+    # the 3 cm go the other way, so turning to the segment would be a different turn
+    target = (x + 0.03 * math.cos(yaw - 2.5), y + 0.03 * math.sin(yaw - 2.5))
+    res = robot.drive_segment(target, timeout_s=20.0, body_heading=goal_yaw)
+    x1, y1, yaw1 = robot.pose()
+    assert res.reached, res
+    assert abs(math.degrees(wrap(yaw1 - goal_yaw))) < 5.0
+    assert math.hypot(x1 - x, y1 - y) < 0.08
+
+
+def wrap(a):
+    return (a + math.pi) % (2 * math.pi) - math.pi
