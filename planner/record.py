@@ -133,6 +133,8 @@ class FollowEpisode:
             backwards: see ``BoundaryFollowingState._followed``); the followed side is
             reckoned from it.
         sides_done: the sides that closed on themselves.
+        route_m: the length of the route through the scan at the hit point, m (inf
+            without one).
     """
 
     hit_xy: tuple[float, float]
@@ -142,6 +144,7 @@ class FollowEpisode:
     first_row: int
     direction: float
     sides_done: list[str] = field(default_factory=list)
+    route_m: float = math.inf
 
     def other_side(self) -> str | None:
         """The side not yet tried, or None when both are done."""

@@ -37,7 +37,7 @@ from planner.state_boundary_following import BoundaryFollowingState
 from planner.state_memory import MemoryState
 from planner.state_narrow_space import NarrowSpaceState, ReconfigurationPlan
 from planner.state_reaching_goal import ReachingGoalState
-from planner.state_scan_route import ScanRouteState
+from planner.state_scan_route import DETOUR, ScanRouteState
 from planner.step import Step
 
 RG = PlannerState.REACHING_GOAL
@@ -114,6 +114,8 @@ class ShapeShiftingPlanner(ReachingGoalState, NarrowSpaceState, BoundaryFollowin
         self._plan_cooldown = 0
         self._route: list | None = None
         self._route_plans = 0
+        self._side_plans = 0
+        self._side_route_m = math.inf
         self._route_hits = np.zeros((0, 2))
         narrow = [n for n in self.allowed if n != self.home]
         self._narrow = None
@@ -210,7 +212,8 @@ class ShapeShiftingPlanner(ReachingGoalState, NarrowSpaceState, BoundaryFollowin
         if self.mode == BF:
             closed = "loop_closed" if self.path.closes_loop(self.episode.first_row) else \
                 "dithering" if self.path.dithers(self.episode.first_row,
-                                                 self.params.stall_decisions) else None
+                                                 self.params.stall_decisions) else \
+                DETOUR if self._detour() else None
             if closed is not None:
                 decision = self._side_done(s, closed)
                 if decision is not None:

@@ -103,15 +103,16 @@ class BoundaryFollowingState:
         leave = min(d_block, self._best_block) - p.exit_margin_m
         self._best_block = min(self._best_block, d_block)
         side = p.follow_side
+        self._side_route_m = math.inf
         if side == "auto":
             link = self.catalogue[self.home].width_m + 2 * p.safe_distance_m
-            side = wall_end_side(s.raw, s.q, s.target, link)
+            side = self._route_side(s) or wall_end_side(s.raw, s.q, s.target, link)
             if side is None:
                 bearing = math.atan2(s.target[1] - s.q[1], s.target[0] - s.q[0])
                 side = choose_side(wrap_angle(s.cand.headings - bearing), s.ok)
         direction = self._last_motion if self._last_motion is not None else s.heading
         self.episode = FollowEpisode((float(s.q[0]), float(s.q[1])), d_block, leave, side,
-                                     s.row, direction)
+                                     s.row, direction, route_m=self._side_route_m)
         self.d_block, self.follow_side = d_block, side
         self._switch(BF, reason, s.q, s.config)
 

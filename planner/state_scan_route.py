@@ -36,6 +36,29 @@ ROUTE_PLANS = 30
 either makes progress below the best D_block (so this bounds the runs of following and
 routes) or is planned again because a new scan blocked it."""
 
+SIDE_PLANS = 30
+"""Routes planned in one run to choose the side of a boundary (:meth:`ScanRouteState.
+_route_side`); later deadlocks choose it as before."""
+
+SIDE_LOOK_M = 3.0
+"""The first metres of that route read for the side it passes the boundary on, m."""
+
+SIDE_OFFSET_M = 0.2
+"""... and how far at least it must depart from the line to the target there, m (a route
+straight on, e.g. through a gap in another shape, names no side)."""
+
+DETOUR_FACTOR = 2.0
+"""A side followed this many times the length of the route the scan showed at the hit
+point (plus ``DETOUR_SLACK_M``) without leaving is given up for a route from where the robot
+is: the boundary is not the way the scan showed (a way through a gap only another shape
+fits, which following in the travelling shape never takes, or round the far side)."""
+
+DETOUR_SLACK_M = 2.0
+"""... metres added to that bound (a short route's follow may wind round a corner), m."""
+
+DETOUR = "detour"
+"""Transition reason: the side was followed past that bound."""
+
 ROUTE_STARTED = "scan_route"
 """Transition reason: a route through the scan replaces the closed boundary."""
 
@@ -82,17 +105,62 @@ class ScanRouteState:
             self._route = None
             return False
         self._route_plans += 1
+        path = self._scan_path(s)
+        self._route = None if path is None else plan_moves(path, p.max_step_m)
+        return self._route is not None
+
+    def _scan_path(self, s: Step):
+        """The route through the current scan (and the recorded blocking points) from
+        q_{i-1} to the target, an :class:`planner.oracle.OraclePath`, or None."""
+        p = self.params
         # the raw points: the surfaces the scan completion joins between beams (0.3 m
         # apart at most) are narrower than any shape plus 2 d_s, and its occluding-edge
         # extensions, seen from many places, would close openings that are there
         pts = s.obs.obstacle_points
         if len(self._route_hits):
             pts = np.vstack([pts, self._route_hits])
-        path = plan_scan_route(pts, (s.q[0], s.q[1], s.heading), s.config, s.target,
+        return plan_scan_route(pts, (s.q[0], s.q[1], s.heading), s.config, s.target,
                                self.catalogue, self._route_shapes(s.config),
                                p.safe_distance_m, p.goal_tolerance_m)
-        self._route = None if path is None else plan_moves(path, p.max_step_m)
-        return self._route is not None
+
+    def _detour(self) -> bool:
+        """Whether the side followed since the hit point has driven past ``DETOUR_FACTOR``
+        x the route the scan showed there plus ``DETOUR_SLACK_M`` (only the first side:
+        the other one is followed after a route was tried)."""
+        ep = self.episode
+        if ep is None or ep.sides_done or not math.isfinite(ep.route_m):
+            return False
+        driven = self.path.travel(len(self.path) - 1) - self.path.travel(ep.first_row)
+        return driven > DETOUR_FACTOR * ep.route_m + DETOUR_SLACK_M
+
+    def _route_side(self, s: Step) -> str | None:
+        """At a deadlock, the side of the boundary to follow ("left" or "right": where the
+        wall is) from the route through the current scan: the way round it that the scan
+        shows to lead to the target, as TangentBug heads for the visible end of the
+        obstacle that leads there (the paper leaves the side open). A route departing
+        to the left of the line to the target (by ``SIDE_OFFSET_M`` within its first
+        ``SIDE_LOOK_M``) passes with the wall on the right. None without a route, or one
+        that goes straight on, or after ``SIDE_PLANS`` plans."""
+        self._side_route_m = math.inf
+        if self._side_plans >= SIDE_PLANS:
+            return None
+        self._side_plans += 1
+        path = self._scan_path(s)
+        if path is None or len(path.points) < 2:
+            return None
+        self._side_route_m = float(path.length_m)
+        pts = np.asarray(path.points, dtype=float)
+        run = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+        pts = pts[run <= SIDE_LOOK_M]
+        g = np.asarray(s.target, dtype=float) - s.q
+        norm = float(np.hypot(*g))
+        if norm < 1e-9 or len(pts) < 2:
+            return None
+        offset = (g[0] * (pts[:, 1] - s.q[1]) - g[1] * (pts[:, 0] - s.q[0])) / norm
+        k = int(np.argmax(np.abs(offset)))
+        if abs(offset[k]) < SIDE_OFFSET_M:
+            return None
+        return "right" if offset[k] > 0 else "left"
 
     def _remember_block(self, s: Step, xy, config: str) -> bool:
         """The scan points that blocked a route move (those within the shape's bounding

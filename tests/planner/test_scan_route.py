@@ -78,3 +78,69 @@ def test_closed_room_still_ends_unreachable_with_the_route(catalogue):
                       layout=ScannerLayout())
     assert rec.status == "unreachable"
     assert "the scan holds no route" in rec.unreachable_reason
+
+
+def _first_side(world, catalogue, start, goal):
+    """The side of the first boundary the fixed robot follows, and its episode record."""
+    planner = make_planner("fixed", catalogue, seed=0)
+    sides = []
+    start_following = planner._start_following
+
+    def watched(s, reason):
+        start_following(s, reason)
+        sides.append(planner.follow_side)
+
+    planner._start_following = watched
+    record = run_episode(world, planner, start, goal, max_decisions=600)
+    return sides[0] if sides else None, record
+
+
+def test_the_side_followed_is_the_way_round_the_scan_shows(catalogue, monkeypatch):
+    """A wall across the way whose near end (up) leads under a low ceiling the T does not
+    pass (0.8 m) and whose far end (down, 3 m) leads round: the route through the scan at
+    the deadlock goes down, so the wall is followed on the left; the wall ends alone
+    chose the near end, and the longer way."""
+    import planner.state_scan_route as state_scan_route
+
+    world = PlanarWorld([box(3.0, -3.0, 3.2, 1.0), box(-1.0, 1.8, 6.0, 2.0)],
+                        (-4.0, -7.0, 10.0, 6.0))
+    side, record = _first_side(world, catalogue, (0.0, 0.0, 0.0), (7.0, 0.0))
+    assert side == "left"
+    assert record.status == "reached"
+    monkeypatch.setattr(state_scan_route, "SIDE_PLANS", 0)  # the wall ends decide
+    side_ends, record_ends = _first_side(world, catalogue, (0.0, 0.0, 0.0), (7.0, 0.0))
+    assert side_ends == "right"
+    assert record.path_length_m < record_ends.path_length_m
+
+
+def test_a_follow_far_longer_than_the_route_seen_gives_way_to_the_route(catalogue,
+                                                                        monkeypatch):
+    """Sent round the side the route through the scan does not take (forced), the
+    follower gives that side up once it has driven DETOUR_FACTOR x the route the scan
+    showed at the hit point (plus the slack), and takes a route from there: a shorter run
+    than following the side on."""
+    import planner.state_scan_route as state_scan_route
+
+    world = PlanarWorld([box(3.0, -3.0, 3.2, 1.0), box(-4.0, 1.8, 10.0, 2.0)],
+                        (-4.0, -7.0, 10.0, 6.0))
+    route_side = state_scan_route.ScanRouteState._route_side
+
+    def wrong_way(self, s):
+        route_side(self, s)  # plans the route and keeps its length
+        return "right"
+
+    monkeypatch.setattr(state_scan_route.ScanRouteState, "_route_side", wrong_way)
+
+    def run():
+        planner = make_planner("fixed", catalogue, seed=0)
+        record = run_episode(world, planner, (0.0, 0.0, 0.0), (7.0, 0.0), max_decisions=600)
+        return planner, record
+
+    planner, record = run()
+    reasons = [d.reason or "" for d in record.decision_list]
+    assert any(state_scan_route.DETOUR in r for r in reasons)
+    assert record.status == "reached"
+    monkeypatch.setattr(state_scan_route, "DETOUR_FACTOR", math.inf)
+    _, record_on = run()
+    assert not any(state_scan_route.DETOUR in (d.reason or "") for d in record_on.decision_list)
+    assert record.path_length_m < record_on.path_length_m
