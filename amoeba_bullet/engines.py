@@ -32,13 +32,26 @@ DRIVE_TIMEOUT_SPEED_FACTOR = 4.0
 """The time allowed to drive one segment is also this many times its length at top speed."""
 
 
+SCAN_LAYERS = 10
+"""Layers of the bullet engine's scanner."""
+
+SCAN_LOWEST_ELEVATION_DEG = -45.0
+"""Elevation of its lowest layer: from the sensor's 0.42 m it meets the floor 0.42 m away,
+inside the robot's footprint, so that an obstacle of the body band (0.03-0.45 m) is in the
+scan however close it comes. With -20 deg (the floor 1.15 m away) a 5 cm lumber closer
+than 0.8 m and a 20 cm block closer than 0.5 m were below every beam: the planner, which
+sees only the current scan, drove into them, and the tracks do not climb 3 cm."""
+
+
 def scanner_params(noise_std_m: float = 0.0):
-    """The bullet engine's scanner: 360 beams in 8 layers from 20 degrees down to level, so
-    that rubble lower than the sensor (0.42 m) is seen too; hits in the body band become
-    the planner's p_j."""
+    """The bullet engine's scanner: 360 beams in ``SCAN_LAYERS`` layers from
+    ``SCAN_LOWEST_ELEVATION_DEG`` up to level (5 deg apart), so that rubble lower than the
+    sensor (0.42 m) is seen too, near and far; hits in the body band become the planner's
+    p_j."""
     from amoeba_bullet.scanner import ScannerParams
 
-    return ScannerParams(beams=360, layers=8, vertical_fov_deg=(-20.0, 0.0),
+    return ScannerParams(beams=360, layers=SCAN_LAYERS,
+                         vertical_fov_deg=(SCAN_LOWEST_ELEVATION_DEG, 0.0),
                          noise_std_m=noise_std_m)
 
 

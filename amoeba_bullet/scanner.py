@@ -14,7 +14,7 @@ scanner's rays carry a mask without those bits, so Bullet skips them in one cast
 time of the cast only (on scanners with beams below the horizontal, by default), the mask
 of their links that touch nothing also leaves out the rays' own group (:data:`RAY_GROUP`):
 Bullet then skips them before testing their shapes,
-which the rays' mask alone does not do (same hits; the simulation's 8 x 360 scan on the
+which the rays' mask alone does not do (same hits; an 8 x 360 scan on the
 robot takes a quarter of the time). Where that
 is not possible (single links given as (body, link), or no free bit), a ray whose first hit
 is excluded is cast again from just beyond that hit, up to ``ScannerParams.max_self_passes``

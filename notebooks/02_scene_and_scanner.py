@@ -244,8 +244,9 @@ plt.show()
 # A **multi-layer** scan sees what a single layer misses: rubble lower than the sensor and
 # the overhead slab. Each hit is a 3-D world point; only hits whose height lies in the body
 # band become planar points p_j, so the floor and the slab's underside are not obstacles.
-# The simulation loop uses 8 layers from 20 degrees down to level; we add a few upward layers
-# to see the slab. Range noise is Gaussian and applied only when a `numpy.random.Generator`
+# The simulation loop uses 10 layers from 45 degrees down to level (shallower beams pass
+# over rubble close to the robot); here 10 layers from 20 degrees down to 15 up, to see
+# the slab. Range noise is Gaussian and applied only when a `numpy.random.Generator`
 # is passed, so a seed reproduces it.
 #
 # A scanner needs no robot: without a mount, `scan(pose=(x, y, yaw_deg))` casts from that

@@ -115,7 +115,7 @@ display(Image(filename=str(dist_png), width=560))
 # ## A short run in physics
 #
 # The same call with `engine="bullet"`: PyBullet loads the scene and the robot (headless),
-# scans with 8 layers, drives the tracks closed-loop and actuates reconfigurations with the
+# scans with 10 layers, drives the tracks closed-loop and actuates reconfigurations with the
 # joint motors. Physics is much slower than the planar world, so we cap the run at
 # `BULLET_DECISIONS` decisions (reaching the cap counts as a timeout). A reconfiguration can
 # fail here (a module pressing against an obstacle, the joints not settling in time), and
