@@ -27,7 +27,7 @@ import numpy as np
 
 from planner.base import Planner
 from planner.boundary_following import DeadlockDetector
-from planner.geometry import PointView
+from planner.geometry import PointView, rectangle_signed_distance
 from planner.memory import MemoryEntry, MemoryTable
 from planner.observation import Decision, Observation, PlannerState, Reason
 from planner.reaching_goal import perturb
@@ -48,6 +48,11 @@ RM = PlannerState.RECONFIGURATION_MEMORY
 REACH_MARGIN_M = 0.5
 """Scan points farther than the planner's reach (the farthest a candidate, its shape, A_d or a
 planned reconfiguration position can extend) plus this cannot change a decision, m."""
+
+UNDER_BODY_M = 0.03
+"""A scan point deeper than this inside the robot's current footprint lies under the body
+(see :meth:`ShapeShiftingPlanner._not_under`), m: more than physics lets a solid into it
+(at most 0.017 m measured over the navigation study's physics runs)."""
 
 
 class ShapeShiftingPlanner(ReachingGoalState, NarrowSpaceState, BoundaryFollowingState,
@@ -190,12 +195,26 @@ class ShapeShiftingPlanner(ReachingGoalState, NarrowSpaceState, BoundaryFollowin
         if len(raw) and self._reach_m > 0:  # only points that can matter this decision
             d2 = np.square(raw[:, 0] - q[0]) + np.square(raw[:, 1] - q[1])
             raw = raw[d2 <= self._reach_m ** 2]
+        raw = self._not_under(raw, q, obs.pose[2], obs.configuration)
         points = raw
         if len(points) > 1 and p.scan_link_m > 0:  # the surfaces between the beams
             points = complete_scan(points, q, p.scan_link_m, p.scan_fill_m)
         row = self.path.append(q, obs.pose[2], obs.configuration)
         return Step(obs, q, obs.pose[2], obs.configuration, raw, PointView(points, q),
                     np.asarray(self.goal, dtype=float), row, n_before=len(self.transitions))
+
+    def _not_under(self, points: np.ndarray, q, heading: float, config: str) -> np.ndarray:
+        """The points less those deeper than ``UNDER_BODY_M`` inside the robot's own
+        footprint: where the body is, nothing solid is (physics keeps solids out to within
+        a centimetre or two), so such a point lies under the body, lower than its ground
+        clearance (a chunk between the tracks, seen once the steep beams reach it); kept,
+        it made every motion, the way out included, inadmissible, and the robot stayed
+        until the run ended "stuck". A planar world never puts a point there."""
+        if not len(points):
+            return points
+        d = rectangle_signed_distance(points, np.asarray(q, dtype=float)[None, :2],
+                                      np.array([heading]), self.catalogue[config])[0]
+        return points[d >= -UNDER_BODY_M]
 
     def decide(self, obs: Observation) -> Decision:
         """One decision q_i from the observation at q_{i-1} (see the module docstring)."""

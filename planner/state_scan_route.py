@@ -116,7 +116,7 @@ class ScanRouteState:
         # the raw points: the surfaces the scan completion joins between beams (0.3 m
         # apart at most) are narrower than any shape plus 2 d_s, and its occluding-edge
         # extensions, seen from many places, would close openings that are there
-        pts = s.obs.obstacle_points
+        pts = self._not_under(s.obs.obstacle_points, s.q, s.heading, s.config)
         if len(self._route_hits):
             pts = np.vstack([pts, self._route_hits])
         return plan_scan_route(pts, (s.q[0], s.q[1], s.heading), s.config, s.target,

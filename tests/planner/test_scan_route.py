@@ -144,3 +144,22 @@ def test_a_follow_far_longer_than_the_route_seen_gives_way_to_the_route(catalogu
     _, record_on = run()
     assert not any(state_scan_route.DETOUR in (d.reason or "") for d in record_on.decision_list)
     assert record.path_length_m < record_on.path_length_m
+
+
+def test_a_point_under_the_body_does_not_hold_the_robot(catalogue):
+    """A scan point deep inside the robot's own footprint (a chunk under the body, between
+    the tracks, as physics lets happen) is not an obstacle to it: the robot moves on to
+    the goal; the wall points around still count."""
+    from planner.observation import Observation
+
+    planner = make_planner("shape-shifting", catalogue, seed=0)
+    planner.reset((0.0, 0.0, 0.0), (3.0, 0.0))
+    wall_pts = np.vstack([wall(-2.0, -1.5, 6.0, -1.5), wall(-2.0, 1.5, 6.0, 1.5)])
+    pts = np.vstack([wall_pts, [[0.05, 0.02], [-0.1, 0.1]]])  # two points under the body
+    decision = planner.decide(Observation((0.0, 0.0, 0.0), "T", pts, (3.0, 0.0)))
+    assert math.dist(decision.target_xy, (0.0, 0.0)) > 0.1
+    assert decision.target_xy[0] > 0.1  # towards the goal
+    fp = catalogue[decision.configuration]
+    d = footprint_clearance(wall_pts, np.array([decision.target_xy]),
+                            np.array([decision.heading_rad]), fp)
+    assert d.min() > 0.1  # d_s kept to the real walls
