@@ -49,10 +49,12 @@ REACH_MARGIN_M = 0.5
 """Scan points farther than the planner's reach (the farthest a candidate, its shape, A_d or a
 planned reconfiguration position can extend) plus this cannot change a decision, m."""
 
-UNDER_BODY_M = 0.03
+UNDER_BODY_M = 0.0
 """A scan point deeper than this inside the robot's current footprint lies under the body
-(see :meth:`ShapeShiftingPlanner._not_under`), m: more than physics lets a solid into it
-(at most 0.017 m measured over the navigation study's physics runs)."""
+(see :meth:`ShapeShiftingPlanner._not_under`), m. Zero: a chunk may lie under the body's
+edge by a centimetre; a wall the body was pushed into by a centimetre or two (physics
+allows up to 0.017 m) keeps its points beside those dropped, at clearance about 0, so
+nothing moves into it."""
 
 
 class ShapeShiftingPlanner(ReachingGoalState, NarrowSpaceState, BoundaryFollowingState,
