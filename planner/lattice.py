@@ -64,6 +64,12 @@ this many maps are kept."""
 
 _SHARED: dict = {}
 
+SHARED_KERNELS = 20000
+"""Kernels (row runs) kept for lattices on other maps with the same shapes, headings,
+margin and cell size (a route through each new scan builds a new lattice)."""
+
+_KERNELS: dict = {}
+
 DENSE_FRACTION = 0.15
 """A mask asked for at more than this fraction of the window (lattice rows and columns)
 holding its points is computed for all of that window (strided views are cheaper than
@@ -254,6 +260,7 @@ class RowPrefix:
         np.cumsum(occ, axis=1, out=self.sums[:, 1:])
         self.flat = self.sums.ravel()
         self.width = self.sums.shape[1]
+        self._sub: dict = {}
 
     def blocked_grid(self, runs, first: int, stride: int, shape, corner=(0, 0)) -> np.ndarray:
         """:meth:`blocked_at` for the cells (first + stride J, first + stride I) of a
@@ -264,14 +271,33 @@ class RowPrefix:
         NY, NX = shape
         fj, fi = first + stride * corner[0], first + stride * corner[1]
         out = np.zeros(shape, dtype=bool)
+        tmp = np.empty(shape, dtype=bool)
+        sub = self._strided(stride)
         for a, c0, c1 in zip(rows.tolist(), b0.tolist(), b1.tolist(), strict=True):
+            # rows r0, r0 + stride, ... and columns h0 (l0), h0 + stride, ... of the sums:
+            # a contiguous block of the sums sampled at their remainders
             r0 = p + fj + a
-            band = self.sums[r0:r0 + stride * (NY - 1) + 1:stride]
             h0 = p + fi + c1 + 1
             l0 = p + fi + c0
-            out |= band[:, h0:h0 + stride * (NX - 1) + 1:stride] > \
-                band[:, l0:l0 + stride * (NX - 1) + 1:stride]
+            rq, rr = divmod(r0, stride)
+            hq, hr = divmod(h0, stride)
+            lq, lr = divmod(l0, stride)
+            np.greater(sub[rr][hr][rq:rq + NY, hq:hq + NX], sub[rr][lr][rq:rq + NY, lq:lq + NX],
+                       out=tmp)
+            out |= tmp
         return out
+
+    def _strided(self, stride: int) -> list:
+        """``sums[r::stride, c::stride]`` as contiguous arrays, ``[r][c]`` (cached; int16
+        when every sum fits, which halves the memory each comparison reads)."""
+        sub = self._sub.get(stride)
+        if sub is None:
+            small = int(self.sums[:, -1].max(initial=0)) < np.iinfo(np.int16).max
+            dtype = np.int16 if small else self.sums.dtype
+            sub = self._sub[stride] = [[np.ascontiguousarray(self.sums[r::stride, c::stride],
+                                                             dtype=dtype)
+                                        for c in range(stride)] for r in range(stride)]
+        return sub
 
     def blocked_at(self, runs, jj: np.ndarray, ii: np.ndarray) -> np.ndarray:
         """Whether the kernel ``runs`` placed at grid cells (jj, ii) touches an occupied
@@ -500,6 +526,11 @@ class Lattice:
         key = (kind, s, h, b)
         runs = self._kernels.get(key)
         if runs is None:
+            shared = self._kernel_key(kind, s, h, b)
+            runs = _KERNELS.get(shared)
+            if runs is not None:
+                self._kernels[key] = runs
+                return runs
             th = self.thetas[h]
             fp = self.catalogue[self.names[s]]
             if kind == "free":
@@ -516,7 +547,25 @@ class Lattice:
                 runs = self.runs(self.gates[self.names[s]] @ np.array([[c, sn], [-sn, c]]),
                                  0.0)
             self._kernels[key] = runs
+            _KERNELS[shared] = runs
+            while len(_KERNELS) > SHARED_KERNELS:
+                _KERNELS.pop(next(iter(_KERNELS)))
         return runs
+
+    def _kernel_key(self, kind: str, s: int, h: int, b: int) -> tuple:
+        """What one kernel's row runs depend on: the rectangle (or the gate polygon), the
+        heading (and a turn's end), the margin and the cell size (:data:`_KERNELS`)."""
+        th = float(self.thetas[h])
+        if kind == "sweep":
+            fp = self._sweep_envelope(s, b)[0]
+        else:
+            fp = self.catalogue[self.names[s]]
+        shape = (fp.length_m, fp.width_m, tuple(fp.offset_m))
+        if kind == "turn":
+            return (kind, shape, th, float(self.thetas[(h + 1) % self.H]), self.margin, self.r)
+        if kind == "gate":
+            return (kind, self.gates[self.names[s]].tobytes(), th, self.r)
+        return (kind, shape, th, self.margin, self.r)
 
     def masks(self) -> LatticeMasks:
         """The free masks (computed once, then kept up to date by :meth:`update`)."""
@@ -731,6 +780,17 @@ class Lattice:
         lattice point, through the points some state of ``shapes`` holds free, with the
         lattice's drive steps, (NY, NX) (inf where none leads): a lower bound of every
         path's metres, turns and shapes aside."""
+        NY, NX = self.shape
+        sources = np.unique(np.asarray(sources, dtype=np.int64))
+        return dijkstra(self._position_graph(shapes), directed=True, indices=sources,
+                        min_only=True).reshape(NY, NX)
+
+    def _position_graph(self, shapes):
+        """The graph of :meth:`position_distances` (cached with the edges)."""
+        key = ("positions", tuple(shapes))
+        graph = self._edges.get(key)
+        if graph is not None:
+            return graph
         masks = self.masks()
         NY, NX = self.shape
         ok = masks.free[list(shapes)].any(axis=(0, 1))
@@ -746,8 +806,8 @@ class Lattice:
             cost.append(np.full(len(jj), float(self.step_m[h])))
         graph = csr_matrix((np.concatenate(cost), (np.concatenate(src), np.concatenate(dst))),
                            shape=(NY * NX, NY * NX))
-        sources = np.unique(np.asarray(sources, dtype=np.int64))
-        return dijkstra(graph, directed=True, indices=sources, min_only=True).reshape(NY, NX)
+        self._edges[key] = graph
+        return graph
 
     def shortest_towards(self, shapes, starts: dict, goals: np.ndarray,
                          turn_cost_m_per_rad: float, reconfiguration_cost_m: float):

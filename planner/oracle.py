@@ -212,6 +212,7 @@ class Oracle:
         out: dict = {}
         NY, NX = lat.shape
         turn_margin = margin + 0.5 * TURN_SAMPLE_M
+        start_turns: dict = {}  # (shape, turn) -> whether the turn at the start is free
         cands = {(J, I) for J in range(math.floor(v) - START_REACH + 1,
                                        math.floor(v) + START_REACH + 1)
                  for I in range(math.floor(u) - START_REACH + 1, math.floor(u) + START_REACH + 1)}
@@ -233,11 +234,21 @@ class Oracle:
                     else:
                         betas = [body_heading(math.atan2(py - y, px - x), heading)[0]]
                     for beta in betas:
+                        diff = wrap_angle(lat.thetas - beta)
+                        bins = {int(np.argmin(np.where(diff >= -1e-12, diff, np.inf))),
+                                int(np.argmax(np.where(diff <= 1e-12, diff, -np.inf)))}
+                        # the checks below are pure and all must pass: the cheapest first
+                        bins = [h for h in bins if masks.free[s, h, J, I]]
+                        if not bins:
+                            continue
                         cost = dist
                         if heading is not None and abs(wrap_angle(beta - heading)) > 1e-12:
                             t0 = wrap_angle(beta - heading)
-                            if not lat.pose_free((x, y), lat.turn_corners(fp, heading, t0),
-                                                 turn_margin):
+                            turn_ok = start_turns.get((s, t0))
+                            if turn_ok is None:
+                                turn_ok = start_turns[s, t0] = lat.pose_free(
+                                    (x, y), lat.turn_corners(fp, heading, t0), turn_margin)
+                            if not turn_ok:
                                 continue
                             cost += self.turn_cost * abs(t0)
                         if dist >= 1e-9:
@@ -249,11 +260,7 @@ class Oracle:
                         if self.start_check is not None and moves and \
                                 not self.start_check(px, py, beta, self.names[s]):
                             continue
-                        diff = wrap_angle(lat.thetas - beta)
-                        for h in {int(np.argmin(np.where(diff >= -1e-12, diff, np.inf))),
-                                  int(np.argmax(np.where(diff <= 1e-12, diff, -np.inf)))}:
-                            if not masks.free[s, h, J, I]:
-                                continue
+                        for h in bins:
                             t1 = float(diff[h])
                             if abs(t1) > 1e-12 and not lat.pose_free(
                                     (px, py), lat.turn_corners(fp, beta, t1), turn_margin):

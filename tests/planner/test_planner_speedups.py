@@ -1,0 +1,129 @@
+"""The planner's speed-ups change no result: each fast path against the straightforward
+one on random inputs, and whole runs and routes pinned to what the code before them made.
+
+The pinned figures (decisions rounded to 1e-6 and hashed, routes' costs and lengths) come
+from the code before the speed-ups (routes through the scan: kernels made per lattice, strided
+views of the row sums, every start-edge check in order)."""
+
+import hashlib
+import json
+import math
+
+import numpy as np
+import pytest
+
+import planner.lattice as lattice_mod
+from planner import make_planner
+from planner.footprint import Footprint, FootprintCatalogue
+from planner.lattice import Lattice, RowPrefix
+from planner.planar_world import run_episode
+from planner.scan_route import plan_scan_route
+from planner.scenarios import SCENARIOS
+
+
+def _rows_hash(rows) -> str:
+    return hashlib.sha256(json.dumps(rows).encode()).hexdigest()[:16]
+
+
+def _decisions(res) -> list:
+    return [(round(d.target_xy[0], 6), round(d.target_xy[1], 6), d.configuration,
+             str(d.state.value), round(d.heading_rad, 6)) for d in res.decision_list]
+
+
+def _small_lattice(seed: int = 0, stride: int = 2) -> Lattice:
+    rng = np.random.default_rng(seed)
+    grid = rng.random((60, 80)) < 0.004
+    cat = FootprintCatalogue([Footprint("T", "00", 0.67, 1.08), Footprint("d", "01", 2.56, 0.32)],
+                             travelling="T")
+    return Lattice(grid, (0.0, 0.0), 0.05, cat, ["T", "d"], 0.075, 16, stride, share=False)
+
+
+@pytest.mark.parametrize("stride", [1, 2, 3])
+def test_blocked_grid_equals_cell_by_cell_test(stride):
+    rng = np.random.default_rng(stride)
+    occ = rng.random((23, 31)) < 0.05
+    pre = RowPrefix(occ, 8)
+    padded = np.pad(occ, 8, constant_values=True)
+    rows = np.arange(-3, 4)
+    b0 = rng.integers(-4, 1, len(rows))
+    b1 = b0 + rng.integers(0, 6, len(rows))
+    first = stride // 2
+    shape = ((23 - first + stride - 1) // stride, (31 - first + stride - 1) // stride)
+    for corner in ((0, 0), (1, 2)):
+        sub = (shape[0] - corner[0], shape[1] - corner[1])
+        got = pre.blocked_grid((rows, b0, b1), first, stride, sub, corner)
+        want = np.zeros(sub, dtype=bool)
+        for J in range(sub[0]):
+            for I in range(sub[1]):  # noqa: E741
+                j = first + stride * (J + corner[0])
+                i = first + stride * (I + corner[1])
+                want[J, I] = any(padded[8 + j + a, 8 + i + c0:8 + i + c1 + 1].any()
+                                 for a, c0, c1 in zip(rows, b0, b1, strict=True))
+        np.testing.assert_array_equal(got, want)
+
+
+def test_kernels_shared_across_lattices_give_the_same_masks():
+    lattice_mod._KERNELS.clear()
+    first = _small_lattice(0).masks()
+    assert lattice_mod._KERNELS  # the first lattice left its kernels
+    again = _small_lattice(1)  # another grid: its kernels come from the cache
+    masks = again.masks()
+    lattice_mod._KERNELS.clear()
+    fresh = _small_lattice(1).masks()
+    np.testing.assert_array_equal(masks.free, fresh.free)
+    np.testing.assert_array_equal(masks.turn, fresh.turn)
+    assert masks.sweep.keys() == fresh.sweep.keys()
+    for k in masks.sweep:
+        np.testing.assert_array_equal(masks.sweep[k], fresh.sweep[k])
+    assert masks.free.any() and masks.turn.any() and not masks.free.all()
+    assert not np.array_equal(first.free, masks.free)  # the grids differ
+
+
+def _wall(x0, y0, x1, y1, step=0.05):
+    n = int(math.hypot(x1 - x0, y1 - y0) / step) + 1
+    return np.stack([np.linspace(x0, x1, n), np.linspace(y0, y1, n)], axis=1)
+
+
+def _path_figures(path):
+    return (len(path.points), round(path.cost, 9), round(path.length_m, 9),
+            _rows_hash([[round(v, 6) for v in p] for p in path.points]),
+            _rows_hash([round(v, 6) for v in path.headings]))
+
+
+def test_routes_through_the_scan_as_before(catalogue):
+    pts = np.vstack([_wall(3.0, -6.0, 3.0, 1.5), _wall(3.0, 3.0, 3.0, 8.0)])
+    path = plan_scan_route(pts, (0.0, -2.0, 0.0), "T", (7.0, -2.0), catalogue, ["T"], 0.1, 0.2)
+    assert _path_figures(path) == (61, 11.396962134, 11.082802869, "59c9680de1760f09",
+                                   "19b4a3d0f29239e7")
+    assert set(path.configurations) == {"T"}
+    narrow = catalogue.narrow
+    gap = catalogue[narrow].width_m + 0.4
+    pts = np.vstack([_wall(3.0, -3.0, 3.0, -gap / 2), _wall(3.0, gap / 2, 3.0, 3.0),
+                     _wall(-3.0, -3.0, 3.0, -3.0), _wall(-3.0, 3.0, 3.0, 3.0),
+                     _wall(-3.0, -3.0, -3.0, 3.0)])
+    path = plan_scan_route(pts, (0.0, 0.5, 0.3), "T", (6.0, 0.0), catalogue, ["T", narrow],
+                           0.1, 0.2)
+    assert _path_figures(path) == (47, 7.022975009, 5.943979276, "f21356b6d5ce4773",
+                                   "05e1dda3d89998e7")
+    assert path.configurations[:4] == ["T"] * 4 and set(path.configurations[4:]) == {narrow}
+
+
+def _run(preset, name, catalogue):
+    sc = SCENARIOS[preset]()
+    pl = make_planner(name, catalogue, {}, seed=0)
+    return run_episode(sc.world(), pl, sc.start_pose, sc.goal, max_decisions=600)
+
+
+def test_fig9_run_decides_as_before(catalogue):
+    res = _run("fig9", "shape-shifting", catalogue)
+    rows = _decisions(res)
+    assert res.status == "reached" and len(rows) == 12
+    assert rows[2] == (3.949815, 0.000502, "d", "narrow_space", 0.182315)
+    assert _rows_hash(rows) == "59aa29dbd4a62f0c"
+
+
+@pytest.mark.slow
+def test_runs_with_routes_through_the_scan_decide_as_before(catalogue):
+    res = _run("fig11", "shape-shifting-no-memory", catalogue)  # ten routes, about 5 s
+    assert (res.status, len(res.decision_list)) == ("reached", 91)
+    assert _rows_hash(_decisions(res)) == "d043e6b1fc13740f"
