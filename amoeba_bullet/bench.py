@@ -16,6 +16,8 @@ given as its median with the spread (min, max and every value) over the repeats:
   scanner on the robot; ``raw_ray_ms`` the bare cast with the robot's links skipped as
   ``scan()`` skips them.
 * ``plan_ms``: median ``decide()`` at 360 obstacle points, c3 = 16, every planner.
+* ``scan_route_s``: CPU seconds of one route through the scan (:func:`scan_route_times`),
+  the median of each repeat's plans.
 * ``map_decide_ms``: the mapping planner's ``decide()`` over a whole planar run on a
   generated 20 x 12 m building (:data:`MAP_BUILDING_SEED`, 0.05 m map): the run's median
   and P90 (``run_median``, ``run_p90``), and the median of its plans (``plan``).
@@ -70,6 +72,7 @@ class BenchSettings:
     loop_decisions: int = 20  # decisions of each bullet-engine run
     scan_repeats: int = 100
     plan_repeats: int = 150
+    route_repeats: int = 5  # routes through the scan per repeat
     map_decisions: int = 1500  # decision budget of each mapping-planner run
     planar_decisions: int = 200  # decision budget per planar run
     planar_seeds: int = 2
@@ -87,8 +90,9 @@ class BenchSettings:
     @classmethod
     def quick_settings(cls) -> BenchSettings:
         return cls(repeats=2, route_s=3.0, loop_decisions=1, scan_repeats=5, plan_repeats=6,
-                   map_decisions=3, planar_decisions=10, planar_seeds=1, batch_seeds=1,
-                   batch_engine="planar", batch_decisions=20, rss_runs=1, rss_warmup=1, quick=True)
+                   route_repeats=1, map_decisions=3, planar_decisions=10, planar_seeds=1,
+                   batch_seeds=1, batch_engine="planar", batch_decisions=20, rss_runs=1,
+                   rss_warmup=1, quick=True)
 
 
 def spread(values: list[float], digits: int = 4) -> dict:
@@ -331,14 +335,44 @@ def decision_latency(name: str, repeats: int, catalogue=None) -> list[float]:
     return out
 
 
+#: Where :func:`scan_route_times` plans: the robot in Fig. 11's dead end, facing back out of
+#: it (where the paper's method without memory plans its first route), and the goal.
+SCAN_ROUTE_POSE = (5.19, 0.47, 3.07)
+SCAN_ROUTE_GOAL = (9.0, 0.0)
+
+
+def scan_route_times(repeats: int) -> list[float]:
+    """CPU seconds of each :func:`planner.scan_route.plan_scan_route` (T and the narrow
+    shape, d_s and the goal tolerance of the defaults) through one 360-beam scan of Fig. 11
+    from :data:`SCAN_ROUTE_POSE`, moved by 1 mm more for each repeat so that every plan is
+    on a new grid (new masks and search; the kernels are kept between plans, as in a run)."""
+    from planner.params import PlannerParams
+    from planner.scan_route import plan_scan_route
+    from planner.scenarios import example_catalogue, fig11_dead_end
+
+    catalogue, prm = example_catalogue(), PlannerParams()
+    world = fig11_dead_end().world()
+    out = []
+    for k in range(repeats):
+        pose = (SCAN_ROUTE_POSE[0] + 1e-3 * k, *SCAN_ROUTE_POSE[1:])
+        pts = world.observe(pose, "T", SCAN_ROUTE_GOAL).obstacle_points
+        t = time.process_time()
+        plan_scan_route(pts, pose, "T", SCAN_ROUTE_GOAL, catalogue, ["T", catalogue.narrow],
+                        prm.safe_distance_m, prm.goal_tolerance_m)
+        out.append(time.process_time() - t)
+    return out
+
+
 def measure_planning(settings: BenchSettings) -> dict:
     from planner import PLANNER_NAMES
 
     plan: dict[str, list[float]] = {n: [] for n in PLANNER_NAMES}
+    routes: list[float] = []
     for _ in range(settings.repeats):
         for name in PLANNER_NAMES:
             plan[name].append(1e3 * statistics.median(decision_latency(name,
                                                                        settings.plan_repeats)))
+        routes.append(statistics.median(scan_route_times(settings.route_repeats)))
     med, p90, plans = [], [], []
     for _ in range(settings.repeats):
         dec, pl = map_decision_times(settings.map_decisions)
@@ -346,6 +380,7 @@ def measure_planning(settings: BenchSettings) -> dict:
         p90.append(1e3 * float(np.percentile(dec, 90)))
         plans.append(1e3 * float(np.median(pl)) if pl else 0.0)
     return {"plan_ms": {n: spread(v) for n, v in plan.items()},
+            "scan_route_s": spread(routes, 3),
             "map_decide_ms": {"run_median": spread(med), "run_p90": spread(p90),
                               "plan": spread(plans)}}
 
@@ -508,7 +543,8 @@ GROUPS: tuple[tuple[str, Callable], ...] = (
 
 #: The keys every bench result holds (the JSON file's top level).
 FIGURES = ("physics_rtf", "physics_rtf_cpu", "step_ms", "loop_overhead_ratio", "scan_ms",
-           "scan_wrapper_ratio", "plan_ms", "map_decide_ms", "planar_decisions_per_s",
+           "scan_wrapper_ratio", "plan_ms", "scan_route_s", "map_decide_ms",
+           "planar_decisions_per_s",
            "batch_speedup_2_workers", "rss_growth_mb_per_100_runs")
 
 
@@ -551,5 +587,5 @@ def format_figures(figures: dict) -> list[str]:
 
 
 __all__ = ["BENCH_BUILDING", "FIGURES", "BenchSettings", "batch_run", "compare_scan",
-           "decision_latency",
+           "decision_latency", "scan_route_times",
            "format_figures", "grid_route", "run_bench", "spread"]

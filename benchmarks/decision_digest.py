@@ -3,14 +3,18 @@ to the planner's speed leaves every decision as it was.
 
     PYTHONPATH=. python benchmarks/decision_digest.py write  out/digest-before.json
     PYTHONPATH=. python benchmarks/decision_digest.py check  out/digest-before.json
+    PYTHONPATH=. python benchmarks/decision_digest.py check  out/a.json,out/b.json fig9 map
 
 ``write`` runs every episode (the planner presets with every planner of :data:`PLANNERS`,
-the generated buildings 0..9 as the study builds them, the oracle planner on the presets)
-and stores, per episode, a SHA-256 over every decision (target, configuration, state,
-heading, reason, clearance, unreachable) and every pose, the episode's end and the
-routes through the scan it planned (their states); ``check`` runs them again and names
-each episode whose digest differs. Both print the time each episode took (CPU s, the
-median and P90 of its decide() in ms, the seconds of each route through the scan).
+the oracle and the mapping planner; the generated buildings 0..9 as the study builds them,
+with the planners of :data:`PLANNERS`) and stores, per episode, a SHA-256 over every
+decision (target, configuration, state, heading, reason, clearance, unreachable) and every
+pose, the episode's end and the routes through the scan it planned (their states).
+``check`` runs them again and names each episode whose digest differs (or has no
+reference); several reference files may be given, comma-separated. Arguments after the
+file keep only the episodes whose name holds one of them. Both print what each episode
+cost (CPU s, the median and P90 of its decide() in ms, the seconds of its routes through
+the scan).
 """
 
 from __future__ import annotations
@@ -182,14 +186,19 @@ def main(argv) -> int:
         with open(path, "w", encoding="utf-8") as f:
             json.dump({"episodes": out, "total": total}, f, indent=1)
         return 0
-    with open(path, encoding="utf-8") as f:
-        ref = json.load(f)["episodes"]
+    ref = {}
+    for one in path.split(","):  # several reference files: their episodes together
+        with open(one, encoding="utf-8") as f:
+            ref.update(json.load(f)["episodes"])
+    missing = [k for k in out if k not in ref]
     bad = [k for k in out if k in ref and ref[k]["digest"] != out[k]["digest"]]
     for k in bad:
         print("DIFFERS", k, ref[k]["status"], ref[k]["decisions"], "->", out[k]["status"],
               out[k]["decisions"])
+    for k in missing:
+        print("NO REFERENCE", k)
     print("identical" if not bad else f"{len(bad)} episodes differ", f"({len(out)} checked)")
-    return 1 if bad else 0
+    return 1 if bad or missing else 0
 
 
 if __name__ == "__main__":

@@ -64,9 +64,10 @@ this many maps are kept."""
 
 _SHARED: dict = {}
 
-SHARED_KERNELS = 20000
+SHARED_KERNELS = 8000
 """Kernels (row runs) kept for lattices on other maps with the same shapes, headings,
-margin and cell size (a route through each new scan builds a new lattice)."""
+margin and cell size (a route through each new scan builds a new lattice); the oldest go
+first. About 1 kB each; nine shapes at 32 headings make about 1,900 per margin."""
 
 _KERNELS: dict = {}
 

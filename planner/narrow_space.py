@@ -27,6 +27,9 @@ from planner.geometry import (
 from planner.params import PlannerParams
 from planner.reaching_goal import Candidates, motion_admissible
 
+PRUNE_SLACK_M2 = 1e-9
+"""Added to a squared distance bound before points beyond it are dropped as unable to
+matter, m^2: far more than the rounding of the distances compared against it."""
 
 def region_size(footprint: Footprint, params: PlannerParams) -> tuple[float, float]:
     """(l_A, b_A) of the region A_d ahead of the candidate (eq. 8), at the lower bounds:
@@ -346,16 +349,24 @@ def passage_probes(points: np.ndarray, position: np.ndarray, footprint: Footprin
     theta = np.radians(step_deg) * np.arange(n)
     dx = points[:, 0] - position[0]
     dy = points[:, 1] - position[1]
-    keep = dx * dx + dy * dy <= (free_m + footprint.bounding_radius_m) ** 2
+    half = 0.5 * footprint.width_m + abs(footprint.offset_m[1]) + params.safe_distance_m
+    r2 = dx * dx + dy * dy
+    # a point blocks a corridor only at along < free_m and lateral < half, so within
+    # sqrt(free_m^2 + half^2) (plus rounding): the farther ones cannot change the result
+    keep = (r2 <= (free_m + footprint.bounding_radius_m) ** 2) & \
+        (r2 <= free_m * free_m + half * half + PRUNE_SLACK_M2)
     dx, dy = dx[keep], dy[keep]
     if len(dx) == 0:
         return np.zeros((0, 2))
     c, s = np.cos(theta), np.sin(theta)
-    along = np.outer(c, dx) + np.outer(s, dy)
-    lat = np.abs(np.outer(c, dy) - np.outer(s, dx))
-    half = 0.5 * footprint.width_m + abs(footprint.offset_m[1]) + params.safe_distance_m
+    along = np.outer(c, dx)
+    along += np.outer(s, dy)
+    lat = np.outer(c, dy)
+    lat -= np.outer(s, dx)
+    np.abs(lat, out=lat)
     along[along <= 0] = np.inf
-    free = np.where(lat < half, along, np.inf).min(axis=1) >= free_m
+    along[lat >= half] = np.inf  # outside the corridor
+    free = along.min(axis=1) >= free_m
     if free.all() or not free.any():
         return np.zeros((0, 2))
     start = int(np.argmin(free))  # a blocked direction: runs do not wrap round it

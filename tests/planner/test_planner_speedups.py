@@ -127,3 +127,47 @@ def test_runs_with_routes_through_the_scan_decide_as_before(catalogue):
     res = _run("fig11", "shape-shifting-no-memory", catalogue)  # ten routes, about 5 s
     assert (res.status, len(res.decision_list)) == ("reached", 91)
     assert _rows_hash(_decisions(res)) == "d043e6b1fc13740f"
+
+
+def _passages_unpruned(points, position, footprint, params, step_m, free_m, step_deg=2.0):
+    """passage_probes with every point in every corridor (no distance pruning)."""
+    n = int(round(360.0 / step_deg))
+    theta = np.radians(step_deg) * np.arange(n)
+    dx, dy = points[:, 0] - position[0], points[:, 1] - position[1]
+    c, s = np.cos(theta), np.sin(theta)
+    along = np.outer(c, dx) + np.outer(s, dy)
+    lat = np.abs(np.outer(c, dy) - np.outer(s, dx))
+    half = 0.5 * footprint.width_m + abs(footprint.offset_m[1]) + params.safe_distance_m
+    along[along <= 0] = np.inf
+    free = np.where(lat < half, along, np.inf).min(axis=1) >= free_m
+    if free.all() or not free.any():
+        return np.zeros((0, 2))
+    start = int(np.argmin(free))
+    idx = np.flatnonzero(np.roll(free, -start))
+    runs = np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1)
+    mids = (np.array([r[len(r) // 2] for r in runs]) + start) % n
+    return position[None, :] + step_m * np.stack([c[mids], s[mids]], axis=1)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_passage_probes_pruning_drops_only_points_that_cannot_block(catalogue, seed):
+    from planner.narrow_space import passage_probes
+    from planner.params import PlannerParams
+
+    rng = np.random.default_rng(seed)
+    params = PlannerParams()
+    # walls round the robot with random doorways, and points just at the pruning bound
+    ang = rng.uniform(0, 2 * np.pi, 600)
+    rad = rng.uniform(0.8, 4.0, 600)
+    pts = np.stack([rad * np.cos(ang), rad * np.sin(ang)], axis=1) + [1.0, -2.0]
+    position = np.array([1.0, -2.0])
+    fp = catalogue["T" if seed % 2 else "d"]
+    free_m = 1.0 + 0.4 * seed
+    half = 0.5 * fp.width_m + abs(fp.offset_m[1]) + params.safe_distance_m
+    edge = math.sqrt(free_m ** 2 + half ** 2)
+    ring = np.radians(rng.uniform(0, 360, 60))
+    pts = np.vstack([pts[rng.random(600) < (0.03 if seed % 2 else 0.15)], position + (edge + 1e-12)
+                     * np.stack([np.cos(ring), np.sin(ring)], axis=1)])
+    got = passage_probes(pts, position, fp, params, 1.0, free_m)
+    want = _passages_unpruned(pts, position, fp, params, 1.0, free_m)
+    np.testing.assert_array_equal(got, want)
