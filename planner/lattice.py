@@ -755,18 +755,33 @@ class Lattice:
 
     def _dijkstra(self, edges, starts: dict, limit: float = np.inf):
         """Dijkstra over ``edges`` from a virtual start node joined to ``starts``."""
+        dist, pred = dijkstra(self._graph(edges, starts), directed=True, indices=self.n_states,
+                              return_predecessors=True, limit=limit)
+        return dist, pred, self.n_states
+
+    def _graph(self, edges, starts: dict) -> csr_matrix:
+        """The sparse graph of ``edges`` plus the virtual start node (the last row, n) joined
+        to ``starts``; a zero cost would vanish from the matrix: a tiny positive one instead.
+
+        The edges make the matrix of the first n rows and the start edges its last row,
+        appended in sorted order: the same canonical matrix as one built from all of them
+        at once, without copying the edge arrays once more."""
         n = self.n_states
         src, dst, cost = edges
         keys = np.fromiter(starts.keys(), dtype=np.int64, count=len(starts))
         vals = np.fromiter(starts.values(), dtype=float, count=len(starts))
-        src = np.concatenate([src, np.full(len(keys), n)])
-        dst = np.concatenate([dst, keys])
-        # a zero cost would vanish from the sparse matrix: a tiny positive one instead
-        cost = np.maximum(np.concatenate([cost, vals]), 1e-12)
-        graph = csr_matrix((cost, (src, dst)), shape=(n + 1, n + 1))
-        dist, pred = dijkstra(graph, directed=True, indices=n, return_predecessors=True,
-                              limit=limit)
-        return dist, pred, n
+        order = np.argsort(keys, kind="stable")  # the keys are distinct
+        base = csr_matrix((np.maximum(cost, 1e-12), (src, dst)), shape=(n + 1, n + 1))
+        base.sum_duplicates()  # canonical: sorted indices, no duplicates
+        if base.nnz + len(keys) >= np.iinfo(base.indices.dtype).max:
+            return csr_matrix((np.maximum(np.concatenate([cost, vals]), 1e-12),
+                               (np.concatenate([src, np.full(len(keys), n)]),
+                                np.concatenate([dst, keys]))), shape=(n + 1, n + 1))
+        indptr = base.indptr.copy()
+        indptr[-1] += len(keys)
+        return csr_matrix((np.concatenate([base.data, np.maximum(vals[order], 1e-12)]),
+                           np.concatenate([base.indices, keys[order].astype(base.indices.dtype)]),
+                           indptr), shape=(n + 1, n + 1))
 
     def shortest(self, shapes, starts: dict, turn_cost_m_per_rad: float,
                  reconfiguration_cost_m: float):

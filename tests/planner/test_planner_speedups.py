@@ -38,6 +38,39 @@ def _small_lattice(seed: int = 0, stride: int = 2) -> Lattice:
     return Lattice(grid, (0.0, 0.0), 0.05, cat, ["T", "d"], 0.075, 16, stride, share=False)
 
 
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_search_graph_equals_the_one_built_at_once(seed):
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    lat = _small_lattice()
+    n = lat.n_states
+    rng = np.random.default_rng(seed)
+    nodes = rng.choice(n, size=300, replace=False)
+    src = nodes[rng.integers(0, len(nodes), 3000)]  # with duplicate edges, summed
+    dst = nodes[rng.integers(0, len(nodes), 3000)]
+    cost = rng.integers(0, 4, len(src)).astype(float)  # ties, and zeros made tiny
+    keys = rng.choice(nodes, size=7, replace=False)
+    starts = {int(k): float(c) for k, c in zip(keys, [0.0, 1.0, 1.0, 2.0, 0.5, 3.0, 0.0],
+                                                strict=True)}
+    graph = lat._graph((src, dst, cost), starts)
+    # as the search built it before: every edge, the start edges last, in one matrix
+    k = np.array(list(starts), dtype=np.int64)
+    ref = csr_matrix((np.maximum(np.concatenate([cost, list(starts.values())]), 1e-12),
+                      (np.concatenate([src, np.full(len(k), n)]), np.concatenate([dst, k]))),
+                     shape=(n + 1, n + 1))
+    for a, b in ((graph.indptr, ref.indptr), (graph.indices, ref.indices),
+                 (graph.data, ref.data)):
+        np.testing.assert_array_equal(a, b)
+    for limit in (np.inf, 3.0):
+        dist, pred, _ = lat._dijkstra((src, dst, cost), starts, limit)
+        ref_d, ref_p = dijkstra(ref, directed=True, indices=n, return_predecessors=True,
+                                limit=limit)
+        np.testing.assert_array_equal(dist, ref_d)
+        np.testing.assert_array_equal(pred, ref_p)
+        assert np.isfinite(dist).sum() > 8
+
+
 @pytest.mark.parametrize("stride", [1, 2, 3])
 def test_blocked_grid_equals_cell_by_cell_test(stride):
     rng = np.random.default_rng(stride)
