@@ -243,10 +243,11 @@ def _holding(p: Footprint, q: Footprint) -> Footprint:
     return Footprint(p.name, p.code, x1 - x0, y1 - y0, (0.5 * (x0 + x1), 0.5 * (y0 + y1)))
 
 
-def _ccw(quad: np.ndarray) -> bool:
-    """Whether a quadrilateral's corners run counter-clockwise."""
-    return ((quad[1, 0] - quad[0, 0]) * (quad[2, 1] - quad[1, 1])
-            - (quad[1, 1] - quad[0, 1]) * (quad[2, 0] - quad[1, 0])) > 0
+def _ccw(quads: np.ndarray) -> np.ndarray:
+    """Whether each quadrilateral's corners (K, 4, 2) run counter-clockwise, (K,) bool."""
+    q = quads
+    return ((q[:, 1, 0] - q[:, 0, 0]) * (q[:, 2, 1] - q[:, 1, 1])
+            - (q[:, 1, 1] - q[:, 0, 1]) * (q[:, 2, 0] - q[:, 1, 0])) > 0
 
 
 class RowPrefix:
@@ -463,7 +464,8 @@ class Lattice:
         (a turn: one hull per sampled heading)."""
         if isinstance(corners, np.ndarray):
             return polygon_runs(grown_hull(corners, margin, 0.5 * self.r), self.r, delta)
-        rects = np.stack([c if _ccw(c) else c[::-1] for c in corners])
+        c = np.asarray(corners, dtype=float)  # (K, 4, 2); each made counter-clockwise
+        rects = np.where(_ccw(c)[:, None, None], c, c[:, ::-1])
         return polygon_runs(grown_rectangles(rects, margin, 0.5 * self.r), self.r, delta)
 
     def free_at(self, corners: np.ndarray, where: np.ndarray | None = None,
@@ -511,7 +513,9 @@ class Lattice:
         """Corners of the footprint at each sampled heading of a turn from ``h0`` by
         ``turn`` rad, a list of (4, 2) arrays."""
         n = max(int(math.ceil(abs(turn) * footprint.bounding_radius_m / TURN_SAMPLE_M)), 1)
-        return [footprint_corners(footprint, h0 + turn * k / n) for k in range(n + 1)]
+        # every heading at once: each one's corners are the ones of its own call
+        heads = np.array([h0 + turn * k / n for k in range(n + 1)])
+        return list(footprint_corners(footprint, heads).reshape(n + 1, 4, 2))
 
     def _sweep_envelope(self, a: int, b: int) -> tuple[Footprint, bool]:
         """The envelope whose mask serves the change a -> b, and whether b -> a shares it."""

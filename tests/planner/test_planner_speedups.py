@@ -204,3 +204,19 @@ def test_passage_probes_pruning_drops_only_points_that_cannot_block(catalogue, s
     got = passage_probes(pts, position, fp, params, 1.0, free_m)
     want = _passages_unpruned(pts, position, fp, params, 1.0, free_m)
     np.testing.assert_array_equal(got, want)
+
+
+def test_turn_corners_equal_each_heading_on_its_own(catalogue):
+    from planner.lattice import footprint_corners
+
+    lat = _small_lattice()
+    rng = np.random.default_rng(5)
+    for name in ("T", "d", "L"):
+        fp = catalogue[name]
+        for h0, turn in zip(rng.uniform(-4, 4, 20), rng.uniform(-3.2, 3.2, 20), strict=True):
+            got = lat.turn_corners(fp, float(h0), float(turn))
+            n = len(got) - 1
+            assert n >= 1
+            for k, corners in enumerate(got):
+                want = footprint_corners(fp, float(h0) + float(turn) * k / n)
+                np.testing.assert_array_equal(corners, want)
