@@ -162,8 +162,10 @@ class ReachingGoalState:
         """Closer than d_s with no step along the axis that opens the clearance (the
         executor drifted in beside a wall): the turn in place (up to 30 deg) and straight
         step (up to a body length) that opens the clearance most, the turn and the drive
-        checked as every motion is (turn clearance, sweep tolerance); only the end pose
-        is allowed below d_s, as long as it is farther out than the robot is now."""
+        checked as every motion is (turn clearance, sweep tolerance; wedged closer than
+        those, the turn keeps half the clearance the robot has and the drive all of it);
+        only the end pose is allowed below d_s, as long as it is farther out than the
+        robot is now."""
         p = self.params
         if not len(s.points):
             return None
@@ -174,10 +176,17 @@ class ReachingGoalState:
             return None
         best = None
         # up to a body length: beside a post the clearance opens only once it is passed
+        if here <= 0:
+            return None
         steps = np.array(BACKOFF_FRACTIONS) * max(p.backoff_step_m, fp.length_m)
         turns = np.array(RECOVERY_TURNS_RAD)
-        clear = turn_is_clear(s.points, s.q, h, turns, fp, p.sweep_tolerance_m,
-                              p.turn_clearance_m)
+        # wedged closer than the tolerances themselves (physics pushed the body against a
+        # wall): the turn keeps at least half the clearance the robot has, the drive all
+        # of it, as the step back does; with the full tolerances nothing could move
+        tol = min(p.sweep_tolerance_m, 0.5 * here)
+        clear = turn_is_clear(s.points, s.q, h, turns, fp, tol,
+                              min(p.turn_clearance_m, 0.5 * here))
+        floor = min(p.sweep_tolerance_m, here)
         for turn in turns[clear]:
             head = h + float(turn)
             axis = np.array([math.cos(head), math.sin(head)])
@@ -186,7 +195,7 @@ class ReachingGoalState:
             d = footprint_clearance(s.points, ends, np.full(n, head), fp)
             swept = rectangle_signed_distance(s.points, ends, np.full(n, head), fp,
                                               extend_back_m=steps).min(axis=1)
-            ok = (d > here + BACKOFF_GAIN_M) & (swept > p.sweep_tolerance_m)
+            ok = (d > here + BACKOFF_GAIN_M) & (swept > 0) & (swept >= floor - 1e-9)
             for j in np.flatnonzero(ok):
                 if best is None or d[j] > best[2]:
                     best = (ends[j], head, float(d[j]))

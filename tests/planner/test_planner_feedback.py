@@ -111,3 +111,20 @@ def test_recovers_from_a_drift_inside_d_s_beside_a_wall(catalogue):
     assert dec.reason is not None and "back_off" in dec.reason
     assert dec.clearance_m > 0.07 + 0.01  # farther out than it was
     assert abs(dec.heading_rad) <= math.radians(30.0) + 1e-9
+
+
+def test_recovers_when_wedged_closer_than_the_tolerances(catalogue):
+    """Physics pushed the T to 9 mm from a post beside it (below the sweep tolerance and the
+    turn clearance, where no motion passed those checks and the robot stayed until the run
+    ended stuck): a drive past the post that never comes closer gets it out."""
+    fp = catalogue["T"]
+    y_post = -(fp.width_m / 2 + 0.009)
+    world = PlanarWorld([box(-0.2, y_post - 0.3, 0.2, y_post)], (-6, -6, 6, 6))
+    params = {"c3": 1, "c4": 1000.0, "perturbation_m": 0.0, "passage_probes": False}
+    pl = make_planner("fixed", catalogue, params, seed=0)
+    goal = (0.0, -3.0)  # beyond the post: the one candidate heads into it
+    pl.reset((0.0, 0.0, 0.0), goal, "T")
+    dec = pl.decide(world.observe((0.0, 0.0, 0.0), "T", goal))
+    assert dec.reason is not None and "back_off" in dec.reason
+    assert dec.clearance_m > 0.009 + 0.01
+    assert math.dist(dec.target_xy, (0.0, 0.0)) > 0.05
