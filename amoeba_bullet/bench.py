@@ -12,7 +12,7 @@ given as its median with the spread (min, max and every value) over the repeats:
   :meth:`amoeba_bullet.world.World.step`).
 * ``scan_ms`` / ``scan_wrapper_ratio``: :meth:`LaserScanner.scan` against raw
   ``rayTestBatch`` on the same rays, interleaved (:func:`compare_scan`, a physics step
-  before each cast as in a run), for a planar 360-beam scan and the simulation's 8 x 360
+  before each cast as in a run), for a planar 360-beam scan and the simulation's 10 x 360
   scanner on the robot; ``raw_ray_ms`` the bare cast with the robot's links skipped as
   ``scan()`` skips them.
 * ``plan_ms``: median ``decide()`` at 360 obstacle points, c3 = 16, every planner.
@@ -280,19 +280,19 @@ def compare_scan(cid: int, scanner, repeats: int, pose=None,
 
 
 def measure_scans(settings: BenchSettings, scene=None) -> dict:
-    """Planar 360 and the simulation's 8 x 360 scanner, both on the robot in the building."""
+    """Planar 360 and the simulation's scanner (10 x 360), both on the robot in the building."""
     from amoeba_bullet.scanner import LaserScanner, ScannerParams
     from amoeba_bullet.simulation import Simulation
 
     scene = scene or bench_scene()
-    out: dict[str, dict[str, list]] = {"planar_360": {}, "8x360": {}}
+    out: dict[str, dict[str, list]] = {"planar_360": {}, "simulation": {}}
     with Simulation(scene, planner="shape-shifting", engine="bullet", seed=0) as sim:
         cid = sim.world.client
         planar = LaserScanner(cid, ScannerParams(beams=360),
                               mount=(sim.robot.body, sim.robot.laser_link))
         sim.world.step(30)  # on its tracks, in contact with the floor, as in a run
         for _ in range(settings.repeats):
-            for name, scanner in (("planar_360", planar), ("8x360", sim.scanner)):
+            for name, scanner in (("planar_360", planar), ("simulation", sim.scanner)):
                 r = compare_scan(cid, scanner, settings.scan_repeats,
                                  between=lambda: sim.world.step(1))
                 for k in ("scan_ms", "raw_ms", "ratio"):

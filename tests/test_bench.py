@@ -33,7 +33,7 @@ def test_quick_bench_prints_and_writes_every_figure(tmp_path):
     assert set(data["plan_ms"]) == set(PLANNER_NAMES)
     assert set(data["map_decide_ms"]) == {"run_median", "run_p90", "plan"}
     assert set(data["planar_decisions_per_s"]) == set(PLANNER_NAMES)
-    assert set(data["scan_wrapper_ratio"]) == {"planar_360", "8x360"}
+    assert set(data["scan_wrapper_ratio"]) == {"planar_360", "simulation"}
     assert data["physics_route"]["sim_s"] > 0
 
 

@@ -15,7 +15,7 @@ every figure is repeated and printed as median (min .. max) over the repeats:
   step_ms              wall time of one stepSimulation on that route
   loop_overhead_ratio  a whole bullet-engine run over its time inside stepSimulation
   scan_ms, scan_wrapper_ratio  scan() and scan() / raw rayTestBatch on the same rays,
-                       planar 360 and the simulation's 8 x 360 scanner, on the robot
+                       planar 360 and the simulation's 10 x 360 scanner, on the robot
   plan_ms              median decide() at 360 points, c3 = 16, per planner
   planar_decisions_per_s  whole planar-engine runs, one core, per planner
   batch_speedup_2_workers  amoeba-bullet batch with 2 workers over 1, a small bullet sweep
