@@ -25,6 +25,9 @@ no run is done twice. The key holds everything that decides a
 run (a scene file by name and content digest, planner, seed, engine, grid values, start
 configuration, budgets), so changing any of them runs again instead of reusing old lines.
 A run that raises is appended to ``failed.jsonl`` instead, and the other runs go on.
+Physics runs are always made in worker processes replaced every
+:data:`BULLET_RUNS_PER_WORKER` runs (with ``workers: 1`` too); planar runs with one worker
+run in the batch's own process.
 """
 
 from __future__ import annotations
@@ -42,9 +45,13 @@ from amoeba_bullet.errors import UserInputError
 from planner.checks import is_int
 
 BULLET_RUNS_PER_WORKER = 20
-"""A worker process of a physics sweep makes this many runs, then a new one takes over:
-PyBullet does not free all the memory of a closed world (measured about +60 MB per 100
-runs in one process), the new process starts from nothing (a few seconds)."""
+"""A worker process of a physics sweep makes this many runs, then a new one takes over
+(a few seconds to start). One process running physics runs one after another keeps
+growing (measured +30 to +95 MB of resident memory per 100 runs), although closing and
+loading worlds alone does not: the memory glibc and Python keep after a run's peak and a
+few MB of native allocations per scene change are never given back. A new process starts
+from nothing, so the memory of a physics sweep stays bounded whatever its length. A sweep
+with one worker runs its physics runs in such a process too, never in the batch's own."""
 
 SPEC_KEYS = ("scenes", "generator_seeds", "planners", "seeds", "engine", "configuration",
              "params", "max_time_s", "max_decisions", "workers")
@@ -316,6 +323,60 @@ def execute_run(run: dict, generated_dir: str | None = None) -> dict:
 
 
 # -- parent side ----------------------------------------------------------------------------
+def _needs_recycling(runs: list[dict]) -> bool:
+    """Whether the runs go to worker processes replaced every few runs (physics runs)."""
+    return any(r.get("engine") == "bullet" for r in runs)
+
+
+def run_locally(runs: list[dict], workers: int, recycle: bool, fn=None, *args):
+    """Make ``fn(run, *args)`` (default :func:`execute_run`) of every run in ``workers``
+    spawned processes and yield ``(run, future)`` as each ends. With ``recycle`` (physics
+    sweeps) a process makes at most :data:`BULLET_RUNS_PER_WORKER` runs, then a new one
+    takes its place, so that no process runs long enough to grow; a process that dies
+    (its run's future holds ``BrokenProcessPool``) is replaced too.
+
+    Each worker is a one-process executor given one run at a time and replaced here:
+    ``ProcessPoolExecutor(max_tasks_per_child=...)`` stops replacing its processes once
+    runs are queued, and the batch then waits forever (CPython issue 115634, Python 3.11
+    to 3.13)."""
+    import multiprocessing as mp
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from concurrent.futures.process import BrokenProcessPool
+
+    fn = fn or execute_run
+    ctx = mp.get_context("spawn")
+    limit = BULLET_RUNS_PER_WORKER if recycle else None
+    queue = list(runs)[::-1]  # popped from the end: the runs in their order
+    pools: list = [None] * max(1, int(workers))
+    made = [0] * len(pools)
+    flying: dict = {}  # future -> (worker, run)
+
+    def feed(k: int, replace: bool = False) -> None:
+        if not queue:
+            return
+        if pools[k] is None or replace or (limit and made[k] >= limit):
+            if pools[k] is not None:
+                pools[k].shutdown(wait=True)
+            pools[k], made[k] = ProcessPoolExecutor(1, mp_context=ctx), 0
+        run = queue.pop()
+        made[k] += 1
+        flying[pools[k].submit(fn, run, *args)] = (k, run)
+
+    try:
+        for k in range(len(pools)):
+            feed(k)
+        while flying:
+            done, _ = wait(list(flying), return_when=FIRST_COMPLETED)
+            for fut in done:
+                k, run = flying.pop(fut)
+                yield run, fut
+                feed(k, replace=isinstance(fut.exception(), BrokenProcessPool))
+    finally:
+        for pool in pools:
+            if pool is not None:
+                pool.shutdown(wait=True, cancel_futures=True)
+
+
 def read_done(results_path: Path) -> dict[str, dict]:
     """Finished runs in ``results.jsonl`` by run key; a torn last line is ignored."""
     done = {}
@@ -352,7 +413,9 @@ def run_batch(spec: dict, out_dir: str | os.PathLike, workers: int | None = None
               scheduler: str | None = None, progress: bool = True,
               connect_timeout_s: float = 20.0) -> dict:
     """Run every sweep entry not yet in ``out_dir/results.jsonl``; writes the summary table
-    at the end. ``workers``: local processes (default the sweep's ``workers``, else 2).
+    at the end. ``workers``: local processes (default the sweep's ``workers``, else 2);
+    with one, planar runs are made in this process and physics runs in one worker process
+    replaced every :data:`BULLET_RUNS_PER_WORKER` runs (:func:`run_locally`).
     A run that raises (a scene whose start the robot does not fit, a bug) does not stop the
     others: it is appended to ``out_dir/failed.jsonl`` with its error, is not in
     ``results.jsonl``, and so runs again when the batch is resumed.
@@ -431,7 +494,7 @@ def _run_sweep(spec: dict, out: Path, workers: int | None, scheduler: str | None
                 collect(fut, futures[fut])
         finally:
             client.close()
-    elif todo and workers <= 1:
+    elif todo and workers <= 1 and not _needs_recycling(todo):
         for r in todo:
             try:
                 row = execute_run(r, gen_dir)
@@ -440,19 +503,9 @@ def _run_sweep(spec: dict, out: Path, workers: int | None, scheduler: str | None
             else:
                 record(row)
     elif todo:
-        import multiprocessing as mp
-        from concurrent.futures import ProcessPoolExecutor, as_completed
-
-        ctx = mp.get_context("spawn")
-        # PyBullet keeps memory of the mesh shapes it loaded after the world is closed
-        # (bullet3 issue #2898): physics workers are replaced every few runs
-        recycle = BULLET_RUNS_PER_WORKER if any(r.get("engine") == "bullet" for r in todo) \
-            else None
-        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
-                                 max_tasks_per_child=recycle) as pool:
-            futures = {pool.submit(execute_run, r, gen_dir): r for r in todo}
-            for fut in as_completed(futures):
-                collect(fut, futures[fut])
+        for run, fut in run_locally(todo, workers, _needs_recycling(todo), execute_run,
+                                    gen_dir):
+            collect(fut, run)
     if bar is not None:
         bar.close()
     keys = {r["run_key"] for r in runs}
