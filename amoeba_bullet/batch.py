@@ -46,12 +46,13 @@ from planner.checks import is_int
 
 BULLET_RUNS_PER_WORKER = 20
 """A worker process of a physics sweep makes this many runs, then a new one takes over
-(a few seconds to start). One process running physics runs one after another keeps
-growing (measured +30 to +95 MB of resident memory per 100 runs), although closing and
-loading worlds alone does not: the memory glibc and Python keep after a run's peak and a
-few MB of native allocations per scene change are never given back. A new process starts
-from nothing, so the memory of a physics sweep stays bounded whatever its length. A sweep
-with one worker runs its physics runs in such a process too, never in the batch's own."""
+(a few seconds to start). One process making physics runs one after another grows
+(``benchmarks/bench_soak.py --in-process``: +30 to +95 MB of resident memory per 100 runs
+of 40 decisions), in native memory used during the runs: not Python objects (tracemalloc
+flat but for the oracle's bounded masks) and not closed worlds (100 worlds of two mesh
+scenes loaded and closed in a row: +1 to +2 MB). A new process starts from nothing, so the
+memory of a physics sweep stays bounded whatever its length. A sweep with one worker
+makes its physics runs in such a process too, never in the batch's own."""
 
 SPEC_KEYS = ("scenes", "generator_seeds", "planners", "seeds", "engine", "configuration",
              "params", "max_time_s", "max_decisions", "workers")
