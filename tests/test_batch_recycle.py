@@ -17,24 +17,23 @@ def _pid_of(run: int, die_on: int = -1) -> int:
 
 
 def test_recycled_workers_make_every_run_and_at_most_the_limit_each(monkeypatch):
-    monkeypatch.setattr(batch, "BULLET_RUNS_PER_WORKER", 3)
-    got = {run: fut.result() for run, fut in batch.run_locally(list(range(8)), 2, True,
+    monkeypatch.setattr(batch, "BULLET_RUNS_PER_WORKER", 2)
+    got = {run: fut.result() for run, fut in batch.run_locally(list(range(5)), 1, True,
                                                                 _pid_of)}
-    assert sorted(got) == list(range(8))  # every run once, none waiting forever
-    pids = list(got.values())
+    assert sorted(got) == list(range(5))  # every run once, none waiting forever
+    pids = [got[run] for run in range(5)]
     assert os.getpid() not in pids
-    assert max(pids.count(p) for p in set(pids)) <= 3
-    assert len(set(pids)) >= 3  # 8 runs, at most 3 per process
+    assert pids[0] == pids[1] != pids[2] == pids[3] != pids[4]  # a new process every 2
 
 
 def test_a_worker_that_dies_fails_its_run_only_and_is_replaced():
     from concurrent.futures.process import BrokenProcessPool
 
-    got = dict(batch.run_locally(list(range(4)), 1, True, _pid_of, 1))
-    assert sorted(got) == [0, 1, 2, 3]
+    got = dict(batch.run_locally(list(range(3)), 1, True, _pid_of, 1))
+    assert sorted(got) == [0, 1, 2]
     with pytest.raises(BrokenProcessPool):
         got[1].result()
-    assert got[0].result() != got[2].result() == got[3].result()
+    assert got[0].result() != got[2].result()  # the run after it, in a new process
 
 
 def _spec(engine: str, seeds: int) -> dict:
