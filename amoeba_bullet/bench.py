@@ -438,8 +438,9 @@ print(json.dumps({"ran": info["ran"], "failed": info["failed"]}))
 def batch_run(engine: str, workers: int, seeds: int, max_decisions: int) -> dict:
     """One :func:`~amoeba_bullet.batch.run_batch` on narrow-passage with the shape-shifting
     and the fixed planner, ``seeds`` seeds each, in a new Python process, as
-    ``amoeba-bullet batch`` runs it: with 1 worker the runs are made in that process, with
-    more each worker process starts, imports and loads the world as well. Wall seconds,
+    ``amoeba-bullet batch`` runs it: planar runs with 1 worker are made in that process;
+    physics runs, and every run with more workers, in worker processes that start,
+    import and load the world as well (physics workers replaced every 20 runs). Wall seconds,
     CPU seconds of the process and its workers, and the runs made."""
     import json
     import resource

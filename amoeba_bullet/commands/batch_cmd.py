@@ -9,7 +9,8 @@ import sys
 
 EPILOG = """examples:
   amoeba-bullet batch sweep.yaml --out out/sweep               # local worker processes
-  amoeba-bullet batch sweep.yaml --out out/sweep --workers 1   # in this process
+  amoeba-bullet batch sweep.yaml --out out/sweep --workers 1   # one at a time (physics: in a
+                                                               # worker replaced every 20 runs)
   amoeba-bullet batch sweep.yaml --out out/sweep --scheduler tcp://127.0.0.1:8786
 
 sweep.yaml:
