@@ -94,7 +94,8 @@ def test_the_obj_loads_with_rooms_doorway_and_walls(made):
 
 def band_distances(scene, mesh: trimesh.Trimesh, noise_std_m: float, seed: int = 0):
     """Distances (m) from the mesh surface of the world points in the body band of one scan
-    by the bullet engine's scanner on the robot at the start, with range noise."""
+    by the bullet engine's scanner on the robot at the start, with range noise, and the
+    points' azimuths about the sensor (deg)."""
     from amoeba_bullet.configurations import default_catalogue
     from amoeba_bullet.engines import BulletContext, scanner_params
     from amoeba_bullet.scanner import LaserScanner
@@ -108,14 +109,18 @@ def band_distances(scene, mesh: trimesh.Trimesh, noise_std_m: float, seed: int =
         context.close()
     pts = in_band(scan.points_world, scan.z_band_m)
     _, dist, _ = trimesh.proximity.closest_point(mesh, pts)
-    return dist
+    azimuths = np.degrees(np.arctan2(pts[:, 1] - scan.origin_world[1],
+                                     pts[:, 0] - scan.origin_world[0]))
+    return dist, azimuths
 
 
 @pytest.mark.parametrize("noise_std_m", [0.0, 0.01])
 def test_the_scan_cloud_lies_on_the_mesh_within_the_noise(made, noise_std_m):
     scene, mesh, _ = made
-    dist = band_distances(scene, mesh, noise_std_m)
-    assert len(dist) > 1000  # the walls all round are seen in the band
+    dist, azimuths = band_distances(scene, mesh, noise_std_m)
+    # the walls all round are seen in the band: a point in nearly every degree of azimuth
+    seen = np.unique(np.floor(azimuths).astype(int) % 360)
+    assert len(seen) >= 350, f"band points in {len(seen)} of 360 degrees"
     assert_on_surface(dist, noise_std_m)
 
 
