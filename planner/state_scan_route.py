@@ -84,6 +84,13 @@ ADJUST_RAD = tuple(math.radians(a) for a in (0.0, 1.5, -1.5, 3.0, -3.0))
 _OFFSETS = np.array(sorted(((dx, dy) for dx in ADJUST_M for dy in ADJUST_M),
                            key=lambda o: (math.hypot(*o), o)))
 
+IN_PLACE_M = math.hypot(max(ADJUST_M), max(ADJUST_M))
+"""A route move ending this close to the robot (the largest end offset a drive may take, m)
+is made in place where the robot is: a turn, or a change of shape, checked at its actual
+pose. An executor that stops within a few centimetres of a lattice point (PyBullet's does)
+was otherwise asked for a drive of a few centimetres, which it makes as a turn, and then
+refused the change of shape planned at that point, again and again."""
+
 SAME_POSE_M = 1e-6
 """A move ending where the robot is (within this, m) and in its heading is skipped."""
 
@@ -224,8 +231,8 @@ class ScanRouteState:
             move = self._route[0]
             head = float(move.heading)
             xy = np.asarray(move.target, dtype=float)
-            if move.configuration == s.config and math.dist(xy, s.q) < SAME_POSE_M and \
-                    abs(wrap_angle(head - s.heading)) < 1e-6:
+            if move.configuration == s.config and math.dist(xy, s.q) <= IN_PLACE_M and \
+                    abs(wrap_angle(head - s.heading)) <= max(ADJUST_RAD):
                 self._route.pop(0)
                 continue
             end, end_head, d, ok = self._route_move(s, xy, head, move.configuration)
@@ -249,13 +256,15 @@ class ScanRouteState:
 
     def _route_move(self, s: Step, xy, head: float, config: str):
         """The route move as it is made: (end xy, body heading, D_k, admissible) against
-        this decision's scan. A change of shape is made in place (its envelope keeps d_s);
+        this decision's scan. A move ending within :data:`IN_PLACE_M` is made in place: a
+        change of shape where the robot stands (its envelope keeps d_s), or a turn there;
         a drive or a turn may end up to :data:`ADJUST_M` (or :data:`ADJUST_RAD`) off the
         lattice pose, the smallest offset that keeps every check (the lattice keeps d_s
         to cell squares less half a cell, the planner d_s to the points themselves)."""
         p = self.params
+        in_place = math.dist(xy, s.q) <= IN_PLACE_M
         if config != s.config:
-            if math.dist(xy, s.q) > SAME_POSE_M:  # a change and a drive: not a route move
+            if not in_place:  # a change and a drive: not a route move
                 return xy, head, 0.0, False
             fp = self.catalogue[config]
             sweep = self.catalogue.sweep(s.config, config)
@@ -263,8 +272,9 @@ class ScanRouteState:
                                           p.clearance_metric)[0])
             room = float(footprint_clearance(s.points, s.q, np.array([s.heading]), sweep,
                                              p.clearance_metric)[0])
-            return xy, head, d, bool(d > p.safe_distance_m and room >= p.safe_distance_m)
-        if math.dist(xy, s.q) > SAME_POSE_M:  # a drive: its end moved, the axis along it
+            return np.asarray(s.q, dtype=float), s.heading, d, \
+                bool(d > p.safe_distance_m and room >= p.safe_distance_m)
+        if not in_place:  # a drive: its end moved, the axis along it
             ends = np.asarray(xy, dtype=float)[None, :] + _OFFSETS
             motion = np.arctan2(ends[:, 1] - s.q[1], ends[:, 0] - s.q[0])
             heads = body_heading(motion, head)[0]

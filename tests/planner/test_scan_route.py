@@ -163,3 +163,29 @@ def test_a_point_under_the_body_does_not_hold_the_robot(catalogue):
     d = footprint_clearance(wall_pts, np.array([decision.target_xy]),
                             np.array([decision.heading_rad]), fp)
     assert d.min() > 0.1  # d_s kept to the real walls
+
+
+@pytest.mark.parametrize("kind", ["change", "turn"])
+def test_a_route_move_a_few_cm_off_is_made_where_the_robot_stands(catalogue, kind):
+    """An executor that stops a few centimetres from a route's lattice point (PyBullet's
+    stops within 5 cm) is not sent a drive of those centimetres before a turn, nor refused
+    the change of shape planned at that point: the move is made in place, checked there."""
+    from planner.observation import Observation
+    from planner.oracle import _Move
+    from planner.state_scan_route import IN_PLACE_M
+
+    planner = make_planner("shape-shifting", catalogue, seed=0)
+    planner.reset((0.0, 0.0, 0.0), (6.0, 0.0))
+    pts = np.vstack([wall(-3.0, -3.0, 9.0, -3.0), wall(-3.0, 3.0, 9.0, 3.0)])
+    off = (0.03, 0.02)
+    assert math.hypot(*off) < IN_PLACE_M
+    narrow = catalogue.narrow
+    move = _Move(off, 0.0, narrow) if kind == "change" else _Move(off, 0.6, "T")
+    planner._route = [move]
+    planner._best_block = 0.0  # the route is not left for Reaching The Goal at once
+    decision = planner.decide(Observation((0.0, 0.0, 0.0), "T", pts, (6.0, 0.0)))
+    assert math.dist(decision.target_xy, (0.0, 0.0)) < 1e-9
+    if kind == "change":
+        assert decision.configuration == narrow
+    else:
+        assert decision.configuration == "T" and decision.heading_rad == pytest.approx(0.6)
