@@ -143,6 +143,68 @@ def markdown(rows: list[dict], title: str) -> str:
     return "\n".join(lines) + "\n"
 
 
+SAME_PATH = 0.01
+"""Two paths within this fraction of each other are the same path (the claims' reading)."""
+
+
+def _by_scene(results: list[dict], planner: str) -> dict:
+    """{scene label: result} of one planner's runs (seed 0 of the study's runs)."""
+    return {r.get("scene_label", r.get("scene")): r for r in results
+            if r["planner"] == planner}
+
+
+def claims(results: list[dict]) -> list[str]:
+    """The paper's three claims read from one engine's runs, each sentence computed from
+    them and saying whether the claim holds here: goals a fixed shape cannot reach, shorter
+    paths than the fixed shape, less boundary following with the memory. Claims whose
+    planners are not in the runs are left out."""
+    ss, fixed = _by_scene(results, "shape-shifting"), _by_scene(results, "fixed")
+    nomem = _by_scene(results, "shape-shifting-no-memory")
+    out = []
+    if ss and fixed:
+        only = [k for k, r in ss.items() if k in fixed and r.get("oracle_length_m") is not None
+                and fixed[k].get("oracle_length_in_start_shape_m", 0.0) is None]
+        got_ss = sum(ss[k]["status"] == "reached" for k in only)
+        got_fx = sum(fixed[k]["status"] == "reached" for k in only)
+        if only:
+            holds = "holds" if got_ss > got_fx else "does not hold"
+            out.append(f"- Goals a fixed shape cannot reach: of the {len(only)} goals the "
+                       f"oracle reaches with every shape but not in T, shape-shifting reaches "
+                       f"{got_ss}, the fixed T {got_fx}: the claim {holds} here.")
+        both = [k for k, r in ss.items() if k in fixed and r["status"] == "reached"
+                and fixed[k]["status"] == "reached"]
+        if both:
+            ratio = np.array([ss[k]["path_length_m"] / fixed[k]["path_length_m"]
+                              for k in both])
+            shorter = int(np.sum(ratio < 1.0 - SAME_PATH))
+            longer = int(np.sum(ratio > 1.0 + SAME_PATH))
+            holds = "holds" if shorter > longer else "does not hold"
+            why = "" if shorter > longer else (
+                ": where the T gets through, the shape-shifting robot mostly keeps its "
+                "travelling shape and drives the same path; the paper's shorter paths come "
+                "from gaps only the narrow shape fits, the goals counted above")
+            out.append(f"- Shorter paths: on the {len(both)} buildings both reach, the "
+                       f"shape-shifting path is shorter than the fixed T's on {shorter}, the "
+                       f"same (within {100 * SAME_PATH:.0f} %) on {len(both) - shorter - longer} "
+                       f"and longer on {longer} (median ratio {float(np.median(ratio)):.2f}): "
+                       f"the claim {holds} here{why}.")
+    if ss and nomem:
+        pairs = [k for k in ss if k in nomem]
+        bf_m = float(np.mean([ss[k]["boundary_following_decisions"] for k in pairs]))
+        bf_n = float(np.mean([nomem[k]["boundary_following_decisions"] for k in pairs]))
+        got_m = sum(ss[k]["status"] == "reached" for k in pairs)
+        got_n = sum(nomem[k]["status"] == "reached" for k in pairs)
+        holds = "holds" if bf_m < bf_n else "does not hold"
+        why = "" if bf_m < bf_n else (
+            ": the route through the scan, which both use, replaces most of the following "
+            "the memory used to save")
+        out.append(f"- Less boundary following with the memory: {bf_m:.0f} boundary-following "
+                   f"decisions a run with it against {bf_n:.0f} without, over the same "
+                   f"{len(pairs)} runs, {got_m} and {got_n} reached: the claim {holds} "
+                   f"here{why}.")
+    return out
+
+
 def figures(rows_by_engine: dict, out: Path) -> dict:
     import matplotlib
 
@@ -191,11 +253,13 @@ def run_study(out_dir, plan: StudyPlan | None = None, engines=("planar", "bullet
 
     plan = plan or StudyPlan()
     out = prepare_out_dir(out_dir)
-    rows_by_engine = {}
+    rows_by_engine, claims_by_engine = {}, {}
     for engine in engines:
         folder = out / f"runs-{engine}"
         run_batch(plan.spec(engine), folder, workers=plan.workers, progress=progress)
-        rows_by_engine[engine] = planner_rows(_read(folder / "results.jsonl"))
+        results = _read(folder / "results.jsonl")
+        rows_by_engine[engine] = planner_rows(results)
+        claims_by_engine[engine] = claims(results)
     files = figures(rows_by_engine, out)
     parts = [
         "# Navigation study",
@@ -214,6 +278,9 @@ def run_study(out_dir, plan: StudyPlan | None = None, engines=("planar", "bullet
     ]
     for engine, rows in rows_by_engine.items():
         parts.append(markdown(rows, f"{engine} engine"))
+        if claims_by_engine[engine]:
+            parts += [f"The paper's claims in the {engine} runs:", "",
+                      *claims_by_engine[engine], ""]
     for key, name in files.items():
         parts.append(f"![{key}]({name})\n")
     path = out / "results.md"

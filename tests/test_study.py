@@ -36,3 +36,40 @@ def test_success_counts_only_goals_the_oracle_reaches():
     assert row["success"] == 0.5
     assert row["ratio_median"] == 1.2
     assert row["statuses"] == {"reached": 1, "timeout": 1, "unreachable": 1}
+
+
+def _run(planner, scene, status, path, bf=0, oracle=10.0, oracle_t=10.0):
+    return {"planner": planner, "scene_label": scene, "status": status,
+            "path_length_m": path, "boundary_following_decisions": bf,
+            "oracle_length_m": oracle, "oracle_length_in_start_shape_m": oracle_t}
+
+
+def test_the_claims_are_read_from_the_runs_and_say_whether_they_hold():
+    from amoeba_bullet.study import claims
+
+    results = [
+        # a goal only the narrow shape reaches: shape-shifting gets there, the T cannot
+        _run("shape-shifting", "a", "reached", 12.0, bf=5, oracle_t=None),
+        _run("fixed", "a", "unreachable", 30.0, bf=40, oracle_t=None),
+        _run("shape-shifting-no-memory", "a", "reached", 14.0, bf=9, oracle_t=None),
+        # both reach: shorter with the shape change on b, the same path on c
+        _run("shape-shifting", "b", "reached", 8.0, bf=0),
+        _run("fixed", "b", "reached", 16.0, bf=20),
+        _run("shape-shifting-no-memory", "b", "reached", 8.0, bf=3),
+        _run("shape-shifting", "c", "reached", 9.0),
+        _run("fixed", "c", "reached", 9.0),
+        _run("shape-shifting-no-memory", "c", "reached", 9.0),
+    ]
+    text = "\n".join(claims(results))
+    assert "of the 1 goals" in text and "shape-shifting reaches 1, the fixed T 0" in text
+    assert "shorter than the fixed T's on 1, the same (within 1 %) on 1 and longer on 0" in text
+    assert "with it against 4 without" in text  # (5 + 0 + 0) / 3 against (9 + 3 + 0) / 3
+    assert "does not hold" not in text
+    results[3] = _run("shape-shifting", "b", "reached", 20.0)  # now longer than the T's
+    results[2] = _run("shape-shifting-no-memory", "a", "reached", 14.0, bf=0)
+    text = "\n".join(claims(results))
+    shorter = [x for x in text.splitlines() if x.startswith("- Shorter paths")][0]
+    memory = [x for x in text.splitlines() if x.startswith("- Less boundary")][0]
+    assert "longer on 1" in shorter and "does not hold" in shorter
+    assert "does not hold" in memory
+    assert claims([r for r in results if r["planner"] == "fixed"]) == []
