@@ -31,6 +31,7 @@ PRUNE_SLACK_M2 = 1e-9
 """Added to a squared distance bound before points beyond it are dropped as unable to
 matter, m^2: far more than the rounding of the distances compared against it."""
 
+
 def region_size(footprint: Footprint, params: PlannerParams) -> tuple[float, float]:
     """(l_A, b_A) of the region A_d ahead of the candidate (eq. 8), at the lower bounds:
     l_A = l_Y + d_s and b_A = b_Y, m."""

@@ -172,12 +172,10 @@ class ReachingGoalState:
         fp = self.catalogue[s.config]
         h = s.heading
         here = float(footprint_clearance(s.points, s.q, np.array([h]), fp)[0])
-        if here > p.safe_distance_m:
+        if here > p.safe_distance_m or here <= 0:
             return None
         best = None
         # up to a body length: beside a post the clearance opens only once it is passed
-        if here <= 0:
-            return None
         steps = np.array(BACKOFF_FRACTIONS) * max(p.backoff_step_m, fp.length_m)
         turns = np.array(RECOVERY_TURNS_RAD)
         # wedged closer than the tolerances themselves (physics pushed the body against a

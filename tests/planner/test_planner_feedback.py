@@ -96,18 +96,22 @@ def test_backs_off_when_nothing_is_admissible(catalogue):
     assert "scan_route" in dec.reason and dec.info.get("scan_route")
 
 
+def _decide_beside(catalogue, obstacle):
+    """The fixed T's first decision at the origin beside ``obstacle`` (on its right), the
+    goal beyond it: the one candidate heads into it."""
+    world = PlanarWorld([obstacle], (-6, -6, 6, 6))
+    params = {"c3": 1, "c4": 1000.0, "perturbation_m": 0.0, "passage_probes": False}
+    pl = make_planner("fixed", catalogue, params, seed=0)
+    goal = (0.0, -3.0)
+    pl.reset((0.0, 0.0, 0.0), goal, "T")
+    return pl.decide(world.observe((0.0, 0.0, 0.0), "T", goal))
+
+
 def test_recovers_from_a_drift_inside_d_s_beside_a_wall(catalogue):
     # the executor left the T 0.07 m beside a long wall (inside d_s): no step along the
     # axis opens the clearance, a small turn away and a drive does
-    fp = catalogue["T"]
-    y_wall = -(fp.width_m / 2 + 0.07)
-    world = PlanarWorld([box(-4.0, y_wall - 0.2, 4.0, y_wall)], (-6, -6, 6, 6))
-    params = {"c3": 1, "c4": 1000.0, "perturbation_m": 0.0, "passage_probes": False}
-    pl = make_planner("fixed", catalogue, params, seed=0)
-    goal = (0.0, -3.0)  # beyond the wall: the one candidate heads into it
-    pl.reset((0.0, 0.0, 0.0), goal, "T")
-    obs = world.observe((0.0, 0.0, 0.0), "T", goal)
-    dec = pl.decide(obs)
+    y_wall = -(catalogue["T"].width_m / 2 + 0.07)
+    dec = _decide_beside(catalogue, box(-4.0, y_wall - 0.2, 4.0, y_wall))
     assert dec.reason is not None and "back_off" in dec.reason
     assert dec.clearance_m > 0.07 + 0.01  # farther out than it was
     assert abs(dec.heading_rad) <= math.radians(30.0) + 1e-9
@@ -117,14 +121,8 @@ def test_recovers_when_wedged_closer_than_the_tolerances(catalogue):
     """Physics pushed the T to 9 mm from a post beside it (below the sweep tolerance and the
     turn clearance, where no motion passed those checks and the robot stayed until the run
     ended stuck): a drive past the post that never comes closer gets it out."""
-    fp = catalogue["T"]
-    y_post = -(fp.width_m / 2 + 0.009)
-    world = PlanarWorld([box(-0.2, y_post - 0.3, 0.2, y_post)], (-6, -6, 6, 6))
-    params = {"c3": 1, "c4": 1000.0, "perturbation_m": 0.0, "passage_probes": False}
-    pl = make_planner("fixed", catalogue, params, seed=0)
-    goal = (0.0, -3.0)  # beyond the post: the one candidate heads into it
-    pl.reset((0.0, 0.0, 0.0), goal, "T")
-    dec = pl.decide(world.observe((0.0, 0.0, 0.0), "T", goal))
+    y_post = -(catalogue["T"].width_m / 2 + 0.009)
+    dec = _decide_beside(catalogue, box(-0.2, y_post - 0.3, 0.2, y_post))
     assert dec.reason is not None and "back_off" in dec.reason
     assert dec.clearance_m > 0.009 + 0.01
     assert math.dist(dec.target_xy, (0.0, 0.0)) > 0.05
