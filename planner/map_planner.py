@@ -30,6 +30,14 @@ SAME_SHAPE_M = 1e-3
 """Shapes whose footprints match an earlier one's to this (sizes and offset) are left out
 of the lattice: they add states but no route, m."""
 
+REFINEMENTS = ((32, False), (None, True), (32, True))
+"""The lattices tried, in order, when the plan's own finds no route (``refine``): (heading
+bins, None for ``headings``; whether footprints keep only the oracle's margin d_s - r/2 to
+the occupied cells' squares instead of d_s + ``extra_margin_m``). A lattice of 16 headings
+misses a change of shape whose eq. (8) region fits only between two of its headings, and
+the wider margin closes gaps the robot passes with more than d_s to every scan point; a
+route is "closed" only when none of them finds one."""
+
 CELL_REACH = math.sqrt(0.5)
 """An occupied cell's obstacle lies within this many cell sizes of its centre."""
 
@@ -62,6 +70,9 @@ class MapPlannerParams:
             A_d ahead is free on the map.
         max_local_failures: consecutive refusals of the local rule (each followed by a new
             plan) after which the planner reports the goal unreachable from here.
+        refine: before the known map is said to close every route, plan again on finer
+            lattices (``REFINEMENTS``: 32 headings, then the oracle's own margin d_s - r/2
+            to the cells) and take the first that finds a route.
     """
 
     resolution_m: float = 0.05
@@ -79,15 +90,16 @@ class MapPlannerParams:
     extent_margin_m: float = 10.0
     access_test: bool = True
     max_local_failures: int = 6
+    refine: bool = True
 
     def __post_init__(self) -> None:
         positive = ("resolution_m", "lattice_m", "step_m", "replan_horizon_m", "occupied_log_odds",
                     "log_odds_clamp", "extent_margin_m")
         for f in fields(self):
             v = getattr(self, f.name)
-            if f.name == "access_test":
+            if f.name in ("access_test", "refine"):
                 if not isinstance(v, bool):
-                    raise ValueError(f"access_test must be True or False, got {v!r}")
+                    raise ValueError(f"{f.name} must be True or False, got {v!r}")
                 continue
             if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v):
                 raise ValueError(f"{f.name} must be a finite number, got {v!r}")
@@ -163,6 +175,7 @@ class MapPlanner(Planner):
         self.bounds = bounds
         self.grid: OccupancyGrid | None = None
         self.oracle: Oracle | None = None
+        self.oracles: dict = {}
         self.decision_times_s: list[float] = []
         self.plan_times_s: list[float] = []
 
@@ -198,6 +211,8 @@ class MapPlanner(Planner):
         self.names = self._shapes(configuration or self.catalogue.travelling)
         self.path = None
         self.oracle = None
+        self.oracles = {}
+        self.refinements = 0
         self._moves = []
         self._expected = None
         self._failures = 0
@@ -230,25 +245,46 @@ class MapPlanner(Planner):
                                   [length, 0.5 * width], [0.0, 0.5 * width]])
         return out
 
+    def _lattice(self, headings: int, fine: bool) -> Oracle:
+        """The oracle of one lattice (built at its first use), moved to the current map."""
+        key = (headings, fine)
+        oracle = self.oracles.get(key)
+        mp = self.map_params
+        if oracle is None:
+            safe = self.params.safe_distance_m
+            if not fine:
+                safe += 0.5 * mp.resolution_m + mp.extra_margin_m
+            oracle = self.oracles[key] = Oracle(
+                self.grid.occupied, self.grid.origin, self.grid.r, self.catalogue, safe,
+                mp.reconfiguration_cost_m, configurations=self.names, headings=headings,
+                turn_cost_m_per_rad=mp.turn_cost_m_per_rad,
+                goal_tolerance_m=self.params.goal_tolerance_m, lattice_m=mp.lattice_m,
+                gates=self._gates(), share=False, goal_directed=True)
+        else:  # only the masks near the cells that changed since its last plan
+            oracle.update(self.grid.occupied)
+        return oracle
+
     def _plan(self, obs: Observation) -> None:
         mp = self.map_params
         t0 = time.perf_counter()
-        if self.oracle is None:
-            safe = self.params.safe_distance_m + 0.5 * mp.resolution_m + mp.extra_margin_m
-            self.oracle = Oracle(self.grid.occupied, self.grid.origin, self.grid.r,
-                                 self.catalogue, safe, mp.reconfiguration_cost_m,
-                                 configurations=self.names, headings=mp.headings,
-                                 turn_cost_m_per_rad=mp.turn_cost_m_per_rad,
-                                 goal_tolerance_m=self.params.goal_tolerance_m,
-                                 lattice_m=mp.lattice_m, gates=self._gates(), share=False,
-                                 goal_directed=True)
-        else:  # only the masks near the cells that changed since the last plan
-            self.oracle.update(self.grid.occupied)
         cfg = obs.configuration if obs.configuration in self.names else None
-        # the first move (the turn and drive onto the lattice) must pass the local rule
-        self.oracle.set_start_check(lambda x, y, heading, name: self._check(
-            obs, _Move((float(x), float(y)), float(heading), name))[1])
-        self.path = self.oracle.plan(tuple(obs.pose), self.goal, cfg)
+        levels = [(mp.headings, False)]
+        if mp.refine:
+            levels += [(h or mp.headings, fine) for h, fine in REFINEMENTS]
+        tried = set()
+        for level in levels:
+            if level in tried:
+                continue
+            tried.add(level)
+            self.oracle = self._lattice(*level)
+            # the first move (the turn and drive onto the lattice) must pass the local rule
+            self.oracle.set_start_check(lambda x, y, heading, name: self._check(
+                obs, _Move((float(x), float(y)), float(heading), name))[1])
+            self.path = self.oracle.plan(tuple(obs.pose), self.goal, cfg)
+            if self.path is not None:
+                break
+        if self.path is not None and len(tried) > 1:
+            self.refinements += 1
         self._moves = [] if self.path is None else plan_moves(self.path, mp.step_m)
         self._expected = (tuple(obs.pose), obs.configuration)
         self._pending = np.zeros(0, np.int64)  # the plan knows every cell so far
@@ -306,6 +342,32 @@ class MapPlanner(Planner):
                                     np.array([turn]), fp, self.params, reconf, sweep)
         return float(d_k[0]), bool(ok[0])
 
+    def _refusing(self, obs: Observation, move) -> np.ndarray:
+        """The scan points that can have made the local rule refuse ``move`` and that its
+        map may grow by a cell without closing the robot's own pose: those within d_s + one
+        cell of its end footprint, else of its drive (the footprint lengthened back to the
+        robot), else of the turn (the larger bounding circle), less those within d_s + two
+        cells of the robot's footprint where it stands."""
+        pts = np.asarray(obs.obstacle_points, dtype=float).reshape(-1, 2)
+        if len(pts) == 0:
+            return pts
+        reach = self.params.safe_distance_m + self.grid.r
+        fp = self.catalogue[move.configuration]
+        travel = math.dist(move.target, obs.position)
+        along = (move.target[0] - obs.position[0]) * math.cos(move.heading) + \
+            (move.target[1] - obs.position[1]) * math.sin(move.heading)
+        here = _rect_distance(pts, obs.position, obs.pose[2],
+                              self.catalogue[obs.configuration]) >= reach + self.grid.r
+        r = max(fp.bounding_radius_m, self.catalogue[obs.configuration].bounding_radius_m)
+        for near in (_rect_distance(pts, move.target, move.heading, fp) < reach,
+                     _rect_distance(pts, move.target, move.heading, fp,
+                                    travel if along >= 0 else -travel) < reach,
+                     np.hypot(pts[:, 0] - obs.position[0], pts[:, 1] - obs.position[1])
+                     < r + reach):
+            if near.any():
+                return pts[near & here]
+        return pts[:0]
+
     def _stop(self, obs: Observation, why: str | None) -> Decision:
         reason = Reason.UNREACHABLE.value if why else Reason.GOAL_REACHED.value
         if why:
@@ -350,6 +412,7 @@ class MapPlanner(Planner):
                 return self._stop(obs, f"shape-shifting-map: the local rule refused "
                                        f"{self._failures - 1} plans in a row")
             self.grid.mark_occupied(obs.obstacle_points)
+            self.grid.mark_occupied(self._refusing(obs, move), dilate=True)
             self._plan(obs)
         self._moves.pop(0)
         self._expected = ((move.target[0], move.target[1], move.heading), move.configuration)

@@ -126,10 +126,15 @@ class OccupancyGrid:
         occ[touched] = now
         return touched[now & ~was], touched[~now & was]
 
-    def mark_occupied(self, points) -> np.ndarray:
+    def mark_occupied(self, points, dilate: bool = False) -> np.ndarray:
         """Set the cells holding ``points`` to occupied (log-odds at least just above the
-        threshold); returns the flat indices that changed."""
+        threshold), with ``dilate`` also their eight neighbours; returns the flat indices
+        that changed."""
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        if dilate and len(pts):
+            step = np.array([-self.r, 0.0, self.r])
+            offsets = np.stack(np.meshgrid(step, step), axis=-1).reshape(-1, 2)
+            pts = (pts[:, None, :] + offsets[None, :, :]).reshape(-1, 2)
         j, i, inside = self.cells(pts)
         idx = np.unique(j[inside] * self.nx + i[inside])
         occ = self.occupied.reshape(-1)

@@ -141,11 +141,11 @@ def test_map_planner_masks_after_a_run_equal_a_rebuild_on_its_map():
         res = world.step(pose, cfg, dec, cat)
         pose, cfg = res.pose, res.configuration
     assert planner.replans >= 2  # the lattice was updated, not rebuilt
-    o = planner.oracle
     planner._plan(world.observe(pose, cfg, goal))  # brings the lattice to the final map
+    o = planner.oracle  # the lattice that planned (a refined one if the first found none)
     lat = o.lattice
     fresh = Lattice(planner.grid.occupied, o.origin, o.resolution, cat, o.names, o.margin,
-                    16, lat.stride, gates=planner._gates(), share=False)
+                    lat.H, lat.stride, gates=planner._gates(), share=False)
     ma, mb = lat.masks(), fresh.masks()
     assert np.array_equal(ma.free, mb.free) and np.array_equal(ma.turn, mb.turn)
     assert all(np.array_equal(ma.sweep[k], mb.sweep[k]) for k in mb.sweep)

@@ -173,3 +173,27 @@ def test_runs_in_the_episode_loop():
     assert rec.min_clearance_m > planner.params.safe_distance_m
     # most decisions do not plan
     assert planner.replans < rec.decisions
+
+
+@pytest.mark.parametrize("centre", [0.0, 0.03])
+def test_a_gap_the_default_lattice_closes_is_passed_on_a_finer_one(centre):
+    """A 1.38 m gap leaves the 1.08 m wide T 0.15 m a side, more than d_s; the plans' margin
+    (d_s + half a cell + extra_margin_m to the cells' squares) closes it on the map, so the
+    goal is "unreachable" until the planner tries the finer lattices (REFINEMENTS)."""
+    only_t = FootprintCatalogue([Footprint("T", "00", 0.67, 1.08)], travelling="T")
+    world = PlanarWorld(wall_with_gap(4.0, 0.2, -3.0, 3.0, centre, 1.38), (0.0, -3.0, 8.0, 3.0))
+    start, goal = (1.0, centre, 0.0), (7.0, centre)
+    coarse = MapPlanner(only_t, bounds=(0, -3, 8, 3), map_params={"refine": False})
+    assert drive(world, coarse, start, goal)[0] == "unreachable"
+    planner = MapPlanner(only_t, bounds=(0, -3, 8, 3))
+    status, _, _, poses = drive(world, planner, start, goal)
+    assert status == "reached" and planner.refinements >= 1
+    assert max(p[0] for p in poses) > 4.2  # through the gap, not round the wall's ends
+
+
+def test_a_refused_moves_points_grow_by_a_cell():
+    grid = OccupancyGrid((0.0, 0.0, 2.0, 2.0), 0.1)
+    changed = grid.mark_occupied(np.array([[1.05, 1.05]]), dilate=True)
+    assert len(changed) == 9 and grid.occupied[9:12, 9:12].all()
+    assert grid.occupied.sum() == 9
+    assert len(grid.mark_occupied(np.array([[1.05, 1.05]]))) == 0  # nothing new
