@@ -259,7 +259,7 @@ class MapPlanner(Planner):
                 mp.reconfiguration_cost_m, configurations=self.names, headings=headings,
                 turn_cost_m_per_rad=mp.turn_cost_m_per_rad,
                 goal_tolerance_m=self.params.goal_tolerance_m, lattice_m=mp.lattice_m,
-                gates=self._gates(), share=False, goal_directed=True)
+                gates=self._gates(), share=False, goal_directed=True, tight_start=True)
         else:  # only the masks near the cells that changed since its last plan
             oracle.update(self.grid.occupied)
         return oracle

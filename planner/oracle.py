@@ -106,6 +106,11 @@ class Oracle:
         goal_directed: search only near the way to each goal
             (:meth:`Lattice.shortest_towards`: the same cheapest cost, far fewer states
             searched; each search serves one goal).
+        tight_start: when no path leaves the start pose with the margin kept, plan again
+            with the start manoeuvres keeping ``START_MARGIN_FRACTION`` of it (without it
+            they do so only when no start manoeuvre keeps the margin at all). For a robot
+            planning from where it stands: a pose a few centimetres too close to rubble
+            for any turn may still leave by a slight turn towards the open side.
     """
 
     def __init__(self, grid, origin_xy, resolution_m: float, catalogue,
@@ -114,7 +119,7 @@ class Oracle:
                  turn_cost_m_per_rad: float = DEFAULT_TURN_COST_M_PER_RAD,
                  goal_tolerance_m: float = DEFAULT_GOAL_TOLERANCE_M,
                  lattice_m: float = DEFAULT_LATTICE_M, gates=None, share: bool = True,
-                 goal_directed: bool = False) -> None:
+                 goal_directed: bool = False, tight_start: bool = False) -> None:
         occ = np.asarray(grid, dtype=bool)
         if occ.ndim != 2 or occ.size == 0:
             raise ValueError(f"grid must be a non-empty 2-D array, got shape {occ.shape}")
@@ -151,6 +156,7 @@ class Oracle:
         self.lattice = Lattice(occ, self.origin, self.resolution, self.catalogue, self.names,
                                self.margin, headings, stride, gates=gates, share=share)
         self.goal_directed = bool(goal_directed)
+        self.tight_start = bool(tight_start)
         self.start_check = None
         """None, or a callable (x, y, heading, configuration) -> bool: whether the start
         manoeuvre that turns to ``heading`` and drives to the lattice point (x, y) may be
@@ -271,9 +277,11 @@ class Oracle:
                                 out[idx] = (total, float(beta))
         return out
 
-    def _search(self, start, start_configuration, configurations, goal_xy=None):
+    def _search(self, start, start_configuration, configurations, goal_xy=None,
+                tight: bool = False):
         """The Dijkstra tables from a start (cached per start and shape set, and goal when
-        goal-directed)."""
+        goal-directed); ``tight``: the start manoeuvres keep only ``START_MARGIN_FRACTION``
+        of the margin."""
         pose = np.asarray(start, dtype=float).reshape(-1)
         if pose.size not in (2, 3) or not np.isfinite(pose).all():
             raise ValueError(f"start must be (x, y) or (x, y, heading), got {start!r}")
@@ -288,10 +296,11 @@ class Oracle:
         first = [self.names.index(start_configuration)] if start_configuration else shapes
         first = [s for s in first if s in shapes]
         goal = tuple(goal_xy) if self.goal_directed else None
-        key = (tuple(pose), tuple(shapes), tuple(first), goal)
+        key = (tuple(pose), tuple(shapes), tuple(first), goal, tight)
         if key not in self._searches:
-            starts = self._start_edges(pose, first, heading, self.margin)
-            if not starts:  # no way out keeping the margin: a quarter of it at the start
+            starts = {} if tight else self._start_edges(pose, first, heading, self.margin)
+            fell_back = not starts
+            if fell_back:  # no way out keeping the margin: a quarter of it at the start
                 starts = self._start_edges(pose, first, heading,
                                            START_MARGIN_FRACTION * self.margin)
             if not starts:
@@ -306,6 +315,8 @@ class Oracle:
                         shapes, costs, self._goal_states(goal, shapes), self.turn_cost,
                         self.reconfiguration_cost)
                 self._searches[key] = (dist, pred, node, starts, pose, heading)
+            if fell_back:  # the tight search is this one
+                self._searches[key[:-1] + (True,)] = self._searches[key]
             if len(self._searches) > 16:
                 self._searches.pop(next(iter(self._searches)))
         return self._searches[key]
@@ -344,16 +355,18 @@ class Oracle:
             configurations: the shapes the path may use (default all).
         """
         self.cell(goal_xy, "goal")
-        found = self._search(start_xy, start_configuration, configurations, goal_xy)
-        if found is None:
+        shapes = sorted(self.names.index(n) for n in (configurations or self.names))
+        idx = self._goal_states(goal_xy, shapes)
+        for tight in (False, True) if self.tight_start else (False,):
+            found = self._search(start_xy, start_configuration, configurations, goal_xy,
+                                 tight)
+            if found is not None and np.isfinite(found[0][idx]).any():
+                break
+        else:
             return None
         dist, pred, node, starts, pose, heading = found
         lat = self.lattice
-        shapes = sorted(self.names.index(n) for n in (configurations or self.names))
-        idx = self._goal_states(goal_xy, shapes)
         best = int(idx[np.argmin(dist[idx])])
-        if not np.isfinite(dist[best]):
-            return None
         chain = []
         cur = best
         while cur != node and cur >= 0:

@@ -70,7 +70,7 @@ def plan_scan_route(points: np.ndarray, pose, configuration: str, goal, catalogu
                     safe_distance_m=safe_distance_m,
                     configurations=names, headings=ROUTE_HEADINGS,
                     goal_tolerance_m=goal_tolerance_m, lattice_m=ROUTE_LATTICE_M,
-                    goal_directed=True)
+                    goal_directed=True, tight_start=True)
     return oracle.plan(tuple(float(v) for v in pose[:3]), tuple(float(v) for v in goal[:2]),
                        configuration, names)
 

@@ -3,12 +3,15 @@ the grid made of one scan, routes through openings the shape fits, none out of a
 room, and the paper's method using it where both sides of a boundary closed."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from planner import make_planner
+from planner.footprint import Footprint, FootprintCatalogue
 from planner.geometry import footprint_clearance
+from planner.oracle import Oracle
 from planner.planar_world import PlanarWorld, ScannerLayout, run_episode
 from planner.scan_route import plan_scan_route, scan_grid
 from planner.scenarios import box
@@ -189,3 +192,23 @@ def test_a_route_move_a_few_cm_off_is_made_where_the_robot_stands(catalogue, kin
         assert decision.configuration == narrow
     else:
         assert decision.configuration == "T" and decision.heading_rad == pytest.approx(0.6)
+
+
+def test_a_start_too_tight_to_turn_leaves_by_the_tight_start_manoeuvres():
+    """Recorded in generated building 1012: the T stands 0.11 m from rubble, so no turn at
+    the start keeps the margin plus half a turn sample, and the straight drives that do lead
+    nowhere; the route through the scan was "none" and the run ended `unreachable`. With
+    the oracle's ``tight_start`` (start manoeuvres at a quarter of the margin when no path
+    leaves with it) the scan holds the route it has."""
+    cat = FootprintCatalogue([Footprint("T", "00", 0.67, 1.08),
+                              Footprint("d", "01", 2.56, 0.32)], travelling="T")
+    pts = np.loadtxt(Path(__file__).parent / "data" / "scan-building-1012-tight-start.csv",
+                     delimiter=",")
+    pose, goal = (7.92436, 5.03579, -1.58542), (16.784, 2.083)
+    path = plan_scan_route(pts, pose, "T", goal, cat, ["T", "d"], 0.1, 0.2)
+    assert path is not None and path.length_m < 15.0
+    assert footprint_clearance(pts, np.array(pose[:2]), pose[2], cat["T"])[0] > 0.1
+    grid, origin = scan_grid(pts, pose[:2], goal)
+    strict = Oracle(grid, origin, 0.05, cat, 0.1, configurations=["T", "d"], headings=32,
+                    goal_tolerance_m=0.2, goal_directed=True)
+    assert strict.plan(pose, goal, "T") is None  # the margin at the start: no way out
