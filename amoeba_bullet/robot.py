@@ -26,6 +26,15 @@ from amoeba_bullet.robot_model import ARM_JOINTS, DEFAULT_GEOMETRY, URDF_PATH, R
 from amoeba_bullet.world import World
 from planner.checks import is_number
 
+WHEEL_CONTACT_STIFFNESS = 6e4
+"""Contact stiffness of every road wheel, N/m: the rubber tread's give. The whole robot's
+weight (777 N) on one wheel, as on the edge of a block, sinks it 777 / 6e4 = 1.3 cm into
+the edge (2.6 cm at the former 3e4, which the physics check reported as penetration)."""
+
+WHEEL_CONTACT_DAMPING = 2.1e3
+"""Contact damping of every road wheel, N s/m (grown with the square root of the
+stiffness, so the tread's damping ratio stays what it was at 3e4 and 1.5e3)."""
+
 
 def clamp(x: float, lo: float, hi: float) -> float:
     """``x`` limited to [lo, hi] (a float; np.clip costs ~20 times as much on a scalar)."""
@@ -201,7 +210,8 @@ class Robot:
             p.changeDynamics(self.body, i, lateralFriction=g.wheel_friction,
                              anisotropicFriction=[1.0, lateral, 1.0],
                              rollingFriction=0.0, spinningFriction=0.0,
-                             contactStiffness=3e4, contactDamping=1.5e3,
+                             contactStiffness=WHEEL_CONTACT_STIFFNESS,
+                             contactDamping=WHEEL_CONTACT_DAMPING,
                              physicsClientId=cid)
         for link in ("centre_module", "front_module", "rear_module", "front_arm", "rear_arm"):
             p.changeDynamics(self.body, self.link_index[link], lateralFriction=0.4,
