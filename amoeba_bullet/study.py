@@ -72,11 +72,19 @@ def _pct(values, q: float) -> float:
     return float(np.percentile(values, q)) if len(values) else math.nan
 
 
+def _planner_order(names) -> list[str]:
+    """The planners named, each once: the study's own in :data:`PLANAR_PLANNERS` order (a
+    resumed study's results file holds them in the order they finished), then others."""
+    seen = list(dict.fromkeys(names))
+    rank = {n: k for k, n in enumerate(PLANAR_PLANNERS)}
+    return sorted(seen, key=lambda n: (rank.get(n, len(rank)), seen.index(n)))
+
+
 def planner_rows(results: list[dict]) -> list[dict]:
     """One row per planner: success where the oracle reaches the goal, path / oracle (mean,
     median, P90 over the reached runs), statuses and the method's counts."""
     rows = []
-    for name in dict.fromkeys(r["planner"] for r in results):
+    for name in _planner_order(r["planner"] for r in results):
         runs = [r for r in results if r["planner"] == name]
         reachable = [r for r in runs if _reachable_for(r)]
         reached = [r for r in reachable if r["status"] == "reached"]
@@ -205,6 +213,29 @@ def claims(results: list[dict]) -> list[str]:
     return out
 
 
+PENETRATION_TARGET_M = 0.02
+"""The deepest penetration into an obstacle the physics runs should stay under, m."""
+
+
+def physics_checks(results: list[dict]) -> str | None:
+    """One sentence on the physics checks of the runs (``result.json``'s
+    ``max_penetration_m``, ``max_tilt_deg``, ``nan_pose``, status ``physics_error``), or
+    None when no run measured them (the planar engine)."""
+    runs = [r for r in results if r.get("max_penetration_m") is not None]
+    if not runs:
+        return None
+    deep = max(runs, key=lambda r: r["max_penetration_m"])
+    tilt = max(float(r.get("max_tilt_deg") or 0.0) for r in runs)
+    errors = sum(1 for r in results if r.get("status") == "physics_error")
+    nan = sum(1 for r in results if r.get("nan_pose"))
+    verdict = "under" if deep["max_penetration_m"] < PENETRATION_TARGET_M else "not under"
+    return (f"Physics checks over the {len(runs)} runs: deepest penetration into an obstacle "
+            f"{deep['max_penetration_m']:.4f} m ({deep.get('scene_label') or deep['scene']}, "
+            f"{deep['planner']}; {verdict} the {PENETRATION_TARGET_M:g} m target), largest "
+            f"tilt {tilt:.1f} deg, {errors} run{'' if errors == 1 else 's'} ending in "
+            f"`physics_error`, {nan} with a non-finite pose.")
+
+
 def figures(rows_by_engine: dict, out: Path) -> dict:
     import matplotlib
 
@@ -214,7 +245,7 @@ def figures(rows_by_engine: dict, out: Path) -> dict:
     files = {}
     fig, ax = plt.subplots(figsize=(7, 3.2), dpi=110)
     width = 0.8 / max(len(rows_by_engine), 1)
-    names = list(dict.fromkeys(r["planner"] for rows in rows_by_engine.values() for r in rows))
+    names = _planner_order(r["planner"] for rows in rows_by_engine.values() for r in rows)
     for i, (engine, rows) in enumerate(rows_by_engine.items()):
         by = {r["planner"]: r for r in rows}
         vals = [100 * by[n]["success"] if n in by and math.isfinite(by[n]["success"]) else 0
@@ -253,13 +284,14 @@ def run_study(out_dir, plan: StudyPlan | None = None, engines=("planar", "bullet
 
     plan = plan or StudyPlan()
     out = prepare_out_dir(out_dir)
-    rows_by_engine, claims_by_engine = {}, {}
+    rows_by_engine, claims_by_engine, checks_by_engine = {}, {}, {}
     for engine in engines:
         folder = out / f"runs-{engine}"
         run_batch(plan.spec(engine), folder, workers=plan.workers, progress=progress)
         results = _read(folder / "results.jsonl")
         rows_by_engine[engine] = planner_rows(results)
         claims_by_engine[engine] = claims(results)
+        checks_by_engine[engine] = physics_checks(results)
     files = figures(rows_by_engine, out)
     parts = [
         "# Navigation study",
@@ -278,6 +310,8 @@ def run_study(out_dir, plan: StudyPlan | None = None, engines=("planar", "bullet
     ]
     for engine, rows in rows_by_engine.items():
         parts.append(markdown(rows, f"{engine} engine"))
+        if checks_by_engine[engine]:
+            parts += [checks_by_engine[engine], ""]
         if claims_by_engine[engine]:
             parts += [f"The paper's claims in the {engine} runs:", "",
                       *claims_by_engine[engine], ""]

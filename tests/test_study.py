@@ -73,3 +73,20 @@ def test_the_claims_are_read_from_the_runs_and_say_whether_they_hold():
     assert "longer on 1" in shorter and "does not hold" in shorter
     assert "does not hold" in memory
     assert claims([r for r in results if r["planner"] == "fixed"]) == []
+
+
+def test_physics_checks_name_the_deepest_run_and_the_target():
+    from amoeba_bullet.study import physics_checks
+
+    assert physics_checks([{"planner": "p", "status": "reached", "max_penetration_m": None}]) \
+        is None  # the planar engine measures none
+    runs = [{"planner": "p", "scene": "a", "status": "reached", "max_penetration_m": 0.004,
+             "max_tilt_deg": 3.0, "nan_pose": False},
+            {"planner": "q", "scene": "b", "status": "physics_error",
+             "max_penetration_m": 0.031, "max_tilt_deg": 12.5, "nan_pose": True}]
+    text = physics_checks(runs)
+    assert "0.0310 m (b, q; not under the 0.02 m target)" in text
+    assert "12.5 deg" in text and "1 run ending in `physics_error`" in text
+    assert "1 with a non-finite pose" in text
+    runs[1].update(max_penetration_m=0.01, status="reached", nan_pose=False)
+    assert "(b, q; under the 0.02 m target)" in physics_checks(runs)
