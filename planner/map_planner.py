@@ -269,13 +269,10 @@ class MapPlanner(Planner):
         t0 = time.perf_counter()
         cfg = obs.configuration if obs.configuration in self.names else None
         levels = [(mp.headings, False)]
-        if mp.refine:
-            levels += [(h or mp.headings, fine) for h, fine in REFINEMENTS]
-        tried = set()
+        if mp.refine:  # each lattice once (``headings`` may be 32 already)
+            levels = list(dict.fromkeys(levels + [(h or mp.headings, fine)
+                                                  for h, fine in REFINEMENTS]))
         for level in levels:
-            if level in tried:
-                continue
-            tried.add(level)
             self.oracle = self._lattice(*level)
             # the first move (the turn and drive onto the lattice) must pass the local rule
             self.oracle.set_start_check(lambda x, y, heading, name: self._check(
@@ -283,7 +280,7 @@ class MapPlanner(Planner):
             self.path = self.oracle.plan(tuple(obs.pose), self.goal, cfg)
             if self.path is not None:
                 break
-        if self.path is not None and len(tried) > 1:
+        if self.path is not None and level != levels[0]:
             self.refinements += 1
         self._moves = [] if self.path is None else plan_moves(self.path, mp.step_m)
         self._expected = (tuple(obs.pose), obs.configuration)
