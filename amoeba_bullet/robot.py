@@ -46,6 +46,13 @@ def wrap_angle(a: float) -> float:
     return (a + math.pi) % (2 * math.pi) - math.pi
 
 
+STEP_TURN_TOLERANCE_DEG = 4.0
+"""A planner step's turn ends within this of its heading, deg (a turn in place smaller
+than ``turn_first_deg / 3`` of :meth:`Robot.drive_segment` is not made at all). The
+planners' off-plan test (``planner.oracle.REPLAN_HEADING_RAD``) must be wider, or a step
+this follower leaves as done is planned and issued again."""
+
+
 @dataclass(frozen=True)
 class DriveParams:
     """Gains and limits of the track drive and the waypoint follower."""
@@ -425,7 +432,8 @@ class Robot:
             if body_heading is not None and \
                     abs(wrap_angle(body_heading - yaw)) > math.radians(turn_first_deg / 3):
                 turn = self.turn_to(body_heading, timeout_s=10.0 + abs(wrap_angle(
-                    body_heading - yaw)) / dp.min_turn_rate_rad_s, tolerance_deg=4.0)
+                    body_heading - yaw)) / dp.min_turn_rate_rad_s,
+                    tolerance_deg=STEP_TURN_TOLERANCE_DEG)
                 x, y, _ = self.pose()
                 return DriveResult(turn.reached, self.world.sim_time_s - t0,
                                    math.hypot(target_xy[0] - x, target_xy[1] - y),
@@ -440,11 +448,13 @@ class Robot:
         if turn_angle > math.radians(turn_first_deg):
             # Long shapes turn slowly on their tracks (d: about 0.15 rad/s): allow for it.
             turn_timeout = 10.0 + turn_angle / dp.min_turn_rate_rad_s
-            turn = self.turn_to(heading, timeout_s=turn_timeout, tolerance_deg=4.0)
+            turn = self.turn_to(heading, timeout_s=turn_timeout,
+                                tolerance_deg=STEP_TURN_TOLERANCE_DEG)
             if not turn.reached:
                 # Undo the part of the turn that was made: the planner planned from the
                 # old heading, and a shape wedged against a wall can do nothing else.
-                self.turn_to(yaw, timeout_s=turn_timeout, tolerance_deg=4.0)
+                self.turn_to(yaw, timeout_s=turn_timeout,
+                             tolerance_deg=STEP_TURN_TOLERANCE_DEG)
                 return DriveResult(False, self.world.sim_time_s - t0, length,
                                    turn.final_yaw_error_deg,
                                    reason="blocked" if turn.reason == "timeout" else turn.reason)

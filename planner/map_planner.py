@@ -19,12 +19,13 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from planner.base import Planner
-from planner.geometry import wrap_angle
+from planner.geometry import footprint_clearance, wrap_angle
 from planner.mapping import OccupancyGrid
 from planner.narrow_space import region_size
 from planner.observation import Decision, Observation, PlannerState, Reason
-from planner.oracle import REPLAN_HEADING_RAD, REPLAN_POSITION_M, Oracle, _Move, plan_moves
+from planner.oracle import REPLAN_HEADING_RAD, REPLAN_POSITION_M, Oracle, _Move, plan_moves, repeats
 from planner.reaching_goal import motion_admissible
+from planner.state_reaching_goal import BACKOFF_FRACTIONS
 
 SAME_SHAPE_M = 1e-3
 """Shapes whose footprints match an earlier one's to this (sizes and offset) are left out
@@ -215,6 +216,9 @@ class MapPlanner(Planner):
         self.refinements = 0
         self._moves = []
         self._expected = None
+        self._last = None
+        self.back_outs = 0
+        self._backed_out = False
         self._failures = 0
         self._pending = np.zeros(0, np.int64)
         self.replans = 0
@@ -280,8 +284,10 @@ class MapPlanner(Planner):
             self.path = self.oracle.plan(tuple(obs.pose), self.goal, cfg)
             if self.path is not None:
                 break
-        if self.path is not None and level != levels[0]:
-            self.refinements += 1
+        if self.path is not None:
+            self._backed_out = False
+            if level != levels[0]:
+                self.refinements += 1
         self._moves = [] if self.path is None else plan_moves(self.path, mp.step_m)
         self._expected = (tuple(obs.pose), obs.configuration)
         self._pending = np.zeros(0, np.int64)  # the plan knows every cell so far
@@ -327,17 +333,32 @@ class MapPlanner(Planner):
 
     # -- deciding ------------------------------------------------------------------------
     def _check(self, obs: Observation, move) -> tuple[float, bool]:
-        """The paper's local rule for the next move against the current scan: (D_k, ok)."""
+        """The paper's local rule for the next move against the current scan: (D_k, ok).
+
+        A robot that stands closer than d_s to scan points already (physics pushed it
+        there, or the scan shows a low obstacle under its body) can make no motion that
+        keeps d_s to them, so the turn, drive and change of shape are checked against the
+        other points only; the end pose still keeps D_k > d_s to every point, so the move
+        is one that gets it clear."""
         pos = obs.position
         fp = self.catalogue[move.configuration]
         old = obs.configuration
         reconf = self.catalogue[old] if move.configuration != old else None
         sweep = self.catalogue.sweep(old, move.configuration) if reconf is not None else None
         turn = wrap_angle(move.heading - obs.pose[2])
-        d_k, ok = motion_admissible(obs.obstacle_points, pos, obs.pose[2],
-                                    np.array([move.target]), np.array([move.heading]),
-                                    np.array([turn]), fp, self.params, reconf, sweep)
-        return float(d_k[0]), bool(ok[0])
+        pts = np.asarray(obs.obstacle_points, dtype=float).reshape(-1, 2)
+        d_s = self.params.safe_distance_m
+        at_robot = _rect_distance(pts, pos, obs.pose[2], self.catalogue[old]) <= d_s
+        end = (np.array([move.target]), np.array([move.heading]), np.array([turn]))
+        if not at_robot.any():
+            d_k, ok = motion_admissible(pts, pos, obs.pose[2], *end, fp, self.params,
+                                        reconf, sweep)
+            return float(d_k[0]), bool(ok[0])
+        _, ok = motion_admissible(pts[~at_robot], pos, obs.pose[2], *end, fp, self.params,
+                                  reconf, sweep)
+        d_k = float(footprint_clearance(pts, end[0], end[1], fp,
+                                        self.params.clearance_metric)[0])
+        return d_k, bool(ok[0]) and d_k > d_s
 
     def _refusing(self, obs: Observation, move) -> np.ndarray:
         """The scan points that can have made the local rule refuse ``move`` and that its
@@ -364,6 +385,43 @@ class MapPlanner(Planner):
             if near.any():
                 return pts[near & here]
         return pts[:0]
+
+    def _back_out(self, obs: Observation) -> Decision | None:
+        """With no plan from a pose closer than d_s to the scan (where the execution left
+        the robot, never where a plan put it: the lattice has no way out of it that keeps
+        its margin), the step along the body axis that the paper's method backs off with
+        (``BACKOFF_FRACTIONS`` of ``backoff_step_m``, then of the body length; backwards
+        first) and that the local rule admits; the next decision plans from there. Once
+        until a plan is found again."""
+        if self._backed_out:
+            return None
+        pts = np.asarray(obs.obstacle_points, dtype=float).reshape(-1, 2)
+        fp = self.catalogue[obs.configuration]
+        here = footprint_clearance(pts, np.array([obs.position]), np.array([obs.pose[2]]),
+                                   fp, self.params.clearance_metric)[0]
+        if not here <= self.params.safe_distance_m:
+            return None
+        h = obs.pose[2]
+        step = self.params.backoff_step_m
+        for scale in dict.fromkeys((step, max(step, fp.length_m))):
+            for f in BACKOFF_FRACTIONS:
+                end = (obs.position[0] + f * scale * math.cos(h),
+                       obs.position[1] + f * scale * math.sin(h))
+                move = _Move((float(end[0]), float(end[1])), float(h), obs.configuration)
+                d_k, ok = self._check(obs, move)
+                if ok:
+                    self._backed_out = True
+                    self._moves = []  # plan again where it stops
+                    self._last = None
+                    self._expected = ((move.target[0], move.target[1], h), move.configuration)
+                    self.back_outs += 1
+                    dec = Decision(move.target, move.configuration, self.state, h,
+                                   clearance_m=d_k, target_goal=tuple(self.goal),
+                                   index=self.decision_count)
+                    dec.info["back_out"] = True
+                    self.decision_count += 1
+                    return dec
+        return None
 
     def _stop(self, obs: Observation, why: str | None) -> Decision:
         reason = Reason.UNREACHABLE.value if why else Reason.GOAL_REACHED.value
@@ -392,6 +450,9 @@ class MapPlanner(Planner):
             self._plan(obs)
         while True:
             if self.path is None:
+                back = self._back_out(obs)
+                if back is not None:
+                    return back
                 return self._stop(obs, "shape-shifting-map: the known map closes every "
                                        f"route to the goal ({self.grid.r:g} m grid, "
                                        f"{self.grid.scans} scans)")
@@ -399,6 +460,9 @@ class MapPlanner(Planner):
                 return self._stop(obs, "shape-shifting-map: no lattice point within the "
                                        "goal tolerance is reachable")
             move = self._moves[0]
+            if len(self._moves) > 1 and repeats(self._last, obs, move):
+                self._moves.pop(0)  # the engine left it as done, or cannot execute it
+                continue
             d_k, ok = self._check(obs, move)
             if ok:
                 self._failures = 0
@@ -412,6 +476,7 @@ class MapPlanner(Planner):
             self.grid.mark_occupied(self._refusing(obs, move), dilate=True)
             self._plan(obs)
         self._moves.pop(0)
+        self._last = (tuple(obs.pose), obs.configuration, move)
         self._expected = ((move.target[0], move.target[1], move.heading), move.configuration)
         state = PlannerState.NARROW_SPACE if move.configuration != self.catalogue.travelling \
             else PlannerState.REACHING_GOAL

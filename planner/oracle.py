@@ -37,8 +37,17 @@ REPLAN_POSITION_M = 0.05
 """The planner re-plans from the observed pose when it is farther than this from where the
 last decision should have left it, m (never in the planar world, which executes exactly)."""
 
-REPLAN_HEADING_RAD = math.radians(3.0)
-"""... or turned more than this from the heading it should have, rad."""
+REPLAN_HEADING_RAD = math.radians(5.0)
+"""... or turned more than this from the heading it should have, rad: more than the 4 deg
+within which the physics follower calls a turn done (``amoeba_bullet.robot``), so that a
+move it ended within its tolerance does not count as off the plan."""
+
+STILL_M = 0.01
+"""A robot within this of where it was given its last decision (and within ``STILL_RAD``
+of that heading) has not moved since, m."""
+
+STILL_RAD = math.radians(1.0)
+"""... rad."""
 
 MIN_MARGIN_FRACTION = 0.25
 """The clearance kept to occupied cells is d_s - resolution / 2, but at least this fraction
@@ -427,6 +436,21 @@ class _Move:
     configuration: str
 
 
+def repeats(last, obs: Observation, move: _Move) -> bool:
+    """Whether ``move`` is the decision last issued (``last``: the pose, shape and move of
+    that decision, or None) to a robot that has not moved since: the engine took it as done
+    within its own tolerances, or could not execute it, and issuing it again would loop.
+    The planners skip such a move."""
+    if last is None:
+        return False
+    (x, y, h), cfg, prev = last
+    return (obs.configuration == cfg and move.configuration == prev.configuration and
+            math.dist(obs.pose[:2], (x, y)) < STILL_M and
+            abs(wrap_angle(obs.pose[2] - h)) < STILL_RAD and
+            math.dist(move.target, prev.target) < 1e-6 and
+            abs(wrap_angle(move.heading - prev.heading)) < 1e-6)
+
+
 def plan_moves(path: OraclePath, max_drive_m: float = math.inf) -> list[_Move]:
     """The decisions that execute a path: turns in place (consecutive turns one way merged,
     each under half a revolution), reconfigurations in place, and straight drives (steps
@@ -495,6 +519,7 @@ class OraclePlanner(Planner):
         super().reset(start_pose, goal_xy, configuration)
         self.home = configuration or self.catalogue.travelling
         self.replans = 0
+        self._last = None
         self._replan(self.start_pose, self.home)
 
     def _replan(self, pose, configuration) -> None:
@@ -531,6 +556,9 @@ class OraclePlanner(Planner):
             self.decision_count += 1
             return dec
         move = self._moves.pop(0)
+        if self._moves and repeats(self._last, obs, move):
+            move = self._moves.pop(0)
+        self._last = (tuple(obs.pose), obs.configuration, move)
         self._expected = ((move.target[0], move.target[1], move.heading), move.configuration)
         state = PlannerState.NARROW_SPACE if move.configuration != self.catalogue.travelling \
             else PlannerState.REACHING_GOAL

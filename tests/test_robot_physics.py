@@ -208,3 +208,17 @@ def test_a_step_shorter_than_the_tolerance_turns_to_the_planned_heading(world):
 
 def wrap(a):
     return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+def test_the_planners_off_plan_test_is_wider_than_the_followers_tolerances():
+    # a step the follower ends within its tolerances (or does not make, being smaller)
+    # must not count as off the plan, or the oracle and the mapping planner re-plan the
+    # same step at every decision and the robot never moves again
+    import inspect
+
+    from amoeba_bullet.robot import STEP_TURN_TOLERANCE_DEG, DriveParams
+    from planner.oracle import REPLAN_HEADING_RAD, REPLAN_POSITION_M
+
+    first = inspect.signature(Robot.drive_segment).parameters["turn_first_deg"].default
+    assert REPLAN_HEADING_RAD > math.radians(max(STEP_TURN_TOLERANCE_DEG, first / 3))
+    assert REPLAN_POSITION_M >= DriveParams().position_tolerance_m

@@ -1,5 +1,6 @@
 """The mapping planner: a map from its own scans, the lattice on it, the local rule."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -197,3 +198,60 @@ def test_a_refused_moves_points_grow_by_a_cell():
     assert len(changed) == 9 and grid.occupied[9:12, 9:12].all()
     assert grid.occupied.sum() == 9
     assert len(grid.mark_occupied(np.array([[1.05, 1.05]]))) == 0  # nothing new
+
+
+@pytest.mark.parametrize("name", ["shape-shifting-map", "oracle"])
+def test_a_move_the_engine_left_undone_is_not_issued_again(name):
+    # an engine that takes a move as done within its own tolerances (or cannot execute
+    # it) leaves the robot where it stands: the planner plans again from there, and the
+    # same first move must not come back, or the run loops until it ends "stuck"
+    cat = two_shapes()
+    world = PlanarWorld([box(4.5, -1.0, 4.8, 1.0)], (0.0, -3.0, 10.0, 3.0))
+    kw = {"bounds": (0.0, -3.0, 10.0, 3.0)} if name != "oracle" else {"world": world}
+    planner = make_planner(name, cat, seed=0, **kw)
+    start, goal = (1.03, 0.02, math.radians(4.0)), (8.5, 0.0)
+    planner.reset(start, goal, "T")
+    obs = world.observe(start, "T", goal)
+    first = planner.decide(obs)
+    again = planner.decide(obs)  # nothing moved
+    assert first.unreachable is None and again.unreachable is None
+    assert (again.target_xy, again.heading_rad) != (first.target_xy, first.heading_rad)
+    # a robot that did move gets its plan's next move as before
+    status, n, _, _ = drive(world, make_planner(name, cat, seed=0, **kw), start, goal)
+    assert status == "reached"
+
+
+def test_a_robot_left_closer_than_d_s_gets_clear_and_goes_on():
+    # physics can leave the robot nearer an obstacle than any plan put it (here 1 cm
+    # beside a post, under the sweep tolerance): the lattice has no way out that keeps its
+    # margin, so the planner backs off along its axis as the paper's method does, to a
+    # pose the local rule admits, and plans on from there instead of calling the goal
+    # unreachable
+    cat = two_shapes()
+    world = PlanarWorld([box(0.9, 0.55, 1.1, 0.7)], (0.0, -3.0, 10.0, 3.0))
+    planner = MapPlanner(cat, bounds=(0.0, -3.0, 10.0, 3.0))
+    start, goal = (1.0, 0.0, 0.0), (8.5, 0.0)
+    planner.reset(start, goal, "T")
+    first = planner.decide(world.observe(start, "T", goal))
+    assert first.unreachable is None
+    assert first.info.get("back_out") and planner.back_outs == 1
+    assert first.clearance_m > planner.params.safe_distance_m
+    status, _, _, _ = drive(world, MapPlanner(cat, bounds=(0.0, -3.0, 10.0, 3.0)), start,
+                            goal)
+    assert status == "reached"
+
+
+def test_points_inside_the_footprint_leave_the_moves_that_get_clear():
+    # a low obstacle the scan shows under the body: no motion keeps d_s to it, so the
+    # local rule checks the motion against the other points and asks d_s of the end pose
+    cat = two_shapes()
+    world = PlanarWorld([], (0.0, -3.0, 10.0, 3.0))
+    planner = MapPlanner(cat, bounds=(0.0, -3.0, 10.0, 3.0))
+    start, goal = (1.0, 0.0, 0.0), (8.5, 0.0)
+    planner.reset(start, goal, "T")
+    obs = world.observe(start, "T", goal)
+    under = np.array([[0.8, 0.1], [0.8, 0.12]])
+    obs = dataclasses.replace(obs, obstacle_points=np.vstack([obs.obstacle_points, under]))
+    dec = planner.decide(obs)
+    assert dec.unreachable is None
+    assert dec.clearance_m > planner.params.safe_distance_m
