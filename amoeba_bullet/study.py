@@ -22,7 +22,7 @@ FIRST_SEED = 1000
 
 PLANAR_PLANNERS = ("shape-shifting", "shape-shifting-no-memory", "shape-shifting-map", "fixed",
                    "bug2", "apf", "oracle")
-BULLET_PLANNERS = ("shape-shifting", "fixed")
+BULLET_PLANNERS = ("shape-shifting", "shape-shifting-map", "fixed")
 PRESETS = ("narrow-passage", "building-s7", "building-small")
 FIXED_SHAPE_PLANNERS = ("fixed", "bug2", "apf")
 """Planners that keep their start shape: measured against the oracle in that shape."""
