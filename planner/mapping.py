@@ -92,22 +92,28 @@ class OccupancyGrid:
         d = np.hypot(pts[:, 0] - ox, pts[:, 1] - oy) / self.r  # in cells
         free_len = d - HIT_STANDOFF_FRACTION
         # each beam's own samples only (not all padded to the longest): beam b holds the
-        # samples k = 0, 1, ... while k < free_len[b]
-        count = np.ceil(np.maximum(free_len, 0.0) / BEAM_SAMPLE_FRACTION).astype(np.int64) + 1
-        beam = np.repeat(np.arange(len(pts)), count)
-        first = np.cumsum(count) - count
-        k = (np.arange(len(beam), dtype=np.int64) - first[beam]).astype(np.float32) * \
+        # samples k = 0, 1, ... while k * BEAM_SAMPLE_FRACTION < free_len[b]
+        count = np.ceil(np.maximum(free_len, 0.0) / BEAM_SAMPLE_FRACTION).astype(np.int64)
+        first = (np.cumsum(count) - count).astype(np.float32)  # exact below 2**24 samples
+        n = int(count.sum())
+        k = (np.arange(n, dtype=np.float32) - np.repeat(first, count)) * \
             np.float32(BEAM_SAMPLE_FRACTION)
         with np.errstate(invalid="ignore", divide="ignore"):
             ux = np.where(d > 0, (pts[:, 0] - ox) / (d * self.r), 0.0).astype(np.float32)
             uy = np.where(d > 0, (pts[:, 1] - oy) / (d * self.r), 0.0).astype(np.float32)
-        cx = np.float32((ox - self.origin[0]) / self.r) + ux[beam] * k
-        cy = np.float32((oy - self.origin[1]) / self.r) + uy[beam] * k
-        ok = (k < free_len[beam]) & (cx >= 0) & (cx < self.nx) & (cy >= 0) & (cy < self.ny)
+        sx, sy = (ox - self.origin[0]) / self.r, (oy - self.origin[1]) / self.r
+        cx = np.float32(sx) + np.repeat(ux, count) * k
+        cy = np.float32(sy) + np.repeat(uy, count) * k
         size = self.nx * self.ny
-        # samples off the beam or the grid land on the spare last cell of the marks
-        samples = np.where(ok, cy.astype(np.int64) * self.nx + cx.astype(np.int64), size)
         hj, hi, hin = self.cells(pts)
+        if hin.all() and 0 <= sx < self.nx and 0 <= sy < self.ny and size < 2 ** 31:
+            # sensor and hits on the grid, so every sample between them (float rounding
+            # aside, which the clip keeps on the grid)
+            samples = np.minimum(cy.astype(np.int32), self.ny - 1) * np.int32(self.nx) + \
+                np.minimum(cx.astype(np.int32), self.nx - 1)
+        else:  # samples off the grid land on the spare last cell of the marks
+            ok = (cx >= 0) & (cx < self.nx) & (cy >= 0) & (cy < self.ny)
+            samples = np.where(ok, cy.astype(np.int64) * self.nx + cx.astype(np.int64), size)
         hit = hj[hin] * self.nx + hi[hin]
         mark = self._mark
         mark[samples] = True
