@@ -39,6 +39,11 @@ misses a change of shape whose eq. (8) region fits only between two of its headi
 the wider margin closes gaps the robot passes with more than d_s to every scan point; a
 route is "closed" only when none of them finds one."""
 
+BACK_OUTS_IN_ROW = 3
+"""Back-offs out of a pose closer than d_s (:meth:`MapPlanner._back_out`) with no plan found
+in between, after which the goal is called unreachable from there: physics can leave a
+long shape against a door jamb again where the back-off ends."""
+
 CELL_REACH = math.sqrt(0.5)
 """An occupied cell's obstacle lies within this many cell sizes of its centre."""
 
@@ -218,7 +223,7 @@ class MapPlanner(Planner):
         self._expected = None
         self._last = None
         self.back_outs = 0
-        self._backed_out = False
+        self._backed_out = 0
         self._failures = 0
         self._pending = np.zeros(0, np.int64)
         self.replans = 0
@@ -285,7 +290,7 @@ class MapPlanner(Planner):
             if self.path is not None:
                 break
         if self.path is not None:
-            self._backed_out = False
+            self._backed_out = 0
             if level != levels[0]:
                 self.refinements += 1
         self._moves = [] if self.path is None else plan_moves(self.path, mp.step_m)
@@ -391,9 +396,9 @@ class MapPlanner(Planner):
         the robot, never where a plan put it: the lattice has no way out of it that keeps
         its margin), the step along the body axis that the paper's method backs off with
         (``BACKOFF_FRACTIONS`` of ``backoff_step_m``, then of the body length; backwards
-        first) and that the local rule admits; the next decision plans from there. Once
-        until a plan is found again."""
-        if self._backed_out:
+        first) and that the local rule admits; the next decision plans from there. At most
+        ``BACK_OUTS_IN_ROW`` times until a plan is found again."""
+        if self._backed_out >= BACK_OUTS_IN_ROW:
             return None
         pts = np.asarray(obs.obstacle_points, dtype=float).reshape(-1, 2)
         fp = self.catalogue[obs.configuration]
@@ -410,7 +415,7 @@ class MapPlanner(Planner):
                 move = _Move((float(end[0]), float(end[1])), float(h), obs.configuration)
                 d_k, ok = self._check(obs, move)
                 if ok:
-                    self._backed_out = True
+                    self._backed_out += 1
                     self._moves = []  # plan again where it stops
                     self._last = None
                     self._expected = ((move.target[0], move.target[1], h), move.configuration)
