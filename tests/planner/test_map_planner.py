@@ -10,7 +10,7 @@ from planner import PLANNER_NAMES, make_planner
 from planner.episode import ARRIVAL_SLACK_M
 from planner.footprint import Footprint, FootprintCatalogue
 from planner.geometry import points_in_region
-from planner.map_planner import MapPlanner, MapPlannerParams
+from planner.map_planner import BACK_OUTS_IN_ROW, MapPlanner, MapPlannerParams
 from planner.mapping import OccupancyGrid
 from planner.narrow_space import region_size
 from planner.planar_world import PlanarWorld, run_episode
@@ -239,6 +239,13 @@ def test_a_robot_left_closer_than_d_s_gets_clear_and_goes_on():
     status, _, _, _ = drive(world, MapPlanner(cat, bounds=(0.0, -3.0, 10.0, 3.0)), start,
                             goal)
     assert status == "reached"
+    # an engine that keeps the robot there gets BACK_OUTS_IN_ROW back-offs, then the goal
+    # is unreachable from there (never backing off until the budget ends)
+    planner.reset(start, goal, "T")
+    obs = world.observe(start, "T", goal)
+    decisions = [planner.decide(obs) for _ in range(BACK_OUTS_IN_ROW + 1)]
+    assert all(d.info.get("back_out") for d in decisions[:-1])
+    assert decisions[-1].unreachable and planner.back_outs == BACK_OUTS_IN_ROW
 
 
 def test_points_inside_the_footprint_leave_the_moves_that_get_clear():
