@@ -223,7 +223,8 @@ class MapPlanner(Planner):
         self._expected = None
         self._last = None
         self.back_outs = 0
-        self._backed_out = 0
+        self._back_outs_in_row = 0
+        self._points_at_robot = None
         self._failures = 0
         self._pending = np.zeros(0, np.int64)
         self.replans = 0
@@ -290,7 +291,7 @@ class MapPlanner(Planner):
             if self.path is not None:
                 break
         if self.path is not None:
-            self._backed_out = 0
+            self._back_outs_in_row = 0
             if level != levels[0]:
                 self.refinements += 1
         self._moves = [] if self.path is None else plan_moves(self.path, mp.step_m)
@@ -351,9 +352,7 @@ class MapPlanner(Planner):
         reconf = self.catalogue[old] if move.configuration != old else None
         sweep = self.catalogue.sweep(old, move.configuration) if reconf is not None else None
         turn = wrap_angle(move.heading - obs.pose[2])
-        pts = np.asarray(obs.obstacle_points, dtype=float).reshape(-1, 2)
-        d_s = self.params.safe_distance_m
-        at_robot = _rect_distance(pts, pos, obs.pose[2], self.catalogue[old]) <= d_s
+        pts, at_robot = self._at_robot(obs)
         end = (np.array([move.target]), np.array([move.heading]), np.array([turn]))
         if not at_robot.any():
             d_k, ok = motion_admissible(pts, pos, obs.pose[2], *end, fp, self.params,
@@ -363,7 +362,19 @@ class MapPlanner(Planner):
                                   reconf, sweep)
         d_k = float(footprint_clearance(pts, end[0], end[1], fp,
                                         self.params.clearance_metric)[0])
-        return d_k, bool(ok[0]) and d_k > d_s
+        return d_k, bool(ok[0]) and d_k > self.params.safe_distance_m
+
+    def _at_robot(self, obs: Observation) -> tuple[np.ndarray, np.ndarray]:
+        """The scan points (N, 2) and which of them lie within d_s of the robot's footprint
+        where it stands; computed once per observation (the start check of a plan asks for
+        it at every start manoeuvre)."""
+        if self._points_at_robot is None or self._points_at_robot[0] is not obs:
+            pts = np.asarray(obs.obstacle_points, dtype=float).reshape(-1, 2)
+            near = _rect_distance(pts, obs.position, obs.pose[2],
+                                  self.catalogue[obs.configuration]) <= \
+                self.params.safe_distance_m
+            self._points_at_robot = (obs, pts, near)
+        return self._points_at_robot[1:]
 
     def _refusing(self, obs: Observation, move) -> np.ndarray:
         """The scan points that can have made the local rule refuse ``move`` and that its
@@ -398,35 +409,41 @@ class MapPlanner(Planner):
         (``BACKOFF_FRACTIONS`` of ``backoff_step_m``, then of the body length; backwards
         first) and that the local rule admits; the next decision plans from there. At most
         ``BACK_OUTS_IN_ROW`` times until a plan is found again."""
-        if self._backed_out >= BACK_OUTS_IN_ROW:
-            return None
-        pts = np.asarray(obs.obstacle_points, dtype=float).reshape(-1, 2)
-        fp = self.catalogue[obs.configuration]
-        here = footprint_clearance(pts, np.array([obs.position]), np.array([obs.pose[2]]),
-                                   fp, self.params.clearance_metric)[0]
-        if not here <= self.params.safe_distance_m:
+        if self._back_outs_in_row >= BACK_OUTS_IN_ROW or not self._at_robot(obs)[1].any():
             return None
         h = obs.pose[2]
         step = self.params.backoff_step_m
-        for scale in dict.fromkeys((step, max(step, fp.length_m))):
+        for scale in dict.fromkeys((step, max(step, self.catalogue[obs.configuration].length_m))):
             for f in BACKOFF_FRACTIONS:
                 end = (obs.position[0] + f * scale * math.cos(h),
                        obs.position[1] + f * scale * math.sin(h))
                 move = _Move((float(end[0]), float(end[1])), float(h), obs.configuration)
                 d_k, ok = self._check(obs, move)
                 if ok:
-                    self._backed_out += 1
-                    self._moves = []  # plan again where it stops
-                    self._last = None
-                    self._expected = ((move.target[0], move.target[1], h), move.configuration)
+                    self._back_outs_in_row += 1
                     self.back_outs += 1
-                    dec = Decision(move.target, move.configuration, self.state, h,
-                                   clearance_m=d_k, target_goal=tuple(self.goal),
-                                   index=self.decision_count)
+                    self._moves = []  # plan again where it stops
+                    self._last = None  # and never undo the back-off as a repeat
+                    dec = self._issue(obs, move, d_k)
                     dec.info["back_out"] = True
-                    self.decision_count += 1
                     return dec
         return None
+
+    def _issue(self, obs: Observation, move, d_k: float) -> Decision:
+        """The decision that executes ``move`` (checked, clearance ``d_k``); the pose it
+        should leave the robot in is the next decision's off-plan reference."""
+        self._expected = ((move.target[0], move.target[1], move.heading), move.configuration)
+        state = PlannerState.NARROW_SPACE if move.configuration != self.catalogue.travelling \
+            else PlannerState.REACHING_GOAL
+        if state != self.state:
+            self._record(state, "map_path", obs.position)
+        dec = Decision(move.target, move.configuration, self.state, move.heading,
+                       clearance_m=d_k, target_goal=tuple(self.goal),
+                       index=self.decision_count)
+        if move.configuration != obs.configuration:
+            dec.info["reconfigured_from"] = obs.configuration
+        self.decision_count += 1
+        return dec
 
     def _stop(self, obs: Observation, why: str | None) -> Decision:
         reason = Reason.UNREACHABLE.value if why else Reason.GOAL_REACHED.value
@@ -482,15 +499,4 @@ class MapPlanner(Planner):
             self._plan(obs)
         self._moves.pop(0)
         self._last = (tuple(obs.pose), obs.configuration, move)
-        self._expected = ((move.target[0], move.target[1], move.heading), move.configuration)
-        state = PlannerState.NARROW_SPACE if move.configuration != self.catalogue.travelling \
-            else PlannerState.REACHING_GOAL
-        if state != self.state:
-            self._record(state, "map_path", obs.position)
-        dec = Decision(move.target, move.configuration, self.state, move.heading,
-                       clearance_m=d_k, target_goal=tuple(self.goal),
-                       index=self.decision_count)
-        if move.configuration != obs.configuration:
-            dec.info["reconfigured_from"] = obs.configuration
-        self.decision_count += 1
-        return dec
+        return self._issue(obs, move, d_k)
