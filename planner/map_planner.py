@@ -31,13 +31,22 @@ SAME_SHAPE_M = 1e-3
 """Shapes whose footprints match an earlier one's to this (sizes and offset) are left out
 of the lattice: they add states but no route, m."""
 
-REFINEMENTS = ((32, False), (None, True), (32, True))
-"""The lattices tried, in order, when the plan's own finds no route (``refine``): (heading
-bins, None for ``headings``; whether footprints keep only the oracle's margin d_s - r/2 to
-the occupied cells' squares instead of d_s + ``extra_margin_m``). A lattice of 16 headings
-misses a change of shape whose eq. (8) region fits only between two of its headings, and
-the wider margin closes gaps the robot passes with more than d_s to every scan point; a
-route is "closed" only when none of them finds one."""
+MARGINS = ("cells", "half-cells", "hits")
+"""What a lattice's footprints keep their margin to: "cells", d_s + r/2 + ``extra_margin_m``
+to the occupied cells' squares, so that every point in such a cell is farther than d_s;
+"half-cells", the oracle's own margin d_s - r/2 to them; "hits", d_s + ``extra_margin_m``
+to the squares of the fine cells (r / ``hit_subdivision``) holding the hits of the occupied
+cells, so that every scan point the map keeps is farther than d_s, as the local rule asks
+(:meth:`OccupancyGrid.hit_raster`)."""
+
+REFINEMENTS = ((32, "cells"), (None, "half-cells"), (32, "half-cells"), (32, "hits"))
+"""The lattices tried, in order, when the plan's own (``headings``, "cells") finds no route
+(``refine``): (heading bins, None for ``headings``; margin, one of ``MARGINS``). A lattice
+of 16 headings misses a change of shape whose eq. (8) region fits only between two of its
+headings; whole cells close gaps the robot passes with more than d_s to every scan point
+(a wall's face may lie anywhere in its cells: up to a cell of the gap lost on each side),
+half cells fewer; the hits lose at most a fine cell. A route is "closed" only when none of
+them finds one ("hits" only with ``hit_subdivision`` > 1)."""
 
 BACK_OUTS_IN_ROW = 3
 """Back-offs out of a pose closer than d_s (:meth:`MapPlanner._back_out`) with no plan found
@@ -78,7 +87,9 @@ class MapPlannerParams:
             plan) after which the planner reports the goal unreachable from here.
         refine: before the known map is said to close every route, plan again on finer
             lattices (``REFINEMENTS``: 32 headings, then the oracle's own margin d_s - r/2
-            to the cells) and take the first that finds a route.
+            to the cells, then the hits themselves) and take the first that finds a route.
+        hit_subdivision: the hits are also kept on a raster this many times finer than the
+            grid (an integer; 1: not kept, and no "hits" lattice), for the last refinement.
     """
 
     resolution_m: float = 0.05
@@ -97,6 +108,7 @@ class MapPlannerParams:
     access_test: bool = True
     max_local_failures: int = 6
     refine: bool = True
+    hit_subdivision: int = 4
 
     def __post_init__(self) -> None:
         positive = ("resolution_m", "lattice_m", "step_m", "replan_horizon_m", "occupied_log_odds",
@@ -118,10 +130,10 @@ class MapPlannerParams:
             raise ValueError(f"free_log_odds must be < 0, got {self.free_log_odds!r}")
         if self.headings not in (8, 16, 32):
             raise ValueError(f"headings must be 8, 16 or 32, got {self.headings!r}")
-        if int(self.max_local_failures) != self.max_local_failures or \
-                self.max_local_failures < 1:
-            raise ValueError(f"max_local_failures must be an integer >= 1, got "
-                             f"{self.max_local_failures!r}")
+        for name in ("max_local_failures", "hit_subdivision"):
+            v = getattr(self, name)
+            if int(v) != v or v < 1:
+                raise ValueError(f"{name} must be an integer >= 1, got {v!r}")
 
     @classmethod
     def from_mapping(cls, value) -> MapPlannerParams:
@@ -213,7 +225,8 @@ class MapPlanner(Planner):
             if not (bounds[0] <= x < bounds[2] and bounds[1] <= y < bounds[3]):
                 raise ValueError(f"{what} ({x:g}, {y:g}) is outside the map bounds {bounds}")
         self.grid = OccupancyGrid(bounds, mp.resolution_m, mp.occupied_log_odds,
-                                  mp.free_log_odds, mp.log_odds_clamp, mp.occupied_threshold)
+                                  mp.free_log_odds, mp.log_odds_clamp, mp.occupied_threshold,
+                                  int(mp.hit_subdivision))
         self.names = self._shapes(configuration or self.catalogue.travelling)
         self.path = None
         self.oracle = None
@@ -255,33 +268,42 @@ class MapPlanner(Planner):
                                   [length, 0.5 * width], [0.0, 0.5 * width]])
         return out
 
-    def _lattice(self, headings: int, fine: bool) -> Oracle:
-        """The oracle of one lattice (built at its first use), moved to the current map."""
-        key = (headings, fine)
+    def _lattice(self, headings: int, margin: str) -> Oracle:
+        """The oracle of one lattice (built at its first use), moved to the current map;
+        ``margin`` one of ``MARGINS``."""
+        key = (headings, margin)
         oracle = self.oracles.get(key)
         mp = self.map_params
+        grid, r = ((self.grid.occupied, self.grid.r) if margin != "hits"
+                   else self.grid.hit_raster())
         if oracle is None:
-            safe = self.params.safe_distance_m
-            if not fine:
-                safe += 0.5 * mp.resolution_m + mp.extra_margin_m
+            safe = self.params.safe_distance_m  # the oracle keeps safe - r / 2
+            if margin != "half-cells":
+                safe += 0.5 * r + mp.extra_margin_m
             oracle = self.oracles[key] = Oracle(
-                self.grid.occupied, self.grid.origin, self.grid.r, self.catalogue, safe,
+                grid, self.grid.origin, r, self.catalogue, safe,
                 mp.reconfiguration_cost_m, configurations=self.names, headings=headings,
                 turn_cost_m_per_rad=mp.turn_cost_m_per_rad,
                 goal_tolerance_m=self.params.goal_tolerance_m, lattice_m=mp.lattice_m,
                 gates=self._gates(), share=False, goal_directed=True, tight_start=True)
         else:  # only the masks near the cells that changed since its last plan
-            oracle.update(self.grid.occupied)
+            oracle.update(grid)
         return oracle
+
+    def _levels(self) -> list[tuple[int, str]]:
+        """The lattices :meth:`_plan` tries, in order (each once)."""
+        mp = self.map_params
+        levels = [(mp.headings, "cells")]
+        if mp.refine:  # ``headings`` may be 32 already
+            levels += [(h or mp.headings, margin) for h, margin in REFINEMENTS
+                       if margin != "hits" or self.grid.hits is not None]
+        return list(dict.fromkeys(levels))
 
     def _plan(self, obs: Observation) -> None:
         mp = self.map_params
         t0 = time.perf_counter()
         cfg = obs.configuration if obs.configuration in self.names else None
-        levels = [(mp.headings, False)]
-        if mp.refine:  # each lattice once (``headings`` may be 32 already)
-            levels = list(dict.fromkeys(levels + [(h or mp.headings, fine)
-                                                  for h, fine in REFINEMENTS]))
+        levels = self._levels()
         for level in levels:
             self.oracle = self._lattice(*level)
             # the first move (the turn and drive onto the lattice) must pass the local rule

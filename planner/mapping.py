@@ -7,6 +7,10 @@ of being occupied, starting at 0 (unknown, probability 1/2); a scan adds
 every other cell its beams cross, and the sum is clamped to ``[-clamp, clamp]``. A cell is
 *occupied* when its log-odds is above ``occupied_threshold``: unknown and free cells both
 count as free for planning.
+
+With ``hit_subdivision`` k > 1 the grid also keeps where in its cell each hit lay, on a
+raster k times finer (:meth:`OccupancyGrid.hit_raster`): the hits of the cells that are
+occupied now, a map of the scan points themselves to within r / k rather than whole cells.
 """
 
 from __future__ import annotations
@@ -33,13 +37,15 @@ class OccupancyGrid:
         free_log_odds: added to a cell a beam crosses before its hit (< 0).
         clamp: the log-odds stay within [-clamp, clamp] (> 0).
         occupied_threshold: a cell is occupied above this log-odds.
+        hit_subdivision: k, an integer >= 1: with k > 1 the hits are also kept on a raster of
+            cells resolution_m / k (:meth:`hit_raster`).
 
     Row j, column i covers ``origin + ([i, i+1], [j, j+1]) * resolution_m``.
     """
 
     def __init__(self, bounds, resolution_m: float, occupied_log_odds: float = 0.85,
                  free_log_odds: float = -0.4, clamp: float = 4.0,
-                 occupied_threshold: float = 0.0) -> None:
+                 occupied_threshold: float = 0.0, hit_subdivision: int = 1) -> None:
         b = np.asarray(bounds, dtype=float).reshape(-1)
         if b.size != 4 or not np.isfinite(b).all() or not (b[2] > b[0] and b[3] > b[1]):
             raise ValueError(f"bounds must be (x0, y0, x1, y1) with x1 > x0 and y1 > y0, "
@@ -49,6 +55,9 @@ class OccupancyGrid:
         if not occupied_log_odds > 0 or not free_log_odds < 0 or not clamp > 0:
             raise ValueError(f"expected occupied_log_odds > 0, free_log_odds < 0, clamp > 0; "
                              f"got {occupied_log_odds!r}, {free_log_odds!r}, {clamp!r}")
+        if isinstance(hit_subdivision, bool) or int(hit_subdivision) != hit_subdivision or \
+                hit_subdivision < 1:
+            raise ValueError(f"hit_subdivision must be an integer >= 1, got {hit_subdivision!r}")
         self.r = float(resolution_m)
         self.origin = (float(b[0]), float(b[1]))
         self.nx = max(int(math.ceil((b[2] - b[0]) / self.r - 1e-9)), 1)
@@ -58,6 +67,9 @@ class OccupancyGrid:
         self.log_odds = np.zeros((self.ny, self.nx), dtype=np.float32)
         self.occupied = np.zeros((self.ny, self.nx), dtype=bool)
         self._mark = np.zeros(self.ny * self.nx + 1, dtype=bool)
+        self.k = int(hit_subdivision)
+        self.hits = (np.zeros((self.ny * self.k, self.nx * self.k), dtype=bool)
+                     if self.k > 1 else None)
         self.scans = 0
 
     @property
@@ -69,6 +81,29 @@ class OccupancyGrid:
         i = np.floor((xy[:, 0] - self.origin[0]) / self.r).astype(np.int64)
         j = np.floor((xy[:, 1] - self.origin[1]) / self.r).astype(np.int64)
         return j, i, (i >= 0) & (i < self.nx) & (j >= 0) & (j < self.ny)
+
+    def _keep_hits(self, xy: np.ndarray, j: np.ndarray, i: np.ndarray, inside: np.ndarray
+                   ) -> None:
+        """Mark the fine cells of the points ``xy`` (N, 2) whose cells (j, i) lie inside:
+        the fine cell is found within the point's own cell, so that the two agree."""
+        if self.hits is None or not inside.any():
+            return
+        k, xy, j, i = self.k, xy[inside], j[inside], i[inside]
+        fi = np.clip(np.floor(((xy[:, 0] - self.origin[0]) / self.r - i) * k), 0, k - 1)
+        fj = np.clip(np.floor(((xy[:, 1] - self.origin[1]) / self.r - j) * k), 0, k - 1)
+        self.hits[j * k + fj.astype(np.int64), i * k + fi.astype(np.int64)] = True
+
+    def hit_raster(self) -> tuple[np.ndarray, float]:
+        """(grid[ny k, nx k] bool, cell size m): the fine cells holding a hit of a cell
+        that is occupied now (a cell that turns free forgets its hits; one marked occupied
+        without a hit, by :meth:`mark_occupied`'s dilation, adds none). Same
+        origin as the grid. ValueError without ``hit_subdivision`` > 1."""
+        if self.hits is None:
+            raise ValueError("hit_raster() needs an OccupancyGrid made with "
+                             "hit_subdivision > 1")
+        k = self.k
+        occ = np.repeat(np.repeat(self.occupied, k, axis=0), k, axis=1)
+        return self.hits & occ, self.r / k
 
     def probability(self) -> np.ndarray:
         """P(occupied) of every cell, (ny, nx) float (0.5 where never seen)."""
@@ -114,6 +149,7 @@ class OccupancyGrid:
         else:  # samples off the grid land on the spare last cell of the marks
             ok = (cx >= 0) & (cx < self.nx) & (cy >= 0) & (cy < self.ny)
             samples = np.where(ok, cy.astype(np.int64) * self.nx + cx.astype(np.int64), size)
+        self._keep_hits(pts, hj, hi, hin)
         hit = hj[hin] * self.nx + hi[hin]
         mark = self._mark
         mark[samples] = True
@@ -130,13 +166,18 @@ class OccupancyGrid:
         now = flat[touched] > self.threshold
         was = occ[touched]
         occ[touched] = now
-        return touched[now & ~was], touched[~now & was]
+        freed = touched[~now & was]
+        if self.hits is not None and len(freed):  # its hits go with it
+            self.hits.reshape(self.ny, self.k, self.nx, self.k)[
+                freed // self.nx, :, freed % self.nx, :] = False
+        return touched[now & ~was], freed
 
     def mark_occupied(self, points, dilate: bool = False) -> np.ndarray:
         """Set the cells holding ``points`` to occupied (log-odds at least just above the
         threshold), with ``dilate`` also their eight neighbours; returns the flat indices
         that changed."""
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        self._keep_hits(pts, *self.cells(pts))
         if dilate and len(pts):
             step = np.array([-self.r, 0.0, self.r])
             offsets = np.stack(np.meshgrid(step, step), axis=-1).reshape(-1, 2)

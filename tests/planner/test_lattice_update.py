@@ -143,8 +143,10 @@ def test_map_planner_masks_after_a_run_equal_a_rebuild_on_its_map():
     assert planner.replans >= 2  # the lattice was updated, not rebuilt
     planner._plan(world.observe(pose, cfg, goal))  # brings the lattice to the final map
     o = planner.oracle  # the lattice that planned (a refined one if the first found none)
+    level = next(k for k, v in planner.oracles.items() if v is o)
+    grid = planner.grid.hit_raster()[0] if level[1] == "hits" else planner.grid.occupied
     lat = o.lattice
-    fresh = Lattice(planner.grid.occupied, o.origin, o.resolution, cat, o.names, o.margin,
+    fresh = Lattice(grid, o.origin, o.resolution, cat, o.names, o.margin,
                     lat.H, lat.stride, gates=planner._gates(), share=False)
     ma, mb = lat.masks(), fresh.masks()
     assert np.array_equal(ma.free, mb.free) and np.array_equal(ma.turn, mb.turn)

@@ -192,6 +192,45 @@ def test_a_gap_the_default_lattice_closes_is_passed_on_a_finer_one(centre):
     assert max(p[0] for p in poses) > 4.2  # through the gap, not round the wall's ends
 
 
+def test_a_gap_the_cells_close_is_passed_on_the_hits():
+    """A 1.315 m gap leaves the 1.08 m wide T 0.1175 m a side; a wall's face lies anywhere
+    in its 0.05 m cells, so even the oracle's margin d_s - r/2 to the cells' squares closes
+    the gap for every lattice row; on the hits kept to 1/4 of a cell (``hit_subdivision``),
+    with d_s + extra_margin_m to those, a row on the gap's centre line passes it."""
+    only_t = FootprintCatalogue([Footprint("T", "00", 0.67, 1.08)], travelling="T")
+    centre = 0.05625  # a lattice row of the hits' raster (origin y = -3, 0.1 m rows)
+    world = PlanarWorld(wall_with_gap(4.0, 0.2, -3.0, 3.0, centre, 1.315), (0.0, -3.0, 8.0, 3.0))
+    start, goal = (1.0, centre, 0.0), (7.0, centre)
+    cells = MapPlanner(only_t, bounds=(0, -3, 8, 3), map_params={"hit_subdivision": 1})
+    assert drive(world, cells, start, goal)[0] == "unreachable"
+    planner = MapPlanner(only_t, bounds=(0, -3, 8, 3))
+    status, _, _, poses = drive(world, planner, start, goal)
+    assert status == "reached" and planner.oracle is planner.oracles[(32, "hits")]
+    assert max(p[0] for p in poses) > 4.2  # through the gap
+
+
+def test_hits_are_kept_within_their_cells():
+    grid = OccupancyGrid((0.0, 0.0, 2.0, 1.0), 0.1, hit_subdivision=4)
+    with pytest.raises(ValueError, match="hit_subdivision"):
+        OccupancyGrid((0.0, 0.0, 2.0, 1.0), 0.1).hit_raster()
+    with pytest.raises(ValueError, match="hit_subdivision must be an integer >= 1, got 0"):
+        OccupancyGrid((0.0, 0.0, 2.0, 1.0), 0.1, hit_subdivision=0)
+    grid.integrate((0.55, 0.55), np.array([[1.51, 0.58], [1.599, 0.5]]))
+    hits, r = grid.hit_raster()
+    assert r == pytest.approx(0.025) and hits.shape == (40, 80)
+    # both hits in cell (5, 15); within it, fine cells (23, 60) and (20, 63)
+    assert grid.occupied[5, 15] and grid.occupied.sum() == 1
+    assert sorted(map(tuple, np.argwhere(hits))) == [(20, 63), (23, 60)]
+    # a cell that turns free forgets its hits; one marked occupied again has none of them
+    for _ in range(10):
+        grid.integrate((0.55, 0.55), np.array([[1.95, 0.55]]))
+    assert not grid.occupied[5, 15] and not grid.hits[20:24, 60:64].any()
+    grid.mark_occupied(np.array([[1.55, 0.55]]), dilate=True)
+    hits, _ = grid.hit_raster()
+    assert grid.occupied[4:7, 14:17].all()  # the dilation marks cells, not hits
+    assert sorted(map(tuple, np.argwhere(hits))) == [(22, 62), (22, 78)]  # and 1.95 m's
+
+
 def test_a_refused_moves_points_grow_by_a_cell():
     grid = OccupancyGrid((0.0, 0.0, 2.0, 2.0), 0.1)
     changed = grid.mark_occupied(np.array([[1.05, 1.05]]), dilate=True)
