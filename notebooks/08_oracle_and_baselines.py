@@ -229,6 +229,80 @@ if fixed_res["status"] == shifting_res["status"] == "reached":
 # the overlay and the summary table; `batch` appends every run to `results.jsonl`.
 
 # %% [markdown]
+# ## A planner with a map
+#
+# The paper's method sees one scan and forgets it. `shape-shifting-map` keeps what every
+# scan showed in an occupancy grid of 5 cm cells (the pose is known): each cell holds the
+# log-odds $l$ of being occupied, and a scan adds $l_{occ} = 0.85$ to the cell of each hit
+# and $l_{free} = -0.4$ to every cell a beam crosses before it,
+#
+# $$l \leftarrow \mathrm{clamp}(l + l_{occ} \text{ or } l + l_{free}),\qquad
+# \text{occupied} \iff l > 0,$$
+#
+# so unknown space counts as free until a scan shows it. On that map it plans with the
+# oracle's own lattice over $(x, y, \theta, \text{shape})$: turns in place, straight drives,
+# changes of shape where the sweep has room and, into a narrow shape, where the paper's
+# region $A_d$ of eq. (8) holds no occupied cell, each change costing 2 m of path. Each
+# step of the plan is still checked with the paper's local rule ($D_k > d_s$ against the
+# current scan) before it is taken, so a wrong map never drives the robot into a wall; it
+# plans again when the map blocks the plan ahead, and says `unreachable` when the map closes
+# every route. It never sees the scene's true geometry.
+
+# %%
+with Simulation("narrow-passage", planner="shape-shifting-map", engine="planar", seed=1,
+                max_decisions=150) as msim:
+    map_result = msim.run()
+    mapper = msim.planner
+    occupancy = mapper.occupancy()  # (log-odds grid, origin, resolution)
+    map_png = figures.path_figure(msim.scene, map_result, msim.trajectory,
+                                  out_dir / "map_path.png", occupancy=occupancy)
+print(f"{map_result['status']}: {map_result['path_length_m']:.2f} m (oracle "
+      f"{map_result['oracle_length_m']:.2f} m), {map_result['decisions']} decisions, "
+      f"{mapper.replans} plans, lattices used {sorted(mapper.oracles)}")
+display(Image(filename=str(map_png), width=720))
+
+# %% [markdown]
+# A lattice is complete only at its resolution. When the plan's own lattice (16 headings,
+# every planned footprint keeping $d_s$ + half a cell to the occupied cells, so that every
+# point in such a cell is farther than $d_s$) finds no route, the planner tries finer ones
+# before it says `unreachable` (`planner.map_planner.REFINEMENTS`): 32 headings, the
+# oracle's own margin $d_s - r/2$ to the cells, and last the hits themselves. A wall's face
+# may lie anywhere in its cell, so the cells can cost a gap up to a cell on each side; the
+# grid therefore also keeps where in its cell each hit lay, on cells four times finer
+# (`OccupancyGrid.hit_raster()`), and the last lattice keeps $d_s$ to those. At the
+# doorway of this scene:
+
+# %%
+hits, fine_m = mapper.grid.hit_raster()
+log_odds, (x0, y0), res = occupancy
+fig, ax = plt.subplots(figsize=(7.0, 5.6))
+figures.draw_scene(ax, msim.scene)  # the true walls, which the planner never sees
+ny, nx = log_odds.shape
+ax.imshow(np.where(log_odds > 0, 1.0, np.nan), origin="lower", cmap="Blues", vmin=0, vmax=1.6,
+          alpha=0.75, interpolation="nearest", zorder=3,
+          extent=(x0, x0 + nx * res, y0, y0 + ny * res))
+jj, ii = np.nonzero(hits)
+dots = ax.scatter(x0 + (ii + 0.5) * fine_m, y0 + (jj + 0.5) * fine_m, s=6, c="tab:red",
+                  zorder=4, label=f"fine cells ({100 * fine_m:.2f} cm) holding a hit")
+ax.set_xlim(6.75, 7.25)
+ax.set_ylim(3.5, 4.5)
+ax.set_aspect("equal")
+ax.grid(True, lw=0.3)
+ax.set_title(f"the doorway: occupied {100 * res:.0f} cm cells (blue) over the true walls "
+             "(grey), and the hits (red)", fontsize=9)
+ax.legend(handles=[dots], loc="center left", fontsize=8)
+fig.tight_layout()
+plt.show()
+print(f"{int(mapper.grid.occupied.sum())} occupied cells, {int(hits.sum())} fine cells "
+      f"with a hit")
+
+# %% [markdown]
+# In `amoeba-bullet run --planner shape-shifting-map` the run folder also keeps the map as
+# `map.npz` and as a ROS map (`map.pgm` + `map.yaml`, map_server's format, which rviz and
+# Nav2 load), and `path.png` draws it under the path. Its parameters are
+# `MapPlannerParams` (`map_params={...}`, planner/README.md, "Mapping planner").
+
+# %% [markdown]
 # ## Exercises
 #
 # Replace `None` by your answer and run the cell; the solutions are folded underneath.
@@ -293,6 +367,37 @@ check_planner_status(answer)
 # %% tags=["solution", "hide-input"]
 answer = baselines["oracle"][0]["status"]
 check_planner_status(answer)
+
+# %% [markdown]
+# **Exercise 3.** How many cells of the mapping planner's final map are occupied? Count
+# them on `mapper.grid.occupied` (or from `occupancy`'s log-odds: occupied above 0).
+
+# %%
+def check_occupied_cells(answer):
+    """Exercise 3: the occupied cells of the mapping planner's final map."""
+    if answer is None:
+        print("check_occupied_cells: not answered yet")
+        return
+    expected = int(np.count_nonzero(occupancy[0] > 0))
+    assert int(answer) == expected, f"{answer}: count the cells whose log-odds is above 0"
+    print("check_occupied_cells: correct")
+
+
+answer = None  # your answer
+check_occupied_cells(answer)
+
+# %% [markdown]
+# <details><summary>Solution</summary>
+#
+# ```python
+# answer = int(mapper.grid.occupied.sum())
+# ```
+#
+# </details>
+
+# %% tags=["solution", "hide-input"]
+answer = int(mapper.grid.occupied.sum())
+check_occupied_cells(answer)
 
 # %% [markdown]
 # ## What to try next

@@ -41,6 +41,7 @@ WRONG = {
     "check_success_rate": "0.0",
     "check_shorter": "'fixed'",
     "check_planner_status": "'timeout'",
+    "check_occupied_cells": "0",
     "check_straight_length": "1.0",
     "check_decision_count": "-1",
     "check_step_function": "lambda obs: 1.0",
