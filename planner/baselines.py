@@ -15,6 +15,7 @@ from planner.checks import is_int, is_number
 from planner.geometry import body_heading, rectangle_signed_distance, wrap_angle
 from planner.observation import Decision, Observation, PlannerState, Reason
 from planner.reaching_goal import motion_admissible
+from planner.record import LOOP_LEAVE_M, DrivenPath
 
 BF = PlannerState.BOUNDARY_FOLLOWING
 RG = PlannerState.REACHING_GOAL
@@ -102,7 +103,10 @@ class Bug2Planner(_SingleShape):
     """Bug2: drive along the line start-goal (the m-line); on meeting an obstacle follow its
     boundary (kept on the right) until the m-line is met again closer to the goal than the hit
     point. Fixed step ``step_m`` (clipped to the goal distance); headings sampled every
-    ``heading_resolution_deg``."""
+    ``heading_resolution_deg``. The goal is unreachable when the followed boundary brings the
+    robot back to the hit point, or, since a follower with a footprint can lose the boundary
+    it hit, when it comes round a loop of its own followed path a second time or goes back
+    and forth on the spot for ``stall_decisions`` (planner/README.md)."""
 
     name = "bug2"
     follow_m = 0.3
@@ -118,6 +122,8 @@ class Bug2Planner(_SingleShape):
         self._leave_at: np.ndarray | None = None
         self.left_line = False
         self._prev_side: float | None = None
+        self._loop = DrivenPath()  # the boundary followed since the hit point
+        self._looped_once = False
 
     def _turn_room(self) -> float:
         """Footprint clearance at which the robot can turn in place whichever way, m: the
@@ -169,6 +175,23 @@ class Bug2Planner(_SingleShape):
                     self._record(RG, Reason.ESCAPED.value, q)
                     self._last = float(bearing + TOWARDS_OFFSETS[i])
                     return self._decision(obs, pos[i], body[i], d[i], Reason.ESCAPED.value)
+            self._loop.append(q, obs.pose[2], self.home)
+            stall = self.params.stall_decisions
+            looped = self._loop.closes_loop(0)
+            if looped and not self._looped_once:  # once may be a spiral: watch for another
+                self._looped_once, looped = True, False
+                self._loop = DrivenPath()
+                self._loop.append(q, obs.pose[2], self.home)
+            why = ("the followed boundary closed on itself (twice round a loop of its own "
+                   "path)" if looped else
+                   f"the follower went back and forth within {LOOP_LEAVE_M:g} m for {stall} "
+                   "decisions" if self._loop.dithers(0, stall) else None)
+            if why is not None:
+                # back on its own followed path the same way round, or going back and forth
+                # on the spot, with no leave point: the follower would do so for ever
+                self._record(BF, Reason.UNREACHABLE.value, q)
+                return self._stay(obs, Reason.UNREACHABLE.value,
+                                  f"bug2: {why} without a leave point")
             # keep the boundary on the right: sweep from "right of the last motion" leftwards
             # and take the first heading whose longer probe step is free (hugs the boundary)
             motion = obs.pose[2] if self._last is None else self._last
@@ -203,6 +226,8 @@ class Bug2Planner(_SingleShape):
         self._leave_at = None
         self.left_line = False
         self._prev_side = self._side(q)
+        self._loop = DrivenPath()
+        self._looped_once = False
         self._record(BF, Reason.DEADLOCK.value, q)
         self._last = bearing + math.pi / 2  # the sweep then starts at the blocked bearing
         return self.decide(obs)
