@@ -360,6 +360,8 @@ class Lattice:
         catalogue: a :class:`~planner.footprint.FootprintCatalogue`.
         names: the shapes of the lattice (a subset of the catalogue, in order).
         margin_m: the clearance every footprint, turn and sweep keeps to occupied cells, m.
+        sweep_margin_m: the clearance a reconfiguration's sweep envelope keeps instead, m
+            (default ``margin_m``).
         headings: 8, 16 or 32.
         stride: lattice spacing in grid cells (an integer >= 1).
         gates: {shape name: body-frame polygon (K, 2) m}: a change into that shape is
@@ -371,7 +373,7 @@ class Lattice:
 
     def __init__(self, grid, origin_xy, resolution_m: float, catalogue, names,
                  margin_m: float, headings: int = 32, stride: int = 1, gates=None,
-                 share: bool = True) -> None:
+                 share: bool = True, sweep_margin_m: float | None = None) -> None:
         self.grid = np.array(grid, dtype=bool)  # a copy: update() compares against it
         self.origin = (float(origin_xy[0]), float(origin_xy[1]))
         self.r = float(resolution_m)
@@ -382,6 +384,7 @@ class Lattice:
         self.catalogue = catalogue
         self.names = list(names)
         self.margin = float(margin_m)
+        self.sweep_margin = self.margin if sweep_margin_m is None else float(sweep_margin_m)
         self.steps = heading_steps(headings)
         self.H = len(self.steps)
         self.thetas = np.arctan2(self.steps[:, 1], self.steps[:, 0])
@@ -409,7 +412,8 @@ class Lattice:
                       max((nx - self.first + self.stride - 1) // self.stride, 1))
         radius = max(catalogue.sweep(a, b).bounding_radius_m
                      for a in self.names for b in self.names)
-        pad = int(math.ceil((radius + self.margin + TURN_SAMPLE_M + 1.0) / self.r)) + 4
+        pad = int(math.ceil((radius + max(self.margin, self.sweep_margin) + TURN_SAMPLE_M +
+                             1.0) / self.r)) + 4
         self.prefix = RowPrefix(self.grid, pad)
         reach = max([float(np.hypot(*p.T).max()) for p in self.gates.values()], default=0.0)
         # the gates' own padding: a region may reach farther than the footprints
@@ -440,7 +444,7 @@ class Lattice:
         gates = tuple((n, p.tobytes()) for n, p in self.gates.items())
         digest = hashlib.sha1(np.packbits(self.grid).tobytes()).hexdigest()
         return (digest, self.grid.shape, self.origin, self.r, fps, sweeps, self.margin,
-                self.H, self.stride, gates)
+                self.sweep_margin, self.H, self.stride, gates)
 
     @property
     def _masks(self) -> LatticeMasks | None:
@@ -546,7 +550,7 @@ class Lattice:
                                  self.margin + 0.5 * TURN_SAMPLE_M)
             elif kind == "sweep":
                 runs = self.runs(footprint_corners(self._sweep_envelope(s, b)[0], th),
-                                 self.margin)
+                                 self.sweep_margin)
             else:
                 c, sn = math.cos(th), math.sin(th)
                 runs = self.runs(self.gates[self.names[s]] @ np.array([[c, sn], [-sn, c]]),
@@ -570,7 +574,7 @@ class Lattice:
             return (kind, shape, th, float(self.thetas[(h + 1) % self.H]), self.margin, self.r)
         if kind == "gate":
             return (kind, self.gates[self.names[s]].tobytes(), th, self.r)
-        return (kind, shape, th, self.margin, self.r)
+        return (kind, shape, th, self.sweep_margin if kind == "sweep" else self.margin, self.r)
 
     def masks(self) -> LatticeMasks:
         """The free masks (computed once, then kept up to date by :meth:`update`)."""

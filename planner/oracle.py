@@ -120,6 +120,9 @@ class Oracle:
             they do so only when no start manoeuvre keeps the margin at all). For a robot
             planning from where it stands: a pose a few centimetres too close to rubble
             for any turn may still leave by a slight turn towards the open side.
+        sweep_margin_m: the clearance a reconfiguration's sweep envelope keeps to the
+            cells' squares instead of the margin (d_s less half a cell), m; default the
+            margin.
     """
 
     def __init__(self, grid, origin_xy, resolution_m: float, catalogue,
@@ -128,7 +131,8 @@ class Oracle:
                  turn_cost_m_per_rad: float = DEFAULT_TURN_COST_M_PER_RAD,
                  goal_tolerance_m: float = DEFAULT_GOAL_TOLERANCE_M,
                  lattice_m: float = DEFAULT_LATTICE_M, gates=None, share: bool = True,
-                 goal_directed: bool = False, tight_start: bool = False) -> None:
+                 goal_directed: bool = False, tight_start: bool = False,
+                 sweep_margin_m: float | None = None) -> None:
         occ = np.asarray(grid, dtype=bool)
         if occ.ndim != 2 or occ.size == 0:
             raise ValueError(f"grid must be a non-empty 2-D array, got shape {occ.shape}")
@@ -163,7 +167,8 @@ class Oracle:
             raise ValueError(f"lattice_m must be a number > 0, got {lattice_m!r}")
         stride = max(int(round(lattice_m / self.resolution)), 1)
         self.lattice = Lattice(occ, self.origin, self.resolution, self.catalogue, self.names,
-                               self.margin, headings, stride, gates=gates, share=share)
+                               self.margin, headings, stride, gates=gates, share=share,
+                               sweep_margin_m=sweep_margin_m)
         self.goal_directed = bool(goal_directed)
         self.tight_start = bool(tight_start)
         self.start_check = None

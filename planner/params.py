@@ -142,6 +142,11 @@ class PlannerParams:
     scan points on the followed side of the robot's motion line (or straight ahead and
     behind within the body's half width), so the robot keeps D_fo from the wall it follows,
     not from another obstacle or the other side of the room."""
+    visible_leave: bool = True
+    """Boundary Following is also left for a point the scan shows below the leave threshold,
+    reached by a straight drive of up to 4 m with a free step towards the target from it
+    (TangentBug's leave); False: only the robot's own position below it counts (the
+    paper)."""
     stall_decisions: int = 60
     """A deadlock is also declared when the robot has come no closer to its target (by 0.1
     m) for this many decisions outside Boundary Following (it circles without reversing)."""
@@ -235,7 +240,7 @@ class PlannerParams:
         def fail(message: str) -> None:
             raise ValueError(message)
 
-        for name in ("gap_probes", "passage_probes", "follow_one_boundary"):
+        for name in ("gap_probes", "passage_probes", "follow_one_boundary", "visible_leave"):
             if not isinstance(getattr(self, name), bool):
                 fail(f"{name} must be True or False, got {getattr(self, name)!r}")
         for name in _REAL_FIELDS:  # before any comparison: "0.5" < 1 would be a TypeError

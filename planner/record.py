@@ -32,6 +32,16 @@ far from that point in between (out and back: dithering in a tight corner, which
 follower gets out of, is no loop), m."""
 
 
+REVISIT_M = 0.1
+"""A pose is visited again when the robot comes back within this of an earlier row (a
+step is at least ``min_step_m`` and a reactive step 0.2-0.5 m, so it does not stay this
+close to where it was without going back), m."""
+
+REVISIT_RAD = math.radians(11.25)
+"""... in the same shape and with the body heading within this of that row's: half the
+22.5 deg between two of the c3 = 16 sampled headings, rad."""
+
+
 class DrivenPath:
     """Poses (x, y, heading), shapes and motion directions, one row per decision."""
 
@@ -106,6 +116,22 @@ class DrivenPath:
             if spread >= leave_m:
                 return True
         return False
+
+    def revisits(self, first_row: int, radius_m: float = REVISIT_M,
+                 heading_rad: float = REVISIT_RAD) -> int:
+        """How many rows since ``first_row``, before the newest, hold the newest row's pose:
+        within ``radius_m``, in the same shape, the body heading within ``heading_rad``."""
+        last = len(self._xy) - 1
+        first_row = max(0, first_row)
+        if last <= first_row:
+            return 0
+        xy = np.array(self._xy[first_row:last])
+        x, y = self._xy[last]
+        near = np.hypot(xy[:, 0] - x, xy[:, 1] - y) < radius_m
+        head, config = self._heading[last], self._config[last]
+        return sum(1 for k in np.flatnonzero(near)
+                   if self._config[first_row + k] == config and
+                   abs(wrap_angle(self._heading[first_row + k] - head)) < heading_rad)
 
     def dithers(self, first_row: int, rows: int, leave_m: float = LOOP_LEAVE_M) -> bool:
         """Whether the last ``rows`` rows (all since ``first_row``) stay within ``leave_m``

@@ -18,6 +18,8 @@ with what it sees, no motion of the robot reaches the goal.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from planner.oracle import Oracle, OraclePath
@@ -32,6 +34,21 @@ ROUTE_LATTICE_M = 0.1
 ROUTE_HEADINGS = 32
 """Heading bins of the route's lattice (11.25 deg): lining a body up with a doorway needs
 them."""
+
+SWEEP_SLACK_FRACTION = 0.5
+"""A route's change of shape keeps d_s plus this many cells to the occupied cells' squares,
+so d_s plus that to every point in them: the executor makes the change where the robot
+stands, up to half a cell off the lattice point after the last drive's end adjustment, and
+checks there that the envelope keeps d_s to the points. With the drives' margin (d_s less
+half a cell) the lattice planned changes the check refused, at the same point route after
+route (generated buildings 3007 and 3018, 20-30 routes each)."""
+
+RELAXED_CELLS = math.sqrt(2.0)
+"""A relaxed route keeps d_s less this many cells (a cell's diagonal, the farthest a point
+can lie from the corner of its cell's square nearest the robot) to the squares: a scan
+point anywhere in its cell then cannot hide a pose that keeps d_s to the points. The
+strict route's margin (d_s less half a cell) missed doorways the robot passes with d_s to
+spare, and "the scan holds no route" then ended runs whose goal the oracle reaches."""
 
 ROUTE_PAD_M = 1.5
 """The grid reaches this far beyond the scan points, the robot and the goal, m."""
@@ -56,18 +73,29 @@ def scan_grid(points: np.ndarray, q, goal, resolution_m: float = ROUTE_RESOLUTIO
 
 def plan_scan_route(points: np.ndarray, pose, configuration: str, goal, catalogue,
                     shapes, safe_distance_m: float, goal_tolerance_m: float,
-                    resolution_m: float = ROUTE_RESOLUTION_M) -> OraclePath | None:
+                    resolution_m: float = ROUTE_RESOLUTION_M,
+                    relaxed: bool = False) -> OraclePath | None:
     """The cheapest route of the robot from ``pose`` (x, y, heading) in ``configuration`` to
     ``goal`` through the free cells of the scan grid, using the shapes ``shapes`` (which
     must include ``configuration``); None when there is none.
 
     The lattice keeps ``safe_distance_m`` less half a cell to the occupied cells' squares,
     as the oracle does: at least that, and ``safe_distance_m`` on average, to the points in
-    them (the executor adjusts each move's end by up to a cell to keep d_s itself)."""
+    them (the executor adjusts each move's end by up to a cell to keep d_s itself). A change
+    of shape, which the executor cannot move, keeps d_s plus half a cell to the squares
+    (:data:`SWEEP_SLACK_FRACTION`).
+
+    ``relaxed``: the drives and turns keep d_s less a cell's diagonal to the squares instead
+    (:data:`RELAXED_CELLS`), so no pose that keeps d_s to the points themselves is lost to
+    the squares; the executor's own check still keeps d_s."""
     grid, origin = scan_grid(points, pose[:2], goal, resolution_m)
     names = list(dict.fromkeys([configuration, *shapes]))
+    # the oracle keeps its safe distance less half a cell to the squares
+    keep = safe_distance_m - (RELAXED_CELLS - 0.5) * resolution_m if relaxed else \
+        safe_distance_m
     oracle = Oracle(grid, origin, resolution_m, catalogue,
-                    safe_distance_m=safe_distance_m,
+                    safe_distance_m=keep,
+                    sweep_margin_m=safe_distance_m + SWEEP_SLACK_FRACTION * resolution_m,
                     configurations=names, headings=ROUTE_HEADINGS,
                     goal_tolerance_m=goal_tolerance_m, lattice_m=ROUTE_LATTICE_M,
                     goal_directed=True, tight_start=True)

@@ -11,11 +11,12 @@ with the shape at each point, the Boundary Following episode) is in ``planner.re
 One decision, from the observation at q_{i-1}:
 1. the executor's feedback; the path row; a memory return goes on along the path;
 2. Boundary Following: loop closed on itself? leave (D_rG below D_block, way free)?
-   goal reached?
+   goal reached? leave for a point the scan shows below D_block (TangentBug)?
 3. a planned reconfiguration position reached: reconfigure there;
 4. candidates x_i(k), eqs. (1)-(3), their shape (RE), D_k (eq. 4), narrow space (eq. 8, EV);
-5. the choice: eq. (5) with the deadlock test (DL: rule 1 or Boundary Following), or the
-   tracking rule (a dead end: rule 1 or the other side);
+5. the choice: eq. (5) with the deadlock test (DL: rule 1 or Boundary Following; near the
+   target, circling round it: a route through the scan), or the tracking rule (a dead
+   end: rule 1 or the other side);
 6. eq. (7) perturbation, safety kept; the reconfiguration is stored in the memory.
 """
 
@@ -113,14 +114,17 @@ class ShapeShiftingPlanner(ReachingGoalState, NarrowSpaceState, BoundaryFollowin
         self._goal_announced = False
         self._return_cursor = -1
         self._best_block = math.inf
+        self._best_leave = math.inf  # the target distance of the last visible leave
         self._best_target_m = math.inf
         self._best_at = 0
+        self._best_row = 0
         self._pending: dict | None = None
         self._failed: list[dict] = []
         self._plan: ReconfigurationPlan | None = None
         self._plan_cooldown = 0
         self._route: list | None = None
         self._route_plans = 0
+        self._route_to_end = False
         self._side_plans = 0
         self._side_route_m = math.inf
         self._route_hits = np.zeros((0, 2))
@@ -165,6 +169,7 @@ class ShapeShiftingPlanner(ReachingGoalState, NarrowSpaceState, BoundaryFollowin
         """The stall test starts again from here (a new target or a new way to it)."""
         self._best_target_m = math.dist(s.q, s.target)
         self._best_at = self.decision_count
+        self._best_row = s.row
 
     def _stay(self, s: Step, reason: str | None, unreachable: str | None = None) -> Decision:
         decision = Decision(
@@ -248,6 +253,10 @@ class ShapeShiftingPlanner(ReachingGoalState, NarrowSpaceState, BoundaryFollowin
             reason = None if self._goal_announced else Reason.GOAL_REACHED.value
             self._goal_announced = True
             return self._stay(s, reason)
+        if self.mode == BF:
+            left = self._visible_leave(s)
+            if left is not None:
+                return left
         planned = self._execute_plan(s)
         if planned is not None:
             return planned
@@ -281,6 +290,10 @@ class ShapeShiftingPlanner(ReachingGoalState, NarrowSpaceState, BoundaryFollowin
         candidate is needed beyond +-phi (a dead end of the contour, the paper's deadlock
         test): rule 1, else the robot turns round, keeping its side."""
         if self.mode != BF:
+            if self._near_target_stalled(s):
+                route = self._start_route(s, to_end=True)  # the last metre, through the scan
+                if route is not None:
+                    return None, route
             choice = self._goal_choice(s)
             if choice is None or not self._is_deadlock(s, choice):
                 return choice, None

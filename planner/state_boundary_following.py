@@ -5,7 +5,8 @@ and the tracking choice, and the end (D_rG < D_block). Where it is silent this f
 the bug algorithms prove (Lumelsky & Stepanov's Bug1/Bug2, Kamon et al.'s TangentBug): one
 boundary, tracked where it is beside the robot, with a fixed side; the side towards the
 cheaper wall end the scan shows; leave only where progress is guaranteed (below the best
-D_block by a margin, a step towards the target free in the scan); a return to the episode's
+D_block by a margin, a step towards the target free in the scan), or, as TangentBug does,
+for a point the scan shows there (``_visible_leave``); a return to the episode's
 own path closes the loop: then a route through what the scan shows
 (:mod:`planner.state_scan_route`), else the other side, then the memory, then
 "unreachable".
@@ -27,7 +28,12 @@ from planner.boundary_following import (
     tracking_distance,
     wall_end_side,
 )
-from planner.geometry import body_heading, footprint_clearance, wrap_angle
+from planner.geometry import (
+    body_heading,
+    footprint_clearance,
+    rectangle_signed_distance,
+    wrap_angle,
+)
 from planner.observation import Decision, PlannerState, Reason
 from planner.reaching_goal import append_candidates, motion_admissible
 from planner.record import FollowEpisode
@@ -64,6 +70,26 @@ on the wall does, m."""
 
 FOLLOW_TURN_RAD = math.pi / 2
 """A move more than this off the direction of following is a manoeuvre backwards, rad."""
+
+VISIBLE_LEAVE_M = 4.0
+"""The longest straight drive off the followed boundary to a point the scan shows closer to
+the target than the leave threshold (TangentBug's leave towards the visible region), m:
+the gap probes' range; it is also capped to where the decision's points reach."""
+
+VISIBLE_LEAVE_STEP_M = 0.25
+"""Spacing of the lengths of those drives, m."""
+
+VISIBLE_LEAVE_HEADINGS = 32
+"""Directions of those drives round the robot (11.25 deg apart), besides the target's."""
+
+VISIBLE_LEAVE_CHECKED = 64
+"""Of the drives ending below the threshold with a free corridor on towards the target, the
+cheapest this many (driven metres plus the end's distance to the target) are checked
+against the scan."""
+
+VISIBLE_LEAVE = "visible_leave"
+"""Transition reason: the robot left the boundary for a point the scan shows closer to the
+target than the leave threshold."""
 
 
 class BoundaryFollowingState:
@@ -137,16 +163,84 @@ class BoundaryFollowingState:
     def _free_towards(self, s: Step) -> bool:
         """A straight step of ``leave_lookahead_m`` (at most to the target) towards the
         target is admissible in the scan."""
+        return self._free_onwards(s, s.q, s.heading)
+
+    def _visible_leave(self, s: Step) -> Decision | None:
+        """TangentBug's leave (Kamon, Rivlin & Rimon 1998): the followed boundary is left
+        as soon as the scan shows a point below the leave threshold (the best D_block less
+        ``exit_margin_m``) that a straight drive, checked as every move is, reaches and
+        from which a step towards the target is free (:meth:`_free_onwards`); the robot
+        drives there, the cheapest such point by driven metres plus its distance to
+        the target. The paper leaves only once the robot itself is below D_block: it went on
+        round a room whose doorway it could see. Each such point must also lie below the
+        last one by the margin, so these leaves cannot cycle; the paper's leave keeps its
+        own threshold (made the best D_block, the points' distances turned later sides
+        "closed" before they got there: false "unreachable" verdicts)."""
+        ep = self.episode
         p = self.params
-        d = math.dist(s.q, s.target)
+        fp = self.catalogue[s.config]
+        # the decision keeps the points within _reach_m: a drive's footprint needs those
+        # within its length plus the bounding radius and d_s
+        reach = min(VISIBLE_LEAVE_M, self._reach_m - fp.bounding_radius_m - p.safe_distance_m)
+        if ep is None or not p.visible_leave or reach < VISIBLE_LEAVE_STEP_M:
+            return None
+        bearing = math.atan2(s.target[1] - s.q[1], s.target[0] - s.q[0])
+        theta = np.append(np.arange(VISIBLE_LEAVE_HEADINGS) * (2 * math.pi /
+                                                              VISIBLE_LEAVE_HEADINGS), bearing)
+        lengths = np.arange(VISIBLE_LEAVE_STEP_M, reach + 1e-9, VISIBLE_LEAVE_STEP_M)
+        th = np.tile(theta, len(lengths))
+        run = np.repeat(lengths, len(theta))
+        ends = s.q[None, :] + run[:, None] * np.stack([np.cos(th), np.sin(th)], axis=1)
+        to_goal = np.hypot(ends[:, 0] - s.target[0], ends[:, 1] - s.target[1])
+        below = np.flatnonzero(to_goal < min(ep.leave_below_m,
+                                             self._best_leave - p.exit_margin_m))
+        if not len(below) or not len(s.points):
+            return None
+        # the way on from each point: the corridor of the step towards the target keeps
+        # d_s (the whole check, turn included, is made for the point chosen)
+        look = np.minimum(to_goal[below], p.leave_lookahead_m)
+        on = np.arctan2(s.target[1] - ends[below, 1], s.target[0] - ends[below, 0])
+        tips = ends[below] + look[:, None] * np.stack([np.cos(on), np.sin(on)], axis=1)
+        corridor = rectangle_signed_distance(s.points.points, tips, on, fp,
+                                             extend_back_m=look).min(axis=1)
+        below = below[corridor > p.safe_distance_m]
+        if not len(below):
+            return None
+        below = below[np.argsort(run[below] + to_goal[below], kind="stable")]
+        below = below[:VISIBLE_LEAVE_CHECKED]
+        body, turns, _ = body_heading(th[below], s.heading)
+        d, ok = motion_admissible(s.points, s.q, s.heading, ends[below], body, turns, fp, p)
+        k = next((int(k) for k in np.flatnonzero(ok)
+                  if self._free_onwards(s, ends[below[k]], float(body[k]))), None)
+        if k is None:
+            return None
+        self._best_leave = float(to_goal[below[k]])
+        self.episode = None
+        self._last_motion = None
+        self._restart_progress(s)
+        self.mode = RG  # the robot is not below D_block itself: this reason, not D_rG<D_block
+        self.detector.clear()
+        self._record(self._reported(s.config), VISIBLE_LEAVE, s.q)
+        s.reasons.append(VISIBLE_LEAVE)
+        return self._emit(s, ends[below[k]], float(body[k]), float(d[k]), s.config)
+
+    def _free_onwards(self, s: Step, xy: np.ndarray, heading: float) -> bool:
+        """From ``xy`` (body heading ``heading``), a straight step of ``leave_lookahead_m``
+        (at most to the target) towards the target is admissible in this scan: what the
+        leave asks of the robot's own position (``_free_towards``), and of a visible
+        leave point, so the robot is not sent into a pocket against the wall nearest the
+        target."""
+        p = self.params
+        d = math.dist(xy, s.target)
         look = min(d, p.leave_lookahead_m)
         if look <= 0:
             return True
-        theta = math.atan2(s.target[1] - s.q[1], s.target[0] - s.q[0])
-        end = s.q + look * np.array([math.cos(theta), math.sin(theta)])
-        head, turn, _ = body_heading(theta, s.heading)
-        _, ok = motion_admissible(s.points, s.q, s.heading, end[None, :], np.array([head]),
-                                  np.array([turn]), self.catalogue[s.config], p)
+        theta = math.atan2(s.target[1] - xy[1], s.target[0] - xy[0])
+        end = np.asarray(xy, dtype=float) + look * np.array([math.cos(theta), math.sin(theta)])
+        head, turn, _ = body_heading(theta, heading)
+        _, ok = motion_admissible(s.points, np.asarray(xy, dtype=float), heading, end[None, :],
+                                  np.array([head]), np.array([turn]), self.catalogue[s.config],
+                                  p)
         return bool(ok[0])
 
     def _following_choice(self, s: Step, limit_rad: float | None = None) -> int | None:

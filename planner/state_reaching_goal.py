@@ -51,6 +51,13 @@ a doorway a few centimetres wider than the robot lies between two of the c3 head
 STALL_PROGRESS_M = 0.1
 """Progress towards the target counts when the best distance so far drops by this, m."""
 
+REVISITS = 2
+"""In a narrow-space shape, a pose held this many times before since the last progress
+towards the target (``DrivenPath.revisits``) is a deadlock: back and forth along the axis
+is how the shape manoeuvres in a gap, but coming back to the same pose again and again
+means the manoeuvre leads nowhere (a shuttle at a wall, up to ``stall_decisions`` moves
+before)."""
+
 
 class ReachingGoalState:
     """Eqs. (1)-(7) and the deadlock test (see the module docstring)."""
@@ -112,25 +119,41 @@ class ReachingGoalState:
         """III.C step 1: the choice reverses the motion (|delta alpha_i| >= phi, counted over
         the window; in the travelling shape only), or the robot has made no progress
         towards the target for ``stall_decisions`` decisions (it circles without reversing,
-        or a narrow shape shuttles in a pocket). Near the target (``deadlock_goal_radius_m``)
-        neither counts."""
+        or a narrow shape shuttles in a pocket), or, in a narrow-space shape (which makes no
+        reversal test), it is back at a pose held ``REVISITS`` times since its last progress.
+        Near the target (``deadlock_goal_radius_m``) none counts."""
         p = self.params
         d = math.dist(s.q, s.target)
         if d < self._best_target_m - STALL_PROGRESS_M:
             self._best_target_m, self._best_at = d, self.decision_count
+            self._best_row = s.row
         if d <= p.deadlock_goal_radius_m:
             return False
         if self.decision_count - self._best_at >= p.stall_decisions:
             return True
-        if self._last_motion is None or s.config != self.home:
+        if s.config != self.home:
             # a long narrow shape cannot turn in place: driving back along its axis is how it
-            # manoeuvres in a gap, no dead end (the stall test above still applies)
+            # manoeuvres in a gap, no dead end, unless it keeps coming back to the same pose
+            return self.path.revisits(self._best_row) >= REVISITS
+        if self._last_motion is None:
             return False
         d_alpha = heading_change(s.cand.headings[choice], self._last_motion)
         if self.detector.would_deadlock(d_alpha):
             return True
         self.detector.push(d_alpha)
         return False
+
+    def _near_target_stalled(self, s: Step) -> bool:
+        """Within ``deadlock_goal_radius_m`` of the target, where no reversal is a deadlock,
+        the robot is back at a pose it held ``REVISITS`` times since its last progress: the
+        eq. (5) steps circle round a target they cannot quite reach (beside a wall, where
+        only one heading, or only another shape, gets the centre within the tolerance)."""
+        d = math.dist(s.q, s.target)
+        if d < self._best_target_m - STALL_PROGRESS_M:
+            self._best_target_m, self._best_at = d, self.decision_count
+            self._best_row = s.row
+        return d <= self.params.deadlock_goal_radius_m and \
+            self.path.revisits(self._best_row) >= REVISITS
 
     def _back_off(self, s: Step) -> Decision | None:
         """No admissible candidate: a short step back (then forward) along the axis."""

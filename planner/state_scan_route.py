@@ -126,9 +126,11 @@ class ScanRouteState:
         pts = self._not_under(s.obs.obstacle_points, s.q, s.heading, s.config)
         if len(self._route_hits):
             pts = np.vstack([pts, self._route_hits])
-        return plan_scan_route(pts, (s.q[0], s.q[1], s.heading), s.config, s.target,
-                               self.catalogue, self._route_shapes(s.config),
-                               p.safe_distance_m, p.goal_tolerance_m)
+        args = (pts, (s.q[0], s.q[1], s.heading), s.config, s.target, self.catalogue,
+                self._route_shapes(s.config), p.safe_distance_m, p.goal_tolerance_m)
+        # without a strict route, one that may pass closer to the squares (never closer to
+        # the points than its moves' checks allow): a doorway the cells' squares close
+        return plan_scan_route(*args) or plan_scan_route(*args, relaxed=True)
 
     def _detour(self) -> bool:
         """Whether the side followed since the hit point has driven past ``DETOUR_FACTOR``
@@ -193,11 +195,14 @@ class ScanRouteState:
             self._route_hits = np.vstack([self._route_hits, hits])[-ROUTE_HITS_KEPT:]
         return bool(len(hits))
 
-    def _start_route(self, s: Step) -> Decision | None:
+    def _start_route(self, s: Step, to_end: bool = False) -> Decision | None:
         """A side closed: a route through the scan and its first move; None when the scan
-        holds none (the caller goes on as the paper does)."""
+        holds none (the caller goes on as the paper does). ``to_end``: the route is driven
+        to its end (the last metre to a target eq. (5) circles round), not left below the
+        best D_block."""
         if not self._plan_route(s):
             return None
+        self._route_to_end = bool(to_end)
         self.episode = None
         self.mode = RG  # the route steers to the target: reported as Reaching The Goal
         self.detector.clear()                    # (or Narrow Space in another shape)
@@ -223,7 +228,8 @@ class ScanRouteState:
             self._route = None
             self.mode = RG
             return None
-        if math.dist(s.q, s.target) < self._best_block - p.exit_margin_m and \
+        if not self._route_to_end and \
+                math.dist(s.q, s.target) < self._best_block - p.exit_margin_m and \
                 self._free_towards(s):
             self._route_done(s, ROUTE_LEFT)
             return None

@@ -160,7 +160,7 @@ def test_exit_at_dblock(catalogue):
     from planner.record import FollowEpisode
     from planner.shape_shifting import ShapeShiftingPlanner
 
-    pl = ShapeShiftingPlanner(catalogue, seed=0)
+    pl = ShapeShiftingPlanner(catalogue, {"visible_leave": False}, seed=0)  # the paper's
     pl.reset((0, 0, 0), (10, 0), "T")
     pl.mode = PlannerState.BOUNDARY_FOLLOWING
     pl.state = PlannerState.BOUNDARY_FOLLOWING
@@ -175,6 +175,39 @@ def test_exit_at_dblock(catalogue):
     dec = pl.decide(Observation((3.0, 0.5, 0.0), "T", np.zeros((0, 2)), (10, 0)))  # 7.02
     assert pl.mode == PlannerState.REACHING_GOAL
     assert dec.reason == "D_rG<D_block"
+
+
+def test_visible_leave_drives_to_a_point_below_dblock(catalogue):
+    from planner.observation import Observation, PlannerState
+    from planner.record import FollowEpisode
+    from planner.shape_shifting import ShapeShiftingPlanner
+
+    def following(params):
+        pl = ShapeShiftingPlanner(catalogue, params, seed=0)
+        pl.reset((0, 0, 0), (10, 0), "T")
+        pl.mode = pl.state = PlannerState.BOUNDARY_FOLLOWING
+        pl.d_block, pl.follow_side = 8.0, "right"
+        pl.episode = FollowEpisode((0.0, 0.0), 8.0, 8.0 - pl.params.exit_margin_m, "right", 0,
+                                   0.0)
+        return pl
+
+    # a wall across the way at x = 3.5 from y = 0.5 to 6: the robot at (1.9, 3.0), D_rG 8.6,
+    # sees free space below D_block - margin (7.7 m) round the wall's lower end
+    wall = np.stack([np.full(120, 3.5), np.linspace(0.5, 6.0, 120)], axis=1)
+    obs = Observation((1.9, 3.0, 0.0), "T", wall, (10, 0))
+    dec = following({}).decide(obs)
+    end = np.array(dec.target_xy)
+    assert "visible_leave" in dec.reason
+    assert np.hypot(*(end - (10, 0))) < 7.7
+    assert math.dist(end, (1.9, 3.0)) <= 4.0 + 1e-9
+    assert dec.clearance_m > 0.1
+    pl = following({"visible_leave": False})
+    pl.decide(obs)
+    assert pl.mode == PlannerState.BOUNDARY_FOLLOWING
+    # the wall reaches across everything within 4 m: nothing below the threshold is free
+    wall = np.stack([np.full(400, 3.5), np.linspace(-12.0, 12.0, 400)], axis=1)
+    dec = following({}).decide(Observation((1.9, 3.0, 0.0), "T", wall, (10, 0)))
+    assert dec.reason is None or "visible_leave" not in dec.reason
 
 
 def test_memory_rule1_and_rule2():

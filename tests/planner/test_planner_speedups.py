@@ -157,9 +157,11 @@ def test_fig9_run_decides_as_before(catalogue):
 
 @pytest.mark.slow
 def test_runs_with_routes_through_the_scan_decide_as_before(catalogue):
-    res = _run("fig11", "shape-shifting-no-memory", catalogue)  # ten routes, about 5 s
-    assert (res.status, len(res.decision_list)) == ("reached", 91)
-    assert _rows_hash(_decisions(res)) == "d043e6b1fc13740f"
+    # (re-pinned when the planner came to leave boundaries for points its scan shows and
+    # to plan the route's changes of shape with d_s plus half a cell: 91 decisions before)
+    res = _run("fig11", "shape-shifting-no-memory", catalogue)  # routes, about 5 s
+    assert (res.status, len(res.decision_list)) == ("reached", 75)
+    assert _rows_hash(_decisions(res)) == "fa07394fb3cc67a4"
 
 
 def _passages_unpruned(points, position, footprint, params, step_m, free_m, step_deg=2.0):

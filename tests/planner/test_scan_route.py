@@ -72,6 +72,31 @@ def test_route_uses_the_narrow_shape_where_only_it_fits(catalogue):
     assert narrow in path.configurations
 
 
+def test_a_routes_change_of_shape_keeps_more_room_than_its_drives(catalogue):
+    # the sweep masks keep their own margin (d_s plus half a cell for a route: the change
+    # is made where the robot stands and checked there against d_s to the points); the
+    # drives' and turns' masks keep d_s less half a cell as before
+    from planner.lattice import Lattice
+
+    pts = np.vstack([wall(-3.0, -1.2, 3.0, -1.2), wall(-3.0, 1.3, 3.0, 1.3),
+                     wall(0.5, -1.2, 0.5, -0.4)])
+    grid, origin = scan_grid(pts, (0.0, 0.0), (2.0, 0.0), resolution_m=0.05, pad_m=1.0)
+    shapes = ["T", catalogue.narrow]
+
+    def masks(sweep_margin):
+        return Lattice(grid, origin, 0.05, catalogue, shapes, 0.075, 16, stride=2,
+                       share=False, sweep_margin_m=sweep_margin).masks()
+
+    same, wider = masks(None), masks(0.125)
+    assert np.array_equal(same.free, wider.free) and np.array_equal(same.turn, wider.turn)
+    assert same.sweep.keys() == wider.sweep.keys()
+    fewer = 0
+    for k in same.sweep:
+        assert not (wider.sweep[k] & ~same.sweep[k]).any(), k  # a subset
+        fewer += int(same.sweep[k].sum() - wider.sweep[k].sum())
+    assert fewer > 0
+
+
 @pytest.mark.slow
 def test_closed_room_still_ends_unreachable_with_the_route(catalogue):
     world = PlanarWorld([box(-3.2, -2.2, 3.2, -2.0), box(-3.2, 2.0, 3.2, 2.2),
