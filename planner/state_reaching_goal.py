@@ -123,10 +123,7 @@ class ReachingGoalState:
         reversal test), it is back at a pose held ``REVISITS`` times since its last progress.
         Near the target (``deadlock_goal_radius_m``) none counts."""
         p = self.params
-        d = math.dist(s.q, s.target)
-        if d < self._best_target_m - STALL_PROGRESS_M:
-            self._best_target_m, self._best_at = d, self.decision_count
-            self._best_row = s.row
+        d = self._track_progress(s)
         if d <= p.deadlock_goal_radius_m:
             return False
         if self.decision_count - self._best_at >= p.stall_decisions:
@@ -143,16 +140,21 @@ class ReachingGoalState:
         self.detector.push(d_alpha)
         return False
 
+    def _track_progress(self, s: Step) -> float:
+        """The distance to the target; a new best by ``STALL_PROGRESS_M`` restarts the stall
+        and revisit tests from this decision and path row."""
+        d = math.dist(s.q, s.target)
+        if d < self._best_target_m - STALL_PROGRESS_M:
+            self._best_target_m, self._best_at = d, self.decision_count
+            self._best_row = s.row
+        return d
+
     def _near_target_stalled(self, s: Step) -> bool:
         """Within ``deadlock_goal_radius_m`` of the target, where no reversal is a deadlock,
         the robot is back at a pose it held ``REVISITS`` times since its last progress: the
         eq. (5) steps circle round a target they cannot quite reach (beside a wall, where
         only one heading, or only another shape, gets the centre within the tolerance)."""
-        d = math.dist(s.q, s.target)
-        if d < self._best_target_m - STALL_PROGRESS_M:
-            self._best_target_m, self._best_at = d, self.decision_count
-            self._best_row = s.row
-        return d <= self.params.deadlock_goal_radius_m and \
+        return self._track_progress(s) <= self.params.deadlock_goal_radius_m and \
             self.path.revisits(self._best_row) >= REVISITS
 
     def _back_off(self, s: Step) -> Decision | None:
