@@ -125,6 +125,8 @@ class ShapeShiftingPlanner(ReachingGoalState, NarrowSpaceState, BoundaryFollowin
         self._route: list | None = None
         self._route_plans = 0
         self._route_to_end = False
+        self._route_replans = True
+        self._retrace_row: int | None = None
         self._side_plans = 0
         self._side_route_m = math.inf
         self._route_hits = np.zeros((0, 2))
@@ -274,6 +276,9 @@ class ShapeShiftingPlanner(ReachingGoalState, NarrowSpaceState, BoundaryFollowin
             route = self._start_route(s)  # hemmed in: a way out through the scan
             if route is not None:
                 return route
+            retraced = self._retrace(s)
+            if retraced is not None:
+                return retraced
             return self._stay(s, "no_admissible_candidate")
         new_config = str(s.configs[choice])
         change = new_config != s.config
@@ -286,16 +291,19 @@ class ShapeShiftingPlanner(ReachingGoalState, NarrowSpaceState, BoundaryFollowin
 
     def _choose(self, s: Step) -> tuple[int | None, Decision | None]:
         """Step 5: the candidate, or a decision made on the way (a memory return). A deadlock
-        (DL) applies rule 1 or starts Boundary Following. During Boundary Following a
-        candidate is needed beyond +-phi (a dead end of the contour, the paper's deadlock
-        test): rule 1, else the robot turns round, keeping its side."""
+        (DL) applies rule 1 or starts Boundary Following; so does a robot hemmed in (no
+        admissible candidate) that stalls or keeps coming back to the same pose. During
+        Boundary Following a candidate is needed beyond +-phi (a dead end of the contour,
+        the paper's deadlock test): rule 1, else the robot turns round, keeping its side."""
         if self.mode != BF:
             if self._near_target_stalled(s):
                 route = self._start_route(s, to_end=True)  # the last metre, through the scan
                 if route is not None:
                     return None, route
             choice = self._goal_choice(s)
-            if choice is None or not self._is_deadlock(s, choice):
+            if choice is None and not self._hemmed_stalled(s):
+                return None, None  # hemmed in: the step back, a route, the retrace
+            if choice is not None and not self._is_deadlock(s, choice):
                 return choice, None
             entry = self._rule1(s)
             if entry is not None:
@@ -318,6 +326,7 @@ class ShapeShiftingPlanner(ReachingGoalState, NarrowSpaceState, BoundaryFollowin
         """The decision moving to ``q_new`` in ``new_config`` (with the bookkeeping of a
         reconfiguration and of the state change)."""
         q, config = s.q, s.config
+        self._retrace_row = None
         if new_config != config:
             self._on_reconfiguration(s, new_config)
             self._pending = {"from": config, "to": new_config, "position": (float(q[0]),

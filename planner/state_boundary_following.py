@@ -35,6 +35,7 @@ from planner.geometry import (
     wrap_angle,
 )
 from planner.observation import Decision, PlannerState, Reason
+from planner.oracle import _Move
 from planner.reaching_goal import append_candidates, motion_admissible
 from planner.record import FollowEpisode
 from planner.step import Step
@@ -86,6 +87,10 @@ VISIBLE_LEAVE_CHECKED = 64
 """Of the drives ending below the threshold with a free corridor on towards the target, the
 cheapest this many (driven metres plus the end's distance to the target) are checked
 against the scan."""
+
+LEAVE_LEG_SAMPLE_M = 0.05
+"""Spacing of the points where a visible leave's drive longer than ``max_step_m`` may stop
+on the way, m."""
 
 VISIBLE_LEAVE = "visible_leave"
 """Transition reason: the robot left the boundary for a point the scan shows closer to the
@@ -222,7 +227,35 @@ class BoundaryFollowingState:
         self.detector.clear()
         self._record(self._reported(s.config), VISIBLE_LEAVE, s.q)
         s.reasons.append(VISIBLE_LEAVE)
-        return self._emit(s, ends[below[k]], float(body[k]), float(d[k]), s.config)
+        end, head, d_end = ends[below[k]], float(body[k]), float(d[k])
+        legs = self._leave_legs(s, end, head, fp)
+        if len(legs) > 1:  # driven as a route of steps of at most max_step_m, each one
+            # checked against the scan of its own decision (low rubble shows only near by)
+            self._route = [_Move((float(x), float(y)), head, s.config) for x, y in legs[1:]]
+            self._route_to_end, self._route_replans = True, False
+            end, d_end = legs[0]
+        return self._emit(s, end, head, d_end, s.config)
+
+    def _leave_legs(self, s: Step, end: np.ndarray, head: float, fp) -> list:
+        """The stops of a visible leave's straight drive to ``end``: at most
+        ``max_step_m`` apart, each the farthest point within that which keeps d_s in the scan
+        (the first as (xy, D_k)); the one drive when it cannot be split so."""
+        p = self.params
+        length = math.dist(s.q, end)
+        if length <= p.max_step_m + 1e-9:
+            return [end]
+        along = np.arange(LEAVE_LEG_SAMPLE_M, length, LEAVE_LEG_SAMPLE_M)
+        pts = s.q[None, :] + (end - s.q)[None, :] * (along / length)[:, None]
+        d = footprint_clearance(s.points, pts, np.full(len(pts), head), fp)
+        stops, at = [], 0.0
+        while length - at > p.max_step_m + 1e-9:
+            k = np.flatnonzero((d > p.safe_distance_m) & (along > at + 1e-9) &
+                               (along <= at + p.max_step_m + 1e-9))
+            if not len(k):
+                return [end]
+            at = float(along[k[-1]])
+            stops.append(pts[k[-1]] if stops else (pts[k[-1]], float(d[k[-1]])))
+        return stops + [end]
 
     def _free_onwards(self, s: Step, xy: np.ndarray, heading: float) -> bool:
         """From ``xy`` (body heading ``heading``), a straight step of ``leave_lookahead_m``

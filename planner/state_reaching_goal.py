@@ -51,6 +51,13 @@ a doorway a few centimetres wider than the robot lies between two of the c3 head
 STALL_PROGRESS_M = 0.1
 """Progress towards the target counts when the best distance so far drops by this, m."""
 
+RETRACE_MIN_M = 0.05
+"""Recorded poses closer than this to the robot are passed over by the retrace (turns in
+place, stays): it drives back to the first one farther away, m."""
+
+RETRACE = "retrace"
+"""Decision reason: hemmed in, the robot drives back along its recorded path."""
+
 REVISITS = 2
 """In a narrow-space shape, a pose held this many times before since the last progress
 towards the target (``DrivenPath.revisits``) is a deadlock: back and forth along the axis
@@ -140,6 +147,17 @@ class ReachingGoalState:
         self.detector.push(d_alpha)
         return False
 
+    def _hemmed_stalled(self, s: Step) -> bool:
+        """With no admissible candidate, whether the robot is in a deadlock all the same:
+        no progress for ``stall_decisions`` decisions, or back at a pose held ``REVISITS``
+        times since the last progress, in any shape (the step back and the retrace then
+        shuttle between the same poses). Near the target none counts."""
+        p = self.params
+        if self._track_progress(s) <= p.deadlock_goal_radius_m:
+            return False
+        return self.decision_count - self._best_at >= p.stall_decisions or \
+            self.path.revisits(self._best_row) >= REVISITS
+
     def _track_progress(self, s: Step) -> float:
         """The distance to the target; a new best by ``STALL_PROGRESS_M`` restarts the stall
         and revisit tests from this decision and path row."""
@@ -226,3 +244,29 @@ class ReachingGoalState:
             return None
         s.reasons.append("back_off")
         return self._emit(s, best[0], best[1], best[2], s.config, motion=self._last_motion)
+
+    def _retrace(self, s: Step) -> Decision | None:
+        """Hemmed in (nothing admissible in the scan, no step back, no route through it):
+        the robot drives back along its own record to the pose it came from, the straight
+        drive that brought it reversed, its body heading kept. That drive swept the same
+        ground moments before, so in a static scene it is free although the scan now says
+        otherwise: a low obstacle under a body that tilted onto it, or a drift closer than
+        the checks allow. Each further retrace in a row goes one recorded pose further back;
+        none crosses a change of shape (None: the robot stays)."""
+        start = (s.row if self._retrace_row is None else self._retrace_row) - 1
+        cfg = self.path.configuration
+        j = start
+        while j >= 0 and cfg(j) == s.config and \
+                math.dist(self.path.xy(j), s.q) <= RETRACE_MIN_M:
+            j -= 1
+        if j < 0 or cfg(j) != s.config or cfg(j + 1) != s.config:
+            return None
+        xy = np.asarray(self.path.xy(j), dtype=float)
+        head = self.path.heading(j + 1)
+        fp = self.catalogue[s.config]
+        d = float(footprint_clearance(s.points, xy, np.array([head]), fp)[0]) \
+            if len(s.points) else math.inf
+        s.reasons.append(RETRACE)
+        decision = self._emit(s, xy, head, d, s.config, motion=self._last_motion)
+        self._retrace_row = j
+        return decision

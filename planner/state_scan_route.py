@@ -202,7 +202,7 @@ class ScanRouteState:
         best D_block."""
         if not self._plan_route(s):
             return None
-        self._route_to_end = bool(to_end)
+        self._route_to_end, self._route_replans = bool(to_end), True
         self.episode = None
         self.mode = RG  # the route steers to the target: reported as Reaching The Goal
         self.detector.clear()                    # (or Narrow Space in another shape)
@@ -248,7 +248,7 @@ class ScanRouteState:
                 return self._emit(s, end, end_head, d, move.configuration, motion=motion,
                                   extra={"scan_route": True})
             if not self._remember_block(s, xy, move.configuration) or not replan or \
-                    not self._plan_route(s):
+                    not self._route_replans or not self._plan_route(s):
                 break
             replan = False
         self._route_done(s, ROUTE_BLOCKED)  # the paper's method decides from here

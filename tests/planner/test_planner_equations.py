@@ -195,12 +195,21 @@ def test_visible_leave_drives_to_a_point_below_dblock(catalogue):
     # sees free space below D_block - margin (7.7 m) round the wall's lower end
     wall = np.stack([np.full(120, 3.5), np.linspace(0.5, 6.0, 120)], axis=1)
     obs = Observation((1.9, 3.0, 0.0), "T", wall, (10, 0))
-    dec = following({}).decide(obs)
-    end = np.array(dec.target_xy)
+    pl = following({})
+    dec = pl.decide(obs)
     assert "visible_leave" in dec.reason
+    # a drive longer than max_step_m is made in stops at most that far apart, each keeping
+    # d_s, and each checked against the scan of its own decision
+    stops = [np.array(dec.target_xy)] + [np.array(m.target) for m in (pl._route or [])]
+    end = stops[-1]
+    assert len(stops) > 1
     assert np.hypot(*(end - (10, 0))) < 7.7
     assert math.dist(end, (1.9, 3.0)) <= 4.0 + 1e-9
+    hops = np.hypot(*np.diff(np.vstack([(1.9, 3.0)] + stops), axis=0).T)
+    assert hops.max() <= pl.params.max_step_m + 1e-9
     assert dec.clearance_m > 0.1
+    nxt = pl.decide(Observation((*dec.target_xy, dec.heading_rad), "T", wall, (10, 0)))
+    assert math.dist(nxt.target_xy, stops[1]) < 0.1  # on along the same drive
     pl = following({"visible_leave": False})
     pl.decide(obs)
     assert pl.mode == PlannerState.BOUNDARY_FOLLOWING

@@ -1,0 +1,25 @@
+"""A robot hemmed in by its scan in a generated building (planner/README.md, "Hemmed in"):
+it drives back along its own record instead of standing still, and a shuttle between the
+same poses there is a deadlock, so the run ends within its budget with a verdict of the
+planner's (before: 40 decisions standing still, "stuck")."""
+
+import pytest
+
+from amoeba_bullet.scene import generate_building
+from amoeba_bullet.simulation import Simulation
+
+
+@pytest.mark.slow
+def test_a_hemmed_in_narrow_shape_does_not_stand_still_until_stuck():
+    # generated building 1003: the "d" runs into the corner of a room at (8.2, 11.0) where
+    # no candidate, no step back and no route through the scan is admissible
+    scene, _ = generate_building(1003)
+    with Simulation(scene, planner="shape-shifting", engine="planar", max_decisions=1500,
+                    max_time_s=1800) as sim:
+        result = sim.run()
+        reasons = [t.reason for t in sim.planner.transitions]
+        decided = [r.reason or "" for r in sim.episode.decisions]
+    assert result["status"] in ("reached", "unreachable"), result["status"]
+    assert result["decisions"] < 1000, result["decisions"]
+    assert any("retrace" in r for r in decided)
+    assert "DL" in reasons
