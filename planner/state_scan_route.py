@@ -68,6 +68,10 @@ ROUTE_LEFT = "scan_route_left"
 ROUTE_BLOCKED = "scan_route_blocked"
 """Transition reason: a scan blocked the route and no new one was planned."""
 
+ROUTE_END = "scan_route_end"
+"""Transition reason: the route's last move was made (a route driven to its end, or the
+stops of a visible leave)."""
+
 ROUTE_HITS_KEPT = 4000
 """The newest blocking points kept in the record for the routes (a few scans' worth)."""
 
@@ -217,7 +221,10 @@ class ScanRouteState:
         self.detector.clear()
         self._restart_progress(s)
         self.mode = RG
-        self._record(self._reported(s.config), reason, s.q)
+        state = self._reported(s.config)
+        # a route that ends where its state goes on is no state change to record
+        self._record(state, None if reason == ROUTE_END and state == self.state else reason,
+                     s.q)
 
     def _route_step(self, s: Step, replan: bool = True) -> Decision | None:
         """The route's next move, or None when the route ends here: at the target, below
@@ -251,7 +258,8 @@ class ScanRouteState:
                     not self._route_replans or not self._plan_route(s):
                 break
             replan = False
-        self._route_done(s, ROUTE_BLOCKED)  # the paper's method decides from here
+        # the paper's method decides from here
+        self._route_done(s, ROUTE_BLOCKED if self._route else ROUTE_END)
         return None
 
     def _route_note(self) -> str:

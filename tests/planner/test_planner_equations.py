@@ -210,6 +210,12 @@ def test_visible_leave_drives_to_a_point_below_dblock(catalogue):
     assert dec.clearance_m > 0.1
     nxt = pl.decide(Observation((*dec.target_xy, dec.heading_rad), "T", wall, (10, 0)))
     assert math.dist(nxt.target_xy, stops[1]) < 0.1  # on along the same drive
+    for _ in stops[2:]:
+        nxt = pl.decide(Observation((*nxt.target_xy, nxt.heading_rad), "T", wall, (10, 0)))
+    assert math.dist(nxt.target_xy, end) < 0.1
+    pl.decide(Observation((*nxt.target_xy, nxt.heading_rad), "T", wall, (10, 0)))
+    assert pl._route is None  # the leave is over; Reaching The Goal goes on, no new state
+    assert [t.reason for t in pl.transitions] == ["visible_leave"]
     pl = following({"visible_leave": False})
     pl.decide(obs)
     assert pl.mode == PlannerState.BOUNDARY_FOLLOWING
