@@ -251,8 +251,12 @@ class ReachingGoalState:
         drive that brought it reversed, its body heading kept. That drive swept the same
         ground moments before, so in a static scene it is free although the scan now says
         otherwise: a low obstacle under a body that tilted onto it, or a drift closer than
-        the checks allow. Each further retrace in a row goes one recorded pose further back;
-        none crosses a change of shape (None: the robot stays)."""
+        the checks allow. The retraced pose (the drive's start, in the heading the robot
+        turned to there, a pose the robot held on its way) must keep, in this scan, the
+        sweep tolerance, the least clearance any checked motion keeps on its way (a
+        steering correction; d_s holds at the ends of the planned motions). Each further
+        retrace in a row goes one recorded pose further back; none crosses a change of
+        shape (None: the robot stays)."""
         start = (s.row if self._retrace_row is None else self._retrace_row) - 1
         cfg = self.path.configuration
         j = start
@@ -264,8 +268,11 @@ class ReachingGoalState:
         xy = np.asarray(self.path.xy(j), dtype=float)
         head = self.path.heading(j + 1)
         fp = self.catalogue[s.config]
-        d = float(footprint_clearance(s.points, xy, np.array([head]), fp)[0]) \
+        d = float(footprint_clearance(s.points, xy, np.array([head]), fp,
+                                      self.params.clearance_metric)[0]) \
             if len(s.points) else math.inf
+        if d <= self.params.sweep_tolerance_m:
+            return None  # closer than any checked motion passes: the scan says no
         s.reasons.append(RETRACE)
         decision = self._emit(s, xy, head, d, s.config, motion=self._last_motion)
         self._retrace_row = j
