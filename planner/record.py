@@ -91,6 +91,12 @@ class DrivenPath:
         """Shape recorded at a row (the shape the robot drove in to get there)."""
         return self._config[row]
 
+    def reverse_of(self, row: int) -> tuple[np.ndarray, float, str]:
+        """Where the drive from ``row`` to the next row, made backwards, ends: ``row``'s
+        position in the body heading and shape of that drive (the next row's), as
+        (xy, heading, configuration)."""
+        return self.xy(row), self._heading[row + 1], self._config[row + 1]
+
     def travel(self, row: int) -> float:
         """Path length driven up to a row, m."""
         return self._travel[row]

@@ -227,23 +227,24 @@ class BoundaryFollowingState:
         self.detector.clear()
         self._record(self._reported(s.config), VISIBLE_LEAVE, s.q)
         s.reasons.append(VISIBLE_LEAVE)
-        end, head, d_end = ends[below[k]], float(body[k]), float(d[k])
-        legs = self._leave_legs(s, end, head, fp)
-        if len(legs) > 1:  # driven as a route of steps of at most max_step_m, each one
-            # checked against the scan of its own decision (low rubble shows only near by)
-            self._route = [_Move((float(x), float(y)), head, s.config) for x, y in legs[1:]]
+        head = float(body[k])
+        (end, d_end), *rest = self._leave_stops(s, ends[below[k]], head, float(d[k]), fp)
+        if rest:  # driven as a route of steps of at most max_step_m, each one checked
+            # against the scan of its own decision (low rubble shows only near by)
+            self._route = [_Move((float(xy[0]), float(xy[1])), head, s.config)
+                           for xy, _ in rest]
             self._route_to_end, self._route_replans = True, False
-            end, d_end = legs[0]
         return self._emit(s, end, head, d_end, s.config)
 
-    def _leave_legs(self, s: Step, end: np.ndarray, head: float, fp) -> list:
-        """The stops of a visible leave's straight drive to ``end``: at most
-        ``max_step_m`` apart, each the farthest point within that which keeps d_s in the scan
-        (the first as (xy, D_k)); the one drive when it cannot be split so."""
+    def _leave_stops(self, s: Step, end: np.ndarray, head: float, d_end: float,
+                     fp) -> list[tuple[np.ndarray, float]]:
+        """The stops (xy, D_k) of a visible leave's straight drive to ``end`` (D_k
+        ``d_end``): at most ``max_step_m`` apart, each the farthest point within that which
+        keeps d_s in the scan; the one drive when it cannot be split so."""
         p = self.params
         length = math.dist(s.q, end)
         if length <= p.max_step_m + 1e-9:
-            return [end]
+            return [(end, d_end)]
         along = np.arange(LEAVE_LEG_SAMPLE_M, length, LEAVE_LEG_SAMPLE_M)
         pts = s.q[None, :] + (end - s.q)[None, :] * (along / length)[:, None]
         d = footprint_clearance(s.points, pts, np.full(len(pts), head), fp)
@@ -252,10 +253,10 @@ class BoundaryFollowingState:
             k = np.flatnonzero((d > p.safe_distance_m) & (along > at + 1e-9) &
                                (along <= at + p.max_step_m + 1e-9))
             if not len(k):
-                return [end]
+                return [(end, d_end)]
             at = float(along[k[-1]])
-            stops.append(pts[k[-1]] if stops else (pts[k[-1]], float(d[k[-1]])))
-        return stops + [end]
+            stops.append((pts[k[-1]], float(d[k[-1]])))
+        return stops + [(end, d_end)]
 
     def _free_onwards(self, s: Step, xy: np.ndarray, heading: float) -> bool:
         """From ``xy`` (body heading ``heading``), a straight step of ``leave_lookahead_m``

@@ -67,7 +67,7 @@ class MemoryState:
             w = self._return_cursor
             self._return_cursor -= 1
             if w >= goal_row:  # drive back to row w in the shape that drove w -> w + 1
-                xy, head, config = path.xy(w), path.heading(w + 1), path.configuration(w + 1)
+                xy, head, config = path.reverse_of(w)
             else:  # at P_mi: the shape and heading it had there
                 xy, head, config = path.xy(goal_row), path.heading(goal_row), \
                     path.configuration(goal_row)

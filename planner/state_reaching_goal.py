@@ -263,10 +263,11 @@ class ReachingGoalState:
         while j >= 0 and cfg(j) == s.config and \
                 math.dist(self.path.xy(j), s.q) <= RETRACE_MIN_M:
             j -= 1
-        if j < 0 or cfg(j) != s.config or cfg(j + 1) != s.config:
+        if j < 0 or cfg(j) != s.config:
             return None
-        xy = np.asarray(self.path.xy(j), dtype=float)
-        head = self.path.heading(j + 1)
+        xy, head, config = self.path.reverse_of(j)
+        if config != s.config:
+            return None
         fp = self.catalogue[s.config]
         d = float(footprint_clearance(s.points, xy, np.array([head]), fp,
                                       self.params.clearance_metric)[0]) \

@@ -5,20 +5,14 @@ planner's (before: 40 decisions standing still, "stuck")."""
 
 import pytest
 
-from amoeba_bullet.scene import generate_building
-from amoeba_bullet.simulation import Simulation
-
 
 @pytest.mark.slow
-def test_a_hemmed_in_narrow_shape_does_not_stand_still_until_stuck():
+def test_a_hemmed_in_narrow_shape_does_not_stand_still_until_stuck(run_generated):
     # generated building 1003: the "d" runs into the corner of a room at (8.2, 11.0) where
     # no candidate, no step back and no route through the scan is admissible
-    scene, _ = generate_building(1003)
-    with Simulation(scene, planner="shape-shifting", engine="planar", max_decisions=1500,
-                    max_time_s=1800) as sim:
-        result = sim.run()
-        reasons = [t.reason for t in sim.planner.transitions]
-        decided = [r.reason or "" for r in sim.episode.decisions]
+    result, sim = run_generated(1003)
+    reasons = [t.reason for t in sim.planner.transitions]
+    decided = [r.reason or "" for r in sim.episode.decisions]
     assert result["status"] in ("reached", "unreachable"), result["status"]
     assert result["decisions"] < 1000, result["decisions"]
     assert any("retrace" in r for r in decided)

@@ -5,8 +5,6 @@ decisions, ended it), and near the goal a route through the scan takes over."""
 
 import math
 
-from amoeba_bullet.scene import generate_building
-from amoeba_bullet.simulation import Simulation
 from planner.record import DrivenPath
 
 
@@ -26,30 +24,24 @@ def test_revisits_count_the_same_pose_in_the_same_shape():
     assert walk.revisits(0) == 0
 
 
-def test_a_narrow_shape_shuttling_at_a_wall_deadlocks_within_a_few_moves():
+def test_a_narrow_shape_shuttling_at_a_wall_deadlocks_within_a_few_moves(run_generated):
     # generated building 2020 (not a study building): the robot reaches a gap in d and
     # cannot line up with it; it went back and forth along its axis for about 50
     # decisions twice (368 decisions, 112 m, 8.9 x the oracle)
-    scene, _ = generate_building(2020)
-    with Simulation(scene, planner="shape-shifting", engine="planar", max_decisions=1500,
-                    max_time_s=1800) as sim:
-        result = sim.run()
+    result, _ = run_generated(2020)
     assert result["status"] == "reached", result["status"]
     assert result["path_length_m"] < 0.6 * 111.9, result["path_length_m"]
     assert result["decisions"] < 250, result["decisions"]
 
 
-def test_circling_round_the_goal_plans_the_last_metre_through_the_scan():
+def test_circling_round_the_goal_plans_the_last_metre_through_the_scan(run_generated):
     # generated building 3007 (not a study building): the goal lies beside a wall where
     # the T's centre gets within the tolerance only from the narrow shape; the eq. (5)
     # steps circled round it for about 200 m (671 decisions) before, and the route's
     # change of shape there was refused route after route while it kept d_s less half a
     # cell to the cells
-    scene, _ = generate_building(3007)
-    with Simulation(scene, planner="shape-shifting", engine="planar", max_decisions=1500,
-                    max_time_s=1800) as sim:
-        result = sim.run()
-        reasons = [t.reason for t in sim.planner.transitions]
+    result, sim = run_generated(3007)
+    reasons = [t.reason for t in sim.planner.transitions]
     assert result["status"] == "reached", result["status"]
     assert result["decisions"] < 200, result["decisions"]
     assert "scan_route" in reasons

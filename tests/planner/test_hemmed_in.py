@@ -9,9 +9,8 @@ from planner.observation import Observation
 from planner.shape_shifting import ShapeShiftingPlanner
 
 
-def ring(xy, heading, fp, offset_m=0.05, spacing_m=0.02) -> np.ndarray:
-    """Points on the rectangle ``offset_m`` outside the footprint at (xy, heading)."""
-    hx, hy = fp.length_m / 2 + offset_m, fp.width_m / 2 + offset_m
+def box(xy, heading, hx, hy, spacing_m=0.02) -> np.ndarray:
+    """Points every ``spacing_m`` on the rectangle of half sizes (hx, hy) at (xy, heading)."""
     xs = np.arange(-hx, hx + 1e-9, spacing_m)
     ys = np.arange(-hy, hy + 1e-9, spacing_m)
     local = np.vstack([np.stack([xs, np.full_like(xs, hy)], 1),
@@ -20,6 +19,11 @@ def ring(xy, heading, fp, offset_m=0.05, spacing_m=0.02) -> np.ndarray:
                        np.stack([np.full_like(ys, -hx), ys], 1)])
     c, s = math.cos(heading), math.sin(heading)
     return local @ np.array([[c, s], [-s, c]]) + np.asarray(xy, dtype=float)
+
+
+def ring(xy, heading, fp, offset_m=0.05) -> np.ndarray:
+    """Points on the rectangle ``offset_m`` outside the footprint at (xy, heading)."""
+    return box(xy, heading, fp.length_m / 2 + offset_m, fp.width_m / 2 + offset_m)
 
 
 def test_hemmed_in_robot_retraces_its_last_drive(catalogue):
@@ -61,12 +65,7 @@ def test_hemmed_in_shuttle_is_a_deadlock(catalogue):
     pl.reset((0.0, 0.0, 0.0), (10.0, 0.0), "T")
     fp = catalogue["T"]
     # a closed box 1.7 m long, 0.12 m beside the robot: room for quarter-metre steps only
-    hx, hy = 0.85, fp.width_m / 2 + 0.12
-    xs, ys = np.arange(-hx, hx, 0.02), np.arange(-hy, hy, 0.02)
-    pts = np.vstack([np.stack([xs, np.full_like(xs, hy)], 1),
-                     np.stack([xs, np.full_like(xs, -hy)], 1),
-                     np.stack([np.full_like(ys, hx), ys], 1),
-                     np.stack([np.full_like(ys, -hx), ys], 1)])
+    pts = box((0.0, 0.0), 0.0, 0.85, fp.width_m / 2 + 0.12)
     pose = (0.0, 0.0, 0.0)
     states, reasons = [], []
     for _ in range(400):
