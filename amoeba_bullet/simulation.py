@@ -38,6 +38,11 @@ noise and the planner's own draws (seeded with the seed itself) are independent 
 ORACLE_RESOLUTION_M = 0.1
 """Cell size of the occupancy grid the oracle plans on, m."""
 
+SAFE_DISTANCE_RESOLUTION_M = 0.05
+"""Cell size of the grid of the oracle that keeps d_s to every obstacle (``oracle_length``'s
+``at_safe_distance``), m: at the oracle's 0.1 m the whole cell of margin it adds to each
+side would close gaps the robot passes."""
+
 ORACLE_CACHE_SIZE = 64
 """Oracle lengths kept per process (batch workers run one scene with many seeds)."""
 
@@ -80,11 +85,17 @@ def check_run_settings(seed, noise_std_m, max_time_s, max_decisions,
 
 
 @functools.lru_cache(maxsize=ORACLE_MAPS_KEPT)
-def _oracle_for(scene, fp_catalogue, safe_distance_m: float):
+def _oracle_for(scene, fp_catalogue, safe_distance_m: float, at_safe_distance: bool = False):
     """The oracle of a scene's map (keyed by the map's digest: scenes of the same name may
-    differ, as generated buildings do); its free masks are shared by every plan on it."""
+    differ, as generated buildings do); its free masks are shared by every plan on it.
+    ``at_safe_distance``: on the finer grid, every footprint, turn and sweep keeping d_s to
+    the cells' squares, so to the obstacles in them."""
     from planner.oracle import Oracle
 
+    if at_safe_distance:
+        grid, origin, res = scene.value.occupancy_grid(SAFE_DISTANCE_RESOLUTION_M)
+        return Oracle(grid, origin, res, fp_catalogue.value, safe_distance_m,
+                      margin_m=safe_distance_m, lattice_m=ORACLE_RESOLUTION_M)
     grid, origin, res = scene.value.occupancy_grid(ORACLE_RESOLUTION_M)
     return Oracle(grid, origin, res, fp_catalogue.value, safe_distance_m)
 
@@ -95,15 +106,17 @@ ORACLE_CODE = ("planner.oracle", "planner.lattice", "planner.footprint", "planne
 
 @functools.lru_cache(maxsize=ORACLE_CACHE_SIZE)
 def _oracle_length(scene, fp_catalogue, safe_distance_m: float, start_pose, goal_xy,
-                   start_shape: str, only_start_shape: bool) -> float | None:
+                   start_shape: str, only_start_shape: bool, at_safe_distance: bool = False
+                   ) -> float | None:
     """The oracle's path length from the start pose in ``start_shape`` (with every shape,
-    or in that shape alone), None when no path exists; kept in the file cache
-    (:mod:`amoeba_bullet.disk_cache`) by the map, the catalogue and the oracle's code, so
-    batch workers and later runs do not plan it again."""
+    or in that shape alone; ``at_safe_distance``: the oracle keeping d_s), None when no
+    path exists; kept in the file cache (:mod:`amoeba_bullet.disk_cache`) by the map, the
+    catalogue and the oracle's code, so batch workers and later runs do not plan it
+    again."""
     from amoeba_bullet.disk_cache import cached
 
     def compute():
-        oracle = _oracle_for(scene, fp_catalogue, safe_distance_m)
+        oracle = _oracle_for(scene, fp_catalogue, safe_distance_m, at_safe_distance)
         shapes = [start_shape] if only_start_shape else None
         path = oracle.plan(start_pose, goal_xy, start_shape, shapes)
         return None if path is None else round(float(path.length_m), 4)
@@ -114,6 +127,8 @@ def _oracle_length(scene, fp_catalogue, safe_distance_m: float, start_pose, goal
               "safe_distance_m": float(safe_distance_m),
               "start": [float(v) for v in start_pose], "goal": [float(v) for v in goal_xy],
               "start_shape": start_shape, "only_start_shape": bool(only_start_shape)}
+    if at_safe_distance:  # a key of its own (the lengths cached before keep theirs)
+        inputs.update(at_safe_distance=True, fine_resolution=SAFE_DISTANCE_RESOLUTION_M)
     return cached("oracle-length", inputs, ORACLE_CODE, compute)
 
 
@@ -278,17 +293,24 @@ class Simulation:
         """The fields of ``result.json``."""
         return self.episode_result().to_dict()
 
-    def oracle_length(self, only_start_shape: bool = False) -> float | None:
+    def oracle_length(self, only_start_shape: bool = False, at_safe_distance: bool = False
+                      ) -> float | None:
         """Length of the oracle's shortest executable path from the start pose in the start
         shape, with reconfigurations (or, ``only_start_shape``, in that shape alone), m;
-        None when it finds none. Cached per map, start, goal and shapes."""
+        None when it finds none. Cached per map, start, goal and shapes.
+
+        The oracle keeps d_s less half a 0.1 m cell to the occupied cells' squares, so its
+        path may pass 0.05 m from an obstacle. ``at_safe_distance``: the oracle on a 0.05 m
+        grid (:data:`SAFE_DISTANCE_RESOLUTION_M`) whose footprints, turns and sweeps keep
+        d_s to the squares, so to every obstacle: a goal it reaches is reachable by
+        motions that all keep d_s (its length is longer, not the reference)."""
         grid, _, _ = self.scene.occupancy_grid(ORACLE_RESOLUTION_M)
         digest = hashlib.sha1(np.packbits(grid).tobytes()).hexdigest()
         scene = Hashed(self.scene, f"{digest}{grid.shape}")
         cat = Hashed(self.fp_catalogue, f"{self.shapes!r}{self.fp_catalogue.travelling}")
         return _oracle_length(scene, cat, float(self.params.safe_distance_m),
                               tuple(self.start), tuple(self.goal), self.configuration0,
-                              bool(only_start_shape))
+                              bool(only_start_shape), bool(at_safe_distance))
 
     def close(self) -> None:
         self.engine.close()

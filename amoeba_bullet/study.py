@@ -80,14 +80,24 @@ def _planner_order(names) -> list[str]:
     return sorted(seen, key=lambda n: (rank.get(n, len(rank)), seen.index(n)))
 
 
-def planner_rows(results: list[dict]) -> list[dict]:
+def planner_rows(results: list[dict], at_safe_distance: dict | None = None) -> list[dict]:
     """One row per planner: success where the oracle reaches the goal, path / oracle (mean,
-    median, P90 over the reached runs), statuses and the method's counts."""
+    median, P90 over the reached runs), statuses and the method's counts.
+
+    ``at_safe_distance`` ({:func:`scene_key`: (with every shape, in the start shape)} from
+    :func:`reach_at_safe_distance`): success then counts only the goals the oracle reaches
+    keeping d_s to every obstacle (``reachable_at_ds``); a run reached on another goal is
+    counted in ``reached_below_ds``. Path / oracle stays over every reached run."""
     rows = []
     for name in _planner_order(r["planner"] for r in results):
         runs = [r for r in results if r["planner"] == name]
         reachable = [r for r in runs if _reachable_for(r)]
         reached = [r for r in reachable if r["status"] == "reached"]
+        strict = None
+        if at_safe_distance is not None:
+            strict = [r for r in reachable if _reachable_at_ds(r, at_safe_distance)]
+        counted = reachable if strict is None else strict
+        got = [r for r in counted if r["status"] == "reached"]
         ratios = [r["path_length_m"] / _oracle_for(r) for r in reached if _oracle_for(r)]
         statuses: dict[str, int] = {}
         for r in runs:
@@ -96,7 +106,9 @@ def planner_rows(results: list[dict]) -> list[dict]:
         rows.append({
             "planner": name, "runs": len(runs), "reachable": len(reachable),
             "reached": len(reached),
-            "success": len(reached) / len(reachable) if reachable else math.nan,
+            "reachable_at_ds": None if strict is None else len(strict),
+            "reached_below_ds": None if strict is None else len(reached) - len(got),
+            "success": len(got) / len(counted) if counted else math.nan,
             "ratio_mean": float(np.mean(ratios)) if ratios else math.nan,
             "ratio_median": _pct(ratios, 50), "ratio_p90": _pct(ratios, 90),
             "ratio_min": min(ratios) if ratios else math.nan,
@@ -121,6 +133,51 @@ def _reachable_for(result: dict) -> bool:
     return result.get("oracle_length_m") is not None
 
 
+def scene_key(result: dict) -> str:
+    """What decides the oracle's answer for a run: its scene, start configuration and
+    parameters (the start and goal are the scene's)."""
+    cfg = json.loads(result["run_key"]).get("configuration") if "run_key" in result else None
+    return json.dumps([result.get("scene_ref"), cfg or "T", result.get("grid") or {}],
+                      sort_keys=True)
+
+
+def reach_at_safe_distance(results: list[dict], progress: bool = False) -> dict:
+    """{:func:`scene_key`: (reached with every shape, reached in the start shape)} by the
+    oracle that keeps d_s to every obstacle
+    (:meth:`~amoeba_bullet.simulation.Simulation.oracle_length` with ``at_safe_distance``),
+    for every scene of the runs; a scene that cannot be loaded again (a file since moved)
+    is left out, and its runs are counted as reachable."""
+    from amoeba_bullet.batch import _scene_for
+    from amoeba_bullet.simulation import Simulation
+
+    out = {}
+    keys = {scene_key(r): r for r in results if r.get("scene_ref")}
+    for k, (key, r) in enumerate(keys.items()):
+        if progress:
+            print(f"study: goals at d_s, {k + 1}/{len(keys)} {r.get('scene_label', '')}",
+                  flush=True)
+        try:
+            scene = _scene_for(r["scene_ref"], None)
+        except (OSError, ValueError):
+            continue
+        cfg = json.loads(key)[1]
+        with Simulation(scene, planner="fixed", engine="planar", configuration=cfg,
+                        params=r.get("grid") or None) as sim:
+            out[key] = (sim.oracle_length(at_safe_distance=True) is not None,
+                        sim.oracle_length(only_start_shape=True, at_safe_distance=True)
+                        is not None)
+    return out
+
+
+def _reachable_at_ds(result: dict, at_safe_distance: dict) -> bool:
+    """Whether the oracle keeping d_s reaches this run's goal (in its one shape for a
+    fixed-shape planner); True when the scene was not checked."""
+    reach = at_safe_distance.get(scene_key(result))
+    if reach is None:
+        return True
+    return reach[1] if result["planner"] in FIXED_SHAPE_PLANNERS else reach[0]
+
+
 def _oracle_for(result: dict) -> float | None:
     """The oracle length a run is measured against: in its one shape for a fixed-shape
     planner, with every shape for the others."""
@@ -135,15 +192,19 @@ def _f(v, fmt: str = "{:.2f}") -> str:
 
 
 def markdown(rows: list[dict], title: str) -> str:
-    head = ("| planner | runs | oracle reaches | reached | success | path/oracle mean | "
+    strict = any(r.get("reachable_at_ds") is not None for r in rows)
+    head = ("| planner | runs | oracle reaches | " + ("at d_s | " if strict else "")
+            + "reached | success | path/oracle mean | "
             "median | P90 | min | decisions | reconfigurations | BF decisions | "
             "memory returns | min clearance m | statuses |\n"
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+            + ("---|" if strict else ""))
     lines = [f"### {title}", "", head]
     for r in rows:
         st = ", ".join(f"{k} {v}" for k, v in sorted(r["statuses"].items()))
+        at_ds = f"{_f(r.get('reachable_at_ds'), '{}')} | " if strict else ""
         lines.append(
-            f"| {r['planner']} | {r['runs']} | {r['reachable']} | {r['reached']} | "
+            f"| {r['planner']} | {r['runs']} | {r['reachable']} | {at_ds}{r['reached']} | "
             f"{_f(100 * r['success'], '{:.0f} %')} | {_f(r['ratio_mean'])} | "
             f"{_f(r['ratio_median'])} | {_f(r['ratio_p90'])} | {_f(r['ratio_min'])} | "
             f"{r['decisions']:.0f} | {r['reconfigurations']:.1f} | {r['bf_decisions']:.0f} | "
@@ -161,23 +222,28 @@ def _by_scene(results: list[dict], planner: str) -> dict:
             if r["planner"] == planner}
 
 
-def claims(results: list[dict]) -> list[str]:
+def claims(results: list[dict], at_safe_distance: dict | None = None) -> list[str]:
     """The paper's three claims read from one engine's runs, each sentence computed from
     them and saying whether the claim holds here: goals a fixed shape cannot reach, shorter
     paths than the fixed shape, less boundary following with the memory. Claims whose
-    planners are not in the runs are left out."""
+    planners are not in the runs are left out. With ``at_safe_distance`` (see
+    :func:`planner_rows`) the first claim counts only the goals the oracle reaches keeping
+    d_s."""
     ss, fixed = _by_scene(results, "shape-shifting"), _by_scene(results, "fixed")
     nomem = _by_scene(results, "shape-shifting-no-memory")
     out = []
     if ss and fixed:
         only = [k for k, r in ss.items() if k in fixed and r.get("oracle_length_m") is not None
-                and fixed[k].get("oracle_length_in_start_shape_m", 0.0) is None]
+                and fixed[k].get("oracle_length_in_start_shape_m", 0.0) is None
+                and (at_safe_distance is None or _reachable_at_ds(r, at_safe_distance))]
         got_ss = sum(ss[k]["status"] == "reached" for k in only)
         got_fx = sum(fixed[k]["status"] == "reached" for k in only)
         if only:
             holds = "holds" if got_ss > got_fx else "does not hold"
+            where = "" if at_safe_distance is None else " (keeping d_s)"
             out.append(f"- Goals a fixed shape cannot reach: of the {len(only)} goals the "
-                       f"oracle reaches with every shape but not in T, shape-shifting reaches "
+                       f"oracle reaches with every shape{where} but not in T, shape-shifting "
+                       "reaches "
                        f"{got_ss}, the fixed T {got_fx}: the claim {holds} here.")
         both = [k for k, r in ss.items() if k in fixed and r["status"] == "reached"
                 and fixed[k]["status"] == "reached"]
@@ -211,6 +277,27 @@ def claims(results: list[dict]) -> list[str]:
                    f"{len(pairs)} runs, {got_m} and {got_n} reached: the claim {holds} "
                    f"here{why}.")
     return out
+
+
+def below_safe_distance(results: list[dict], at_safe_distance: dict) -> str | None:
+    """One sentence naming the goals the oracle reaches with every shape only closer than
+    d_s to an obstacle (left out of success) and how the planners ended there; None when
+    there are none."""
+    goals: dict = {}
+    for r in results:
+        if r.get("oracle_length_m") is not None and not _reachable_at_ds(
+                {**r, "planner": "shape-shifting"}, at_safe_distance):
+            goals.setdefault(r.get("scene_label", r.get("scene")), []).append(r)
+    if not goals:
+        return None
+    parts = []
+    for label, runs in goals.items():
+        ends = ", ".join(f"{r['planner']} {r['status']}" for r in runs
+                         if r["planner"] not in FIXED_SHAPE_PLANNERS)
+        parts.append(f"{label} ({ends})" if ends else label)
+    n = len(goals)
+    return (f"{n} goal{'' if n == 1 else 's'} the oracle reaches only closer than d_s to an "
+            f"obstacle, left out of success: {'; '.join(parts)}.")
 
 
 PENETRATION_TARGET_M = 0.02
@@ -253,7 +340,7 @@ def figures(rows_by_engine: dict, out: Path) -> dict:
         ax.bar(np.arange(len(names)) + i * width, vals, width, label=engine)
     ax.set_xticks(np.arange(len(names)) + width * (len(rows_by_engine) - 1) / 2, names,
                   rotation=20, fontsize=8)
-    ax.set_ylabel("reached where the oracle reaches (%)")
+    ax.set_ylabel("success (%)")
     ax.set_ylim(0, 105)
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -284,14 +371,20 @@ def run_study(out_dir, plan: StudyPlan | None = None, engines=("planar", "bullet
 
     plan = plan or StudyPlan()
     out = prepare_out_dir(out_dir)
-    rows_by_engine, claims_by_engine, checks_by_engine = {}, {}, {}
+    results_by_engine = {}
     for engine in engines:
         folder = out / f"runs-{engine}"
         run_batch(plan.spec(engine), folder, workers=plan.workers, progress=progress)
-        results = _read(folder / "results.jsonl")
-        rows_by_engine[engine] = planner_rows(results)
-        claims_by_engine[engine] = claims(results)
+        results_by_engine[engine] = _read(folder / "results.jsonl")
+    reach = reach_at_safe_distance([r for rs in results_by_engine.values() for r in rs],
+                                   progress)
+    rows_by_engine, claims_by_engine, checks_by_engine = {}, {}, {}
+    below_by_engine = {}
+    for engine, results in results_by_engine.items():
+        rows_by_engine[engine] = planner_rows(results, reach)
+        claims_by_engine[engine] = claims(results, reach)
         checks_by_engine[engine] = physics_checks(results)
+        below_by_engine[engine] = below_safe_distance(results, reach)
     files = figures(rows_by_engine, out)
     parts = [
         "# Navigation study",
@@ -301,15 +394,20 @@ def run_study(out_dir, plan: StudyPlan | None = None, engines=("planar", "bullet
         f"{plan.buildings} generated buildings (generator defaults, seeds {FIRST_SEED}-"
         f"{FIRST_SEED + plan.buildings - 1}) and the presets {', '.join(plan.presets)}; "
         f"bullet engine: the first {plan.bullet_buildings} buildings. Budgets: "
-        f"{plan.max_decisions} decisions, {plan.max_time_s:g} s. Success counts the runs "
-        "whose goal the oracle reaches (for a fixed-shape planner, fixed, bug2 and apf: in "
-        "its shape, and its path is measured against that oracle); path/oracle is over the "
-        "reached runs. The run folders (`runs-planar/`, `runs-bullet/`) are not kept in "
-        "the repository.",
+        f"{plan.max_decisions} decisions, {plan.max_time_s:g} s. \"oracle reaches\" counts "
+        "the goals the oracle reaches (for a fixed-shape planner, fixed, bug2 and apf: in "
+        "its shape, and its path is measured against that oracle); its paths may pass "
+        "0.05 m from an obstacle, half the safe distance d_s. \"at d_s\" counts those the "
+        "oracle reaches on a 0.05 m grid keeping d_s to every obstacle, and success is "
+        "over these: a planner that keeps d_s rightly finds the others unreachable. "
+        "path/oracle is over the reached runs. The run folders (`runs-planar/`, "
+        "`runs-bullet/`) are not kept in the repository.",
         "",
     ]
     for engine, rows in rows_by_engine.items():
         parts.append(markdown(rows, f"{engine} engine"))
+        if below_by_engine[engine]:
+            parts += [below_by_engine[engine], ""]
         if checks_by_engine[engine]:
             parts += [checks_by_engine[engine], ""]
         if claims_by_engine[engine]:

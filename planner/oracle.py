@@ -123,6 +123,10 @@ class Oracle:
         sweep_margin_m: the clearance a reconfiguration's sweep envelope keeps to the
             cells' squares instead of the margin (d_s less half a cell), m; default the
             margin.
+        margin_m: the clearance every footprint and turn keeps to the cells' squares, m;
+            default d_s less half a cell (at least ``MIN_MARGIN_FRACTION`` of d_s). With
+            ``safe_distance_m`` it keeps d_s to every obstacle, since an occupied cell
+            holds the obstacle's part in it (``Simulation.oracle_length(at_safe_distance=True)``).
     """
 
     def __init__(self, grid, origin_xy, resolution_m: float, catalogue,
@@ -132,7 +136,8 @@ class Oracle:
                  goal_tolerance_m: float = DEFAULT_GOAL_TOLERANCE_M,
                  lattice_m: float = DEFAULT_LATTICE_M, gates=None, share: bool = True,
                  goal_directed: bool = False, tight_start: bool = False,
-                 sweep_margin_m: float | None = None) -> None:
+                 sweep_margin_m: float | None = None, margin_m: float | None = None
+                 ) -> None:
         occ = np.asarray(grid, dtype=bool)
         if occ.ndim != 2 or occ.size == 0:
             raise ValueError(f"grid must be a non-empty 2-D array, got shape {occ.shape}")
@@ -163,6 +168,10 @@ class Oracle:
         # squares keeps at least that to the obstacles, d_s on average (README, "Oracle")
         self.margin = max(self.safe_distance - 0.5 * self.resolution,
                           MIN_MARGIN_FRACTION * self.safe_distance)
+        if margin_m is not None:
+            if not is_number(margin_m) or not margin_m > 0:
+                raise ValueError(f"margin_m must be a number > 0, got {margin_m!r}")
+            self.margin = float(margin_m)
         if not is_number(lattice_m) or not lattice_m > 0:
             raise ValueError(f"lattice_m must be a number > 0, got {lattice_m!r}")
         stride = max(int(round(lattice_m / self.resolution)), 1)

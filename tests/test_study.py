@@ -1,8 +1,11 @@
 """The navigation study: a small one runs, writes its page and figures, and resumes."""
 
 import json
+from pathlib import Path
 
-from amoeba_bullet.study import StudyPlan, planner_rows, run_study
+from amoeba_bullet.study import StudyPlan, planner_rows, run_study, scene_key
+
+SCENES = Path(__file__).resolve().parents[1] / "assets" / "scenes"
 
 
 def test_a_small_study_writes_its_page_and_resumes(tmp_path):
@@ -36,6 +39,64 @@ def test_success_counts_only_goals_the_oracle_reaches():
     assert row["success"] == 0.5
     assert row["ratio_median"] == 1.2
     assert row["statuses"] == {"reached": 1, "timeout": 1, "unreachable": 1}
+
+
+def _ref(scene, planner, status, oracle=10.0, oracle_t=10.0):
+    """A run as the batch writes it, with the fields :func:`scene_key` reads."""
+    return {"planner": planner, "status": status, "scene_label": scene,
+            "scene_ref": ["generated", scene], "grid": {},
+            "run_key": json.dumps({"configuration": None, "planner": planner}),
+            "path_length_m": 12.0, "decisions": 10, "reconfigurations": [],
+            "boundary_following_decisions": 0, "memory_returns": 0, "min_clearance_m": 0.1,
+            "oracle_length_m": oracle, "oracle_length_in_start_shape_m": oracle_t}
+
+
+def test_success_leaves_out_goals_reached_only_closer_than_the_safe_distance():
+    from amoeba_bullet.study import below_safe_distance, claims, markdown
+
+    results = [_ref("a", "shape-shifting", "reached", oracle_t=None),
+               _ref("b", "shape-shifting", "unreachable", oracle_t=None),
+               _ref("c", "shape-shifting", "reached"),
+               _ref("a", "fixed", "unreachable", oracle_t=None),
+               _ref("b", "fixed", "unreachable", oracle_t=None),
+               _ref("c", "fixed", "reached")]
+    # b's goal: the oracle reaches it with every shape, but only closer than d_s
+    reach = {scene_key(results[0]): (True, False), scene_key(results[1]): (False, False),
+             scene_key(results[2]): (True, True)}
+    assert scene_key(results[0]) == scene_key(results[3])  # the planner does not count
+    loose = {r["planner"]: r for r in planner_rows(results)}
+    assert loose["shape-shifting"]["success"] == 2 / 3
+    assert loose["shape-shifting"]["reachable_at_ds"] is None
+    rows = planner_rows(results, reach)
+    ss = {r["planner"]: r for r in rows}["shape-shifting"]
+    assert (ss["reachable"], ss["reachable_at_ds"], ss["reached"]) == (3, 2, 2)
+    assert ss["success"] == 1.0 and ss["reached_below_ds"] == 0
+    assert "| at d_s |" in markdown(rows, "t") and "| shape-shifting | 3 | 3 | 2 | 2 |" in \
+        markdown(rows, "t")
+    assert "| at d_s |" not in markdown(planner_rows(results), "t")
+    text = "\n".join(claims(results, reach))
+    assert "of the 1 goals the oracle reaches with every shape (keeping d_s)" in text
+    assert "of the 2 goals" in "\n".join(claims(results))
+    sentence = below_safe_distance(results, reach)
+    assert sentence.startswith("1 goal the oracle reaches only closer than d_s")
+    assert "b (shape-shifting unreachable)" in sentence
+    assert below_safe_distance(results[2:3], reach) is None
+    # a run reached on such a goal is counted apart, not as a success
+    results[1]["status"] = "reached"
+    ss = {r["planner"]: r for r in planner_rows(results, reach)}["shape-shifting"]
+    assert (ss["reached"], ss["reached_below_ds"], ss["success"]) == (3, 1, 1.0)
+
+
+def test_goals_are_checked_at_the_safe_distance_in_their_scenes():
+    from amoeba_bullet.study import reach_at_safe_distance
+
+    def run(ref):
+        return {"planner": "fixed", "scene_label": "s", "scene_ref": ref, "grid": {},
+                "run_key": json.dumps({"configuration": None})}
+    preset = run(["file", str(SCENES / "narrow-passage" / "narrow-passage.yaml")])
+    moved = run(["file", str(SCENES / "no-such-scene.yaml")])
+    reach = reach_at_safe_distance([preset, moved])
+    assert reach == {scene_key(preset): (True, True)}  # the moved file is left out
 
 
 def _run(planner, scene, status, path, bf=0, oracle=10.0, oracle_t=10.0):

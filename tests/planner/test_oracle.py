@@ -168,6 +168,24 @@ def test_reachable_per_shape_and_for_the_shape_shifting_robot():
     assert with_d < t_only < math.inf
 
 
+def test_a_larger_margin_closes_a_gap_the_default_margin_passes():
+    # T is 1.08 m wide; a 1.45 m gap leaves it 0.18 m a side: enough for the default
+    # margin (d_s less half a cell, 0.05 m) and for d_s itself, not for 0.15 m
+    cat = FootprintCatalogue([Footprint("T", "00", 0.67, 1.08)], travelling="T")
+    world = PlanarWorld(wall_with_gap(5.0, 0.2, -3.0, 3.0, 0.0, 1.45), (0.0, -3.0, 10.0, 3.0))
+
+    def length(**kw):
+        return Oracle.from_world(world, cat, **kw).path_length((2.0, 0.0, 0.0), (8.0, 0.0),
+                                                               "T")
+    assert Oracle.from_world(world, cat).margin == pytest.approx(0.05)
+    assert length() < math.inf
+    assert length(resolution_m=0.05, margin_m=0.1, lattice_m=0.1) < math.inf
+    assert length(margin_m=0.15) == math.inf
+    for bad in (0.0, -0.1, float("nan"), "0.1"):
+        with pytest.raises(ValueError, match="margin_m must be a number > 0"):
+            Oracle.from_world(world, cat, margin_m=bad)
+
+
 def test_plan_moves_merge_turns_and_drives():
     pts = np.array([[0, 0], [0, 0], [0, 0], [0.1, 0.1], [0.2, 0.2], [0.2, 0.2]])
     heads = np.array([0.0, 0.2, math.pi / 4, math.pi / 4, math.pi / 4, math.pi / 4])
