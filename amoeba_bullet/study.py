@@ -85,9 +85,10 @@ def planner_rows(results: list[dict], at_safe_distance: dict | None = None) -> l
     median, P90 over the reached runs), statuses and the method's counts.
 
     ``at_safe_distance`` ({:func:`scene_key`: (with every shape, in the start shape)} from
-    :func:`reach_at_safe_distance`): success then counts only the goals the oracle reaches
-    keeping d_s to every obstacle (``reachable_at_ds``); a run reached on another goal is
-    counted in ``reached_below_ds``. Path / oracle stays over every reached run."""
+    :func:`reach_at_safe_distance`) adds ``reachable_at_ds``, the goals the oracle reaches
+    keeping d_s to every cell of its finer grid (surely reachable keeping d_s), and
+    ``success_at_ds``, the reached share of those; ``success`` stays over every goal the
+    oracle reaches."""
     rows = []
     for name in _planner_order(r["planner"] for r in results):
         runs = [r for r in results if r["planner"] == name]
@@ -96,8 +97,7 @@ def planner_rows(results: list[dict], at_safe_distance: dict | None = None) -> l
         strict = None
         if at_safe_distance is not None:
             strict = [r for r in reachable if _reachable_at_ds(r, at_safe_distance)]
-        counted = reachable if strict is None else strict
-        got = [r for r in counted if r["status"] == "reached"]
+        got = None if strict is None else [r for r in strict if r["status"] == "reached"]
         ratios = [r["path_length_m"] / _oracle_for(r) for r in reached if _oracle_for(r)]
         statuses: dict[str, int] = {}
         for r in runs:
@@ -106,9 +106,9 @@ def planner_rows(results: list[dict], at_safe_distance: dict | None = None) -> l
         rows.append({
             "planner": name, "runs": len(runs), "reachable": len(reachable),
             "reached": len(reached),
+            "success": len(reached) / len(reachable) if reachable else math.nan,
             "reachable_at_ds": None if strict is None else len(strict),
-            "reached_below_ds": None if strict is None else len(reached) - len(got),
-            "success": len(got) / len(counted) if counted else math.nan,
+            "success_at_ds": math.nan if not strict else len(got) / len(strict),
             "ratio_mean": float(np.mean(ratios)) if ratios else math.nan,
             "ratio_median": _pct(ratios, 50), "ratio_p90": _pct(ratios, 90),
             "ratio_min": min(ratios) if ratios else math.nan,
@@ -143,10 +143,11 @@ def scene_key(result: dict) -> str:
 
 def reach_at_safe_distance(results: list[dict], progress: bool = False) -> dict:
     """{:func:`scene_key`: (reached with every shape, reached in the start shape)} by the
-    oracle that keeps d_s to every obstacle
+    oracle that keeps d_s to every occupied cell of a 0.05 m grid
     (:meth:`~amoeba_bullet.simulation.Simulation.oracle_length` with ``at_safe_distance``),
-    for every scene of the runs; a scene that cannot be loaded again (a file since moved)
-    is left out, and its runs are counted as reachable."""
+    for every scene of the runs. A goal it reaches is reachable keeping d_s; one it does
+    not may still be (an obstacle fills a cell only in part, and the lattice holds only
+    some poses). A scene that cannot be loaded again (a file since moved) is left out."""
     from amoeba_bullet.batch import _scene_for
     from amoeba_bullet.simulation import Simulation
 
@@ -170,8 +171,8 @@ def reach_at_safe_distance(results: list[dict], progress: bool = False) -> dict:
 
 
 def _reachable_at_ds(result: dict, at_safe_distance: dict) -> bool:
-    """Whether the oracle keeping d_s reaches this run's goal (in its one shape for a
-    fixed-shape planner); True when the scene was not checked."""
+    """Whether the oracle keeping d_s to the cells reaches this run's goal (in its one
+    shape for a fixed-shape planner); True when the scene was not checked."""
     reach = at_safe_distance.get(scene_key(result))
     if reach is None:
         return True
@@ -193,19 +194,21 @@ def _f(v, fmt: str = "{:.2f}") -> str:
 
 def markdown(rows: list[dict], title: str) -> str:
     strict = any(r.get("reachable_at_ds") is not None for r in rows)
-    head = ("| planner | runs | oracle reaches | " + ("at d_s | " if strict else "")
-            + "reached | success | path/oracle mean | "
-            "median | P90 | min | decisions | reconfigurations | BF decisions | "
-            "memory returns | min clearance m | statuses |\n"
+    head = ("| planner | runs | oracle reaches | reached | success | "
+            + ("at d_s | success at d_s | " if strict else "")
+            + "path/oracle mean | median | P90 | min | decisions | reconfigurations | "
+            "BF decisions | memory returns | min clearance m | statuses |\n"
             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
-            + ("---|" if strict else ""))
+            + ("---|---|" if strict else ""))
     lines = [f"### {title}", "", head]
     for r in rows:
         st = ", ".join(f"{k} {v}" for k, v in sorted(r["statuses"].items()))
-        at_ds = f"{_f(r.get('reachable_at_ds'), '{}')} | " if strict else ""
+        at_ds = (f"{_f(r.get('reachable_at_ds'), '{}')} | "
+                 f"{_f(100 * r.get('success_at_ds', math.nan), '{:.0f} %')} | "
+                 if strict else "")
         lines.append(
-            f"| {r['planner']} | {r['runs']} | {r['reachable']} | {at_ds}{r['reached']} | "
-            f"{_f(100 * r['success'], '{:.0f} %')} | {_f(r['ratio_mean'])} | "
+            f"| {r['planner']} | {r['runs']} | {r['reachable']} | {r['reached']} | "
+            f"{_f(100 * r['success'], '{:.0f} %')} | {at_ds}{_f(r['ratio_mean'])} | "
             f"{_f(r['ratio_median'])} | {_f(r['ratio_p90'])} | {_f(r['ratio_min'])} | "
             f"{r['decisions']:.0f} | {r['reconfigurations']:.1f} | {r['bf_decisions']:.0f} | "
             f"{r['memory_returns']:.1f} | {_f(r['min_clearance_m'], '{:.3f}')} | {st} |")
@@ -222,28 +225,23 @@ def _by_scene(results: list[dict], planner: str) -> dict:
             if r["planner"] == planner}
 
 
-def claims(results: list[dict], at_safe_distance: dict | None = None) -> list[str]:
+def claims(results: list[dict]) -> list[str]:
     """The paper's three claims read from one engine's runs, each sentence computed from
     them and saying whether the claim holds here: goals a fixed shape cannot reach, shorter
     paths than the fixed shape, less boundary following with the memory. Claims whose
-    planners are not in the runs are left out. With ``at_safe_distance`` (see
-    :func:`planner_rows`) the first claim counts only the goals the oracle reaches keeping
-    d_s."""
+    planners are not in the runs are left out."""
     ss, fixed = _by_scene(results, "shape-shifting"), _by_scene(results, "fixed")
     nomem = _by_scene(results, "shape-shifting-no-memory")
     out = []
     if ss and fixed:
         only = [k for k, r in ss.items() if k in fixed and r.get("oracle_length_m") is not None
-                and fixed[k].get("oracle_length_in_start_shape_m", 0.0) is None
-                and (at_safe_distance is None or _reachable_at_ds(r, at_safe_distance))]
+                and fixed[k].get("oracle_length_in_start_shape_m", 0.0) is None]
         got_ss = sum(ss[k]["status"] == "reached" for k in only)
         got_fx = sum(fixed[k]["status"] == "reached" for k in only)
         if only:
             holds = "holds" if got_ss > got_fx else "does not hold"
-            where = "" if at_safe_distance is None else " (keeping d_s)"
             out.append(f"- Goals a fixed shape cannot reach: of the {len(only)} goals the "
-                       f"oracle reaches with every shape{where} but not in T, shape-shifting "
-                       "reaches "
+                       f"oracle reaches with every shape but not in T, shape-shifting reaches "
                        f"{got_ss}, the fixed T {got_fx}: the claim {holds} here.")
         both = [k for k, r in ss.items() if k in fixed and r["status"] == "reached"
                 and fixed[k]["status"] == "reached"]
@@ -280,9 +278,10 @@ def claims(results: list[dict], at_safe_distance: dict | None = None) -> list[st
 
 
 def below_safe_distance(results: list[dict], at_safe_distance: dict) -> str | None:
-    """One sentence naming the goals the oracle reaches with every shape only closer than
-    d_s to an obstacle (left out of success) and how the planners ended there; None when
-    there are none."""
+    """One sentence naming the goals the oracle reaches with every shape but not keeping
+    d_s to the cells of its finer grid, and how the planners ended there (a planner that
+    reached one shows that the test missed a route keeping d_s); None when there are
+    none."""
     goals: dict = {}
     for r in results:
         if r.get("oracle_length_m") is not None and not _reachable_at_ds(
@@ -296,8 +295,8 @@ def below_safe_distance(results: list[dict], at_safe_distance: dict) -> str | No
                          if r["planner"] not in FIXED_SHAPE_PLANNERS)
         parts.append(f"{label} ({ends})" if ends else label)
     n = len(goals)
-    return (f"{n} goal{'' if n == 1 else 's'} the oracle reaches only closer than d_s to an "
-            f"obstacle, left out of success: {'; '.join(parts)}.")
+    return (f"{n} goal{'' if n == 1 else 's'} the oracle reaches but not keeping d_s to the "
+            f"cells of its 0.05 m grid: {'; '.join(parts)}.")
 
 
 PENETRATION_TARGET_M = 0.02
@@ -340,7 +339,7 @@ def figures(rows_by_engine: dict, out: Path) -> dict:
         ax.bar(np.arange(len(names)) + i * width, vals, width, label=engine)
     ax.set_xticks(np.arange(len(names)) + width * (len(rows_by_engine) - 1) / 2, names,
                   rotation=20, fontsize=8)
-    ax.set_ylabel("success (%)")
+    ax.set_ylabel("reached where the oracle reaches (%)")
     ax.set_ylim(0, 105)
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -382,7 +381,7 @@ def run_study(out_dir, plan: StudyPlan | None = None, engines=("planar", "bullet
     below_by_engine = {}
     for engine, results in results_by_engine.items():
         rows_by_engine[engine] = planner_rows(results, reach)
-        claims_by_engine[engine] = claims(results, reach)
+        claims_by_engine[engine] = claims(results)
         checks_by_engine[engine] = physics_checks(results)
         below_by_engine[engine] = below_safe_distance(results, reach)
     files = figures(rows_by_engine, out)
@@ -396,11 +395,13 @@ def run_study(out_dir, plan: StudyPlan | None = None, engines=("planar", "bullet
         f"bullet engine: the first {plan.bullet_buildings} buildings. Budgets: "
         f"{plan.max_decisions} decisions, {plan.max_time_s:g} s. \"oracle reaches\" counts "
         "the goals the oracle reaches (for a fixed-shape planner, fixed, bug2 and apf: in "
-        "its shape, and its path is measured against that oracle); its paths may pass "
-        "0.05 m from an obstacle, half the safe distance d_s. \"at d_s\" counts those the "
-        "oracle reaches on a 0.05 m grid keeping d_s to every obstacle, and success is "
-        "over these: a planner that keeps d_s rightly finds the others unreachable. "
-        "path/oracle is over the reached runs. The run folders (`runs-planar/`, "
+        "its shape, and its path is measured against that oracle); success is over these. The "
+        "oracle keeps d_s less half a 0.1 m cell to the occupied cells, so its paths may "
+        "pass 0.05 m from an obstacle: \"at d_s\" counts the goals it reaches on a 0.05 m "
+        "grid keeping d_s to every occupied cell, so surely keeping d_s to the obstacles, "
+        "and \"success at d_s\" the reached share of those (the test is conservative: a "
+        "goal it misses may still be reachable keeping d_s). path/oracle is over the "
+        "reached runs. The run folders (`runs-planar/`, "
         "`runs-bullet/`) are not kept in the repository.",
         "",
     ]

@@ -5,6 +5,8 @@ planners on each in the planar engine with ``max_decisions`` decisions, e.g.
 
     PYTHONPATH=$PWD python benchmarks/nav_eval.py --seeds 0-29 --planners shape-shifting,fixed
     PYTHONPATH=$PWD python benchmarks/nav_eval.py --seeds 100-129 --workers 2 --json out.jsonl
+    PYTHONPATH=$PWD python benchmarks/nav_eval.py --seeds 7000-7011 --building extent=30,16 \
+        --building rooms=4,3      # another layout (any BuildingParams field)
 
 "Reachable" is the generator's own record (``reachable_by``: the shapes for which its grid
 search joins start and goal); a planner is scored on the buildings reachable for it (any
@@ -37,8 +39,8 @@ def run_seed(job: tuple[int, list[str], int, dict]) -> list[dict]:
     """Every planner on one generated building (they share its oracle length)."""
     from amoeba_bullet.scene.generator import generate_building
 
-    seed, planners, max_decisions, params = job
-    scene, meta = generate_building(seed)
+    seed, planners, max_decisions, params, building = job
+    scene, meta = generate_building(seed, **building)
     return [run_one(scene, meta, seed, planner, max_decisions, params)
             for planner in planners]
 
@@ -61,6 +63,29 @@ def run_one(scene, meta, seed: int, planner: str, max_decisions: int, params: di
             "memory_returns": res["memory_returns"],
             "reconfigurations": len(res["reconfigurations"]),
             "reachable_by": list(meta.reachable_by), "wall_s": time.perf_counter() - t0}
+
+
+def parse_building(items: list[str]) -> dict:
+    """``["extent=30,16", "rooms=4,3", "rubble_density=0.4"]`` as generator keyword
+    arguments: a comma-separated value is a tuple, each number an int where it is one."""
+    def number(text: str):
+        try:
+            return int(text)
+        except ValueError:
+            return float(text)
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise SystemExit(f"--building {item!r}: expected KEY=VALUE")
+        try:
+            vals = [number(v) for v in value.split(",")]
+        except ValueError:
+            out[key] = value
+            continue
+        out[key] = tuple(float(v) if key == "extent" else v for v in vals) \
+            if len(vals) > 1 else vals[0]
+    return out
 
 
 def reachable_for(row: dict) -> bool:
@@ -100,6 +125,8 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--param", action="append", default=[], help="KEY=VALUE (float)")
     ap.add_argument("--json", help="write the rows as JSON lines here")
+    ap.add_argument("--building", action="append", default=[],
+                    help="generator parameter KEY=VALUE, repeatable (e.g. extent=30,16)")
     args = ap.parse_args(argv)
     params = {}
     for item in args.param:
@@ -107,7 +134,9 @@ def main(argv=None) -> int:
         params[key] = float(value) if value.replace(".", "", 1).replace("-", "", 1).isdigit() \
             else value
     planners = args.planners.split(",")
-    jobs = [(s, planners, args.max_decisions, params) for s in parse_seeds(args.seeds)]
+    building = parse_building(args.building)
+    jobs = [(s, planners, args.max_decisions, params, building)
+            for s in parse_seeds(args.seeds)]
     t0 = time.perf_counter()
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         rows = [row for rows in pool.map(run_seed, jobs) for row in rows]

@@ -51,40 +51,36 @@ def _ref(scene, planner, status, oracle=10.0, oracle_t=10.0):
             "oracle_length_m": oracle, "oracle_length_in_start_shape_m": oracle_t}
 
 
-def test_success_leaves_out_goals_reached_only_closer_than_the_safe_distance():
-    from amoeba_bullet.study import below_safe_distance, claims, markdown
+def test_success_at_the_safe_distance_counts_the_goals_the_stricter_oracle_reaches():
+    from amoeba_bullet.study import below_safe_distance, markdown
 
     results = [_ref("a", "shape-shifting", "reached", oracle_t=None),
                _ref("b", "shape-shifting", "unreachable", oracle_t=None),
-               _ref("c", "shape-shifting", "reached"),
+               _ref("c", "shape-shifting", "timeout"),
                _ref("a", "fixed", "unreachable", oracle_t=None),
                _ref("b", "fixed", "unreachable", oracle_t=None),
                _ref("c", "fixed", "reached")]
-    # b's goal: the oracle reaches it with every shape, but only closer than d_s
+    # b's goal: the oracle reaches it with every shape, but not keeping d_s to the cells
     reach = {scene_key(results[0]): (True, False), scene_key(results[1]): (False, False),
              scene_key(results[2]): (True, True)}
     assert scene_key(results[0]) == scene_key(results[3])  # the planner does not count
     loose = {r["planner"]: r for r in planner_rows(results)}
-    assert loose["shape-shifting"]["success"] == 2 / 3
+    assert loose["shape-shifting"]["success"] == 1 / 3
     assert loose["shape-shifting"]["reachable_at_ds"] is None
     rows = planner_rows(results, reach)
-    ss = {r["planner"]: r for r in rows}["shape-shifting"]
-    assert (ss["reachable"], ss["reachable_at_ds"], ss["reached"]) == (3, 2, 2)
-    assert ss["success"] == 1.0 and ss["reached_below_ds"] == 0
-    assert "| at d_s |" in markdown(rows, "t") and "| shape-shifting | 3 | 3 | 2 | 2 |" in \
-        markdown(rows, "t")
+    by = {r["planner"]: r for r in rows}
+    ss, fx = by["shape-shifting"], by["fixed"]
+    assert (ss["reachable"], ss["reached"], ss["reachable_at_ds"]) == (3, 1, 2)
+    assert ss["success"] == 1 / 3 and ss["success_at_ds"] == 0.5  # a of a and c
+    assert (fx["reachable"], fx["reachable_at_ds"], fx["success_at_ds"]) == (1, 1, 1.0)
+    table = markdown(rows, "t")
+    assert "| success | at d_s | success at d_s |" in table
+    assert "| shape-shifting | 3 | 3 | 1 | 33 % | 2 | 50 % |" in table
     assert "| at d_s |" not in markdown(planner_rows(results), "t")
-    text = "\n".join(claims(results, reach))
-    assert "of the 1 goals the oracle reaches with every shape (keeping d_s)" in text
-    assert "of the 2 goals" in "\n".join(claims(results))
     sentence = below_safe_distance(results, reach)
-    assert sentence.startswith("1 goal the oracle reaches only closer than d_s")
+    assert sentence.startswith("1 goal the oracle reaches but not keeping d_s")
     assert "b (shape-shifting unreachable)" in sentence
     assert below_safe_distance(results[2:3], reach) is None
-    # a run reached on such a goal is counted apart, not as a success
-    results[1]["status"] = "reached"
-    ss = {r["planner"]: r for r in planner_rows(results, reach)}["shape-shifting"]
-    assert (ss["reached"], ss["reached_below_ds"], ss["success"]) == (3, 1, 1.0)
 
 
 def test_goals_are_checked_at_the_safe_distance_in_their_scenes():
