@@ -133,12 +133,17 @@ def _reachable_for(result: dict) -> bool:
     return result.get("oracle_length_m") is not None
 
 
+def _start_configuration(result: dict) -> str:
+    """The configuration a batch run started in (its ``run_key``'s; default T)."""
+    cfg = json.loads(result["run_key"]).get("configuration") if "run_key" in result else None
+    return cfg or "T"
+
+
 def scene_key(result: dict) -> str:
     """What decides the oracle's answer for a run: its scene, start configuration and
     parameters (the start and goal are the scene's)."""
-    cfg = json.loads(result["run_key"]).get("configuration") if "run_key" in result else None
-    return json.dumps([result.get("scene_ref"), cfg or "T", result.get("grid") or {}],
-                      sort_keys=True)
+    return json.dumps([result.get("scene_ref"), _start_configuration(result),
+                       result.get("grid") or {}], sort_keys=True)
 
 
 def reach_at_safe_distance(results: list[dict], progress: bool = False) -> dict:
@@ -161,8 +166,8 @@ def reach_at_safe_distance(results: list[dict], progress: bool = False) -> dict:
             scene = _scene_for(r["scene_ref"], None)
         except (OSError, ValueError):
             continue
-        cfg = json.loads(key)[1]
-        with Simulation(scene, planner="fixed", engine="planar", configuration=cfg,
+        with Simulation(scene, planner="fixed", engine="planar",
+                        configuration=_start_configuration(r),
                         params=r.get("grid") or None) as sim:
             out[key] = (sim.oracle_length(at_safe_distance=True) is not None,
                         sim.oracle_length(only_start_shape=True, at_safe_distance=True)
@@ -177,6 +182,13 @@ def _reachable_at_ds(result: dict, at_safe_distance: dict) -> bool:
     if reach is None:
         return True
     return reach[1] if result["planner"] in FIXED_SHAPE_PLANNERS else reach[0]
+
+
+def _missed_at_ds(result: dict, at_safe_distance: dict) -> bool:
+    """Whether the oracle keeping d_s to the cells was asked about this run's goal and
+    does not reach it with every shape."""
+    reach = at_safe_distance.get(scene_key(result))
+    return reach is not None and not reach[0]
 
 
 def _oracle_for(result: dict) -> float | None:
@@ -284,8 +296,7 @@ def below_safe_distance(results: list[dict], at_safe_distance: dict) -> str | No
     none."""
     goals: dict = {}
     for r in results:
-        if r.get("oracle_length_m") is not None and not _reachable_at_ds(
-                {**r, "planner": "shape-shifting"}, at_safe_distance):
+        if r.get("oracle_length_m") is not None and _missed_at_ds(r, at_safe_distance):
             goals.setdefault(r.get("scene_label", r.get("scene")), []).append(r)
     if not goals:
         return None
