@@ -31,6 +31,30 @@ DRIVE_TIMEOUT_BASE_S = 10.0
 DRIVE_TIMEOUT_SPEED_FACTOR = 4.0
 """The time allowed to drive one segment is also this many times its length at top speed."""
 
+TURN_FIRST_SWING_M = 0.05
+"""A step whose heading differs from the robot's is turned on the spot first when the turn
+would swing the body's farthest point (the footprint's bounding radius from the reference
+point) by more than this, m; a smaller turn is steered in while driving. The planners check
+a step as a turn in place followed by a straight drive: a long shape (d: 1.3 m from its
+centre to a corner) that steered a 10 deg turn in while driving would drive its ends up
+to 0.2 m off the checked sweep, and its tracks turn it slowly while driving."""
+
+TURN_FIRST_MAX_DEG = 12.0
+"""Turns larger than this are always made on the spot first (``drive_segment``'s default)."""
+
+
+def turn_first_deg(footprint) -> float:
+    """The turn (deg) above which a step of a robot with ``footprint`` (length_m, width_m,
+    offset_m) turns on the spot before it drives: the turn swinging its farthest point by
+    :data:`TURN_FIRST_SWING_M`, between the step turn tolerance and
+    :data:`TURN_FIRST_MAX_DEG`."""
+    from amoeba_bullet.robot import STEP_TURN_TOLERANCE_DEG
+
+    ox, oy = footprint.offset_m
+    radius = math.hypot(abs(ox) + 0.5 * footprint.length_m, abs(oy) + 0.5 * footprint.width_m)
+    swing_deg = math.degrees(TURN_FIRST_SWING_M / max(radius, 1e-9))
+    return min(TURN_FIRST_MAX_DEG, max(STEP_TURN_TOLERANCE_DEG, swing_deg))
+
 
 SCAN_LAYERS = 10
 """Layers of the bullet engine's scanner."""
@@ -53,6 +77,19 @@ def scanner_params(noise_std_m: float = 0.0):
     return ScannerParams(beams=360, layers=SCAN_LAYERS,
                          vertical_fov_deg=(SCAN_LOWEST_ELEVATION_DEG, 0.0),
                          noise_std_m=noise_std_m)
+
+
+def band_heights(scan) -> tuple[np.ndarray, float] | None:
+    """(z of each of ``scan.planar_points`` (M,) m, the sensor's z m): the hits whose z lies
+    in the scan's band, in the order the planar points keep; None when they do not match
+    the planar points."""
+    z = scan.points_world[:, 2]
+    z0, z1 = scan.z_band_m
+    keep = (z >= z0) & (z <= z1)
+    if np.count_nonzero(keep) != len(scan.planar_points) or not np.allclose(
+            scan.points_world[keep, :2], scan.planar_points, rtol=0.0, atol=1e-9):
+        return None
+    return z[keep].copy(), float(scan.origin_world[2])
 
 
 class BulletContext:
@@ -147,6 +184,7 @@ class BulletEngine:
         self.robot.on_control.append(self.monitor)
         self.robot.on_control.append(self._on_control)
         self.physics_error: str | None = None
+        self._heights: tuple[np.ndarray, float] | None = None
         self.points.clear()
         self.point_times.clear()
         self.sensor_origins.clear()
@@ -178,7 +216,14 @@ class BulletEngine:
             self.points.append(scan.points_world.astype(np.float32))
             self.point_times.append(self.time_s())
             self.sensor_origins.append(np.asarray(scan.origin_world))
+        self._heights = band_heights(scan)
         return scan.planar_points
+
+    def scan_heights(self) -> tuple[np.ndarray, float] | None:
+        """The heights of the last scan's planar points (their hits' z, m) and the sensor's
+        height, m: the beams are tilted, so a map needs them to tell which cells a beam
+        saw free (:class:`planner.mapping.OccupancyGrid`)."""
+        return self._heights
 
     def true_clearance(self, decision) -> None:
         return None  # physics has no exact clearance; contacts are counted instead
@@ -211,7 +256,9 @@ class BulletEngine:
         timeout = DRIVE_TIMEOUT_BASE_S + \
             DRIVE_TIMEOUT_SPEED_FACTOR * dist / robot.drive_params.max_speed_m_s
         robot.drive_segment(decision.target_xy, timeout_s=timeout, line_start=before,
-                            body_heading=decision.heading_rad)
+                            body_heading=decision.heading_rad,
+                            turn_first_deg=turn_first_deg(robot.catalogue[configuration]
+                                                          .footprint))
         if self.world.gui:
             self._draw_gui(before, decision)
         return Outcome(configuration, entry)

@@ -50,6 +50,9 @@ class Engine(Protocol):
     (physics: at every control update), so the loop can record the trajectory in between.
     ``physics_error`` is None, or why the physics cannot go on (the loop then stops);
     ``sanity()`` gives the physics figures of ``result.json`` (None where not measured).
+    An engine whose scanner's beams are tilted may also have ``scan_heights()``: (the
+    heights of the last ``sense()``'s points (N,) m, the sensor's height m), or None; the
+    loop passes them on in the :class:`~planner.observation.Observation`.
     """
 
     name: str
@@ -258,8 +261,10 @@ class Episode:
         engine = self.engine
         pose = engine.pose()
         pts = engine.sense(self.noise_rng)
+        heights = getattr(engine, "scan_heights", None)
+        heights = heights() if heights is not None else None
         obs = Observation(pose, self.configuration, pts, self.goal, engine.time_s(),
-                          self._last_ok)
+                          self._last_ok, *(heights or (None, None)))
         dec = self.planner.decide(obs)
         rec = StepRecord(len(self.decisions), engine.time_s(), pose, self.configuration,
                          getattr(dec.state, "value", str(dec.state)),

@@ -11,6 +11,17 @@ count as free for planning.
 With ``hit_subdivision`` k > 1 the grid also keeps where in its cell each hit lay, on a
 raster k times finer (:meth:`OccupancyGrid.hit_raster`): the hits of the cells that are
 occupied now, a map of the scan points themselves to within r / k rather than whole cells.
+
+A planar scanner's beam sweeps the body's whole height band, so every cell it crosses is
+free at every height. A scan of tilted beams projected to the floor (a multi-layer scanner
+whose hits in the band become the points) is not: a beam that passes 0.3 m above a 5 cm
+plank and ends on the wall behind crosses the plank's cells in the plane without saying
+anything about the plank. Given the hits' heights and the sensor's, :meth:`integrate`
+follows each beam's height along its projection: a cell holding hits is free evidence only
+where the beam runs no higher than the highest hit seen in it (:attr:`OccupancyGrid.top`;
+that low, it would have hit what was seen), and the first hit in a cell lower than every
+beam that called it free so far (:attr:`OccupancyGrid.low`) voids that evidence (the
+cell's log-odds restart from 0, unknown), so that it is occupied at once.
 """
 
 from __future__ import annotations
@@ -70,6 +81,12 @@ class OccupancyGrid:
         self.k = int(hit_subdivision)
         self.hits = (np.zeros((self.ny * self.k, self.nx * self.k), dtype=bool)
                      if self.k > 1 else None)
+        self.top = np.full(self.ny * self.nx + 1, -np.inf, dtype=np.float32)
+        """Per flat cell (and the spare last one), the highest hit height seen in it, m
+        (-inf: none; +inf: marked occupied without a height, which any beam may clear)."""
+        self.low = np.full(self.ny * self.nx + 1, np.inf, dtype=np.float32)
+        """Per flat cell, the lowest height at which a beam crossed it, m (+inf: none, or
+        no heights given)."""
         self.scans = 0
 
     @property
@@ -113,14 +130,31 @@ class OccupancyGrid:
         """Cells some beam has updated, (ny, nx) bool."""
         return self.log_odds != 0
 
-    def integrate(self, sensor_xy, points) -> tuple[np.ndarray, np.ndarray]:
+    def integrate(self, sensor_xy, points, heights=None, sensor_height_m=None
+                  ) -> tuple[np.ndarray, np.ndarray]:
         """Fuse one scan: beams from ``sensor_xy`` to each hit ``points`` (N, 2), world m.
+
+        ``heights`` (N,) m: the hits' heights above the floor, with ``sensor_height_m`` the
+        sensor's (both or neither): the beams are straight lines between the two in 3-D;
+        a cell with hits counts as free only where a beam runs no higher than its highest
+        hit, and a hit below every beam that crossed its cell voids their free evidence
+        (see the module docstring). Without them every beam sweeps the whole band (a
+        planar scanner): every crossed cell is free evidence.
 
         Returns the flat indices of the cells that became occupied and of those that became
         free (for the planner's replanning test).
         """
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
         ox, oy = float(sensor_xy[0]), float(sensor_xy[1])
+        if (heights is None) != (sensor_height_m is None):
+            raise ValueError("give the hits' heights and the sensor height together, or "
+                             "neither")
+        if heights is not None:
+            heights = np.asarray(heights, dtype=float).reshape(-1)
+            if len(heights) != len(pts):
+                raise ValueError(f"heights: expected {len(pts)} (one per point), got "
+                                 f"{len(heights)}")
+            sensor_height_m = float(sensor_height_m)
         self.scans += 1
         if len(pts) == 0:
             return np.zeros(0, np.int64), np.zeros(0, np.int64)
@@ -151,6 +185,21 @@ class OccupancyGrid:
             samples = np.where(ok, cy.astype(np.int64) * self.nx + cx.astype(np.int64), size)
         self._keep_hits(pts, hj, hi, hin)
         hit = hj[hin] * self.nx + hi[hin]
+        void = None
+        if heights is not None:
+            along = k / np.repeat(np.maximum(d, 1e-9), count).astype(np.float32)
+            beam_z = np.float32(sensor_height_m) + along * np.repeat(
+                (heights - sensor_height_m).astype(np.float32), count)
+            np.minimum.at(self.low, samples, beam_z)
+            hz = heights[hin].astype(np.float32)
+            void = hit[self.low[hit] > hz]  # every beam that called them free passed above
+            # the highest hit of each cell (this scan's count for its own beams; a height
+            # replaces the mark of :meth:`mark_occupied`), then the cells with hits take
+            # only the samples where the beam runs no higher
+            self.top[hit[np.isposinf(self.top[hit])]] = -np.inf
+            np.maximum.at(self.top, hit, hz)
+            top = self.top[samples]
+            samples = samples[(beam_z <= top) | np.isneginf(top)]
         mark = self._mark
         mark[samples] = True
         mark[hit] = False  # a hit of this scan outweighs its own beams crossing the cell
@@ -160,6 +209,8 @@ class OccupancyGrid:
         hit = np.unique(hit)
         flat = self.log_odds.reshape(-1)
         flat[free] = np.maximum(flat[free] + self.l_free, -self.clamp)
+        if void is not None and len(void):
+            flat[void] = np.maximum(flat[void], 0.0)
         flat[hit] = np.minimum(flat[hit] + self.l_occ, self.clamp)
         occ = self.occupied.reshape(-1)
         touched = np.concatenate([free, hit])
@@ -189,6 +240,10 @@ class OccupancyGrid:
         flat = self.log_odds.reshape(-1)
         flat[idx] = np.maximum(flat[idx], min(self.threshold + self.l_occ, self.clamp))
         occ[idx] = True
+        # without a height, a cell no hit has reached yet may be cleared by any beam (as a
+        # planar scan's), so that a marking made to agree with one scan does not stay
+        no_top = idx[np.isneginf(self.top[idx])]
+        self.top[no_top] = np.inf
         return changed
 
     def centres(self, flat: np.ndarray) -> np.ndarray:

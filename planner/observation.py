@@ -59,6 +59,13 @@ class Observation:
         time_s: time of the scan, s.
         last_reconfiguration_ok: whether the last requested reconfiguration succeeded (None
             when none was requested).
+        point_heights_m: the height above the floor of each obstacle point's hit, shape
+            (N,) m, with ``sensor_height_m`` the scanner's: given by a scanner whose beams
+            are tilted (their projections to the floor do not sweep the whole body band),
+            so that a map knows which cells a beam really saw free. None (a planar
+            scanner, whose beams sweep the band) for both, or both given. Rows dropped
+            from ``obstacle_points`` are dropped here too.
+        sensor_height_m: the scanner's height above the floor, m (see above).
     """
 
     pose: tuple[float, float, float]
@@ -67,6 +74,8 @@ class Observation:
     goal: tuple[float, float]
     time_s: float = 0.0
     last_reconfiguration_ok: bool | None = None
+    point_heights_m: np.ndarray | None = None
+    sensor_height_m: float | None = None
 
     def __post_init__(self) -> None:
         pose = tuple(float(v) for v in self.pose)
@@ -80,8 +89,28 @@ class Observation:
             pts = np.zeros((0, 2))
         if pts.ndim != 2 or pts.shape[1] != 2:
             raise ValueError(f"obstacle_points must have shape (N, 2), got {pts.shape}")
-        finite = np.isfinite(pts)
-        pts = pts.copy() if finite.all() else pts[finite.all(axis=1)]
+        heights = self.point_heights_m
+        if (heights is None) != (self.sensor_height_m is None):
+            raise ValueError("point_heights_m and sensor_height_m: give both or neither")
+        if heights is not None:
+            heights = np.asarray(heights, dtype=float).reshape(-1)
+            if len(heights) != len(pts):
+                raise ValueError(f"point_heights_m must hold one height per obstacle point "
+                                 f"({len(pts)}), got {len(heights)}")
+            if not math.isfinite(float(self.sensor_height_m)):
+                raise ValueError(f"sensor_height_m must be finite, got "
+                                 f"{self.sensor_height_m!r}")
+            object.__setattr__(self, "sensor_height_m", float(self.sensor_height_m))
+        finite = np.isfinite(pts).all(axis=1)
+        if heights is not None:
+            finite &= np.isfinite(heights)
+        if finite.all():
+            pts = pts.copy()
+            heights = None if heights is None else heights.copy()
+        else:
+            pts = pts[finite]
+            heights = None if heights is None else heights[finite]
+        object.__setattr__(self, "point_heights_m", heights)
         object.__setattr__(self, "pose", pose)
         object.__setattr__(self, "goal", goal)
         object.__setattr__(self, "obstacle_points", pts)
