@@ -51,7 +51,27 @@ strict route's margin (d_s less half a cell) missed doorways the robot passes wi
 spare, and "the scan holds no route" then ended runs whose goal the oracle reaches."""
 
 ROUTE_PAD_M = 1.5
-"""The grid reaches this far beyond the scan points, the robot and the goal, m."""
+"""The grid reaches at least this far beyond the scan points, the robot and the goal, m
+(and as far as :func:`route_pad_m` asks for the route's shapes)."""
+
+
+def route_pad_m(catalogue, shapes, safe_distance_m: float) -> float:
+    """How far the scan grid reaches beyond what it holds, m: at least ``ROUTE_PAD_M``, and
+    room for the largest of ``shapes`` to turn a full circle keeping ``safe_distance_m``
+    just beyond the last point it saw, 2 (bounding radius + d_s), rounded up to whole
+    lattice spacings beyond ``ROUTE_PAD_M``. Cells beyond the grid
+    count as occupied, so a smaller pad closes the unseen space the route is meant to
+    take as free: from inside a pocket the 2.56 m narrow shape could leave through the
+    gap but not turn beyond it, and "the scan holds no route" ended runs as
+    `unreachable` whose goal lay round the pocket."""
+    reach = max(catalogue[n].bounding_radius_m for n in shapes)
+    more = 2.0 * (reach + safe_distance_m) - ROUTE_PAD_M
+    if more <= 0:
+        return ROUTE_PAD_M
+    # whole lattice spacings more: the grid's cells and lattice points stay where they were
+    # relative to the points (a tight start manoeuvre found at one alignment may not be at
+    # another)
+    return ROUTE_PAD_M + ROUTE_LATTICE_M * math.ceil(more / ROUTE_LATTICE_M - 1e-9)
 
 
 def scan_grid(points: np.ndarray, q, goal, resolution_m: float = ROUTE_RESOLUTION_M,
@@ -88,7 +108,8 @@ def plan_scan_route(points: np.ndarray, pose, configuration: str, goal, catalogu
     ``relaxed``: the drives and turns keep d_s less a cell's diagonal to the squares instead
     (:data:`RELAXED_CELLS`), so no pose that keeps d_s to the points themselves is lost to
     the squares; the executor's own check still keeps d_s."""
-    grid, origin = scan_grid(points, pose[:2], goal, resolution_m)
+    grid, origin = scan_grid(points, pose[:2], goal, resolution_m,
+                             route_pad_m(catalogue, [configuration, *shapes], safe_distance_m))
     names = list(dict.fromkeys([configuration, *shapes]))
     # the oracle keeps its safe distance less half a cell to the squares
     keep = safe_distance_m - (RELAXED_CELLS - 0.5) * resolution_m if relaxed else \

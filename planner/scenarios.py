@@ -7,6 +7,7 @@ narrow shape about 0.3 m wide only the narrow one fits (gap 0.8 m, safe distance
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -44,35 +45,69 @@ def wall_with_gap(x: float, thickness: float, y_min: float, y_max: float, gap_ce
     return [box(x, y_min, x + thickness, lo), box(x, hi, x + thickness, y_max)]
 
 
-def fig9_narrow_gap(gap_width_m: float = 0.8) -> Scenario:
-    """Fig. 9: an 8 m wall across the way with one gap only the narrow shape fits. A fixed
-    travelling robot deadlocks at the wall and must follow it round an end (about 4 m off)."""
-    polys = wall_with_gap(4.0, 0.3, -4.0, 4.0, 0.0, gap_width_m)
-    return Scenario("fig9", tuple(polys), (-2.0, -7.0, 12.0, 7.0), (0.0, 0.0, 0.0), (9.0, 0.0),
-                    f"wall x=4..4.3 m, y=-4..4 m, gap {gap_width_m} m on the line start-goal")
+def _positive(**sizes: float) -> None:
+    """Refuse a size that is not a positive finite number (one line naming it)."""
+    for name, value in sizes.items():
+        if not (isinstance(value, (int, float)) and not isinstance(value, bool)
+                and math.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be a positive number of metres, got {value!r}")
 
 
-def fig10_trap_and_room(gap_width_m: float = 0.8) -> Scenario:
+def fig9_narrow_gap(gap_width_m: float = 0.8, wall_half_length_m: float = 4.0) -> Scenario:
+    """Fig. 9: a wall across the way (``2 wall_half_length_m`` long, 4 m before the 9 m goal)
+    with one gap only the narrow shape fits. A fixed travelling robot deadlocks at the wall
+    and must follow it round an end (about ``wall_half_length_m`` off)."""
+    _positive(gap_width_m=gap_width_m, wall_half_length_m=wall_half_length_m)
+    half = float(wall_half_length_m)
+    polys = wall_with_gap(4.0, 0.3, -half, half, 0.0, gap_width_m)
+    return Scenario("fig9", tuple(polys), (-2.0, -half - 3.0, 12.0, half + 3.0),
+                    (0.0, 0.0, 0.0), (9.0, 0.0),
+                    f"wall x=4..4.3 m, y={-half:g}..{half:g} m, gap {gap_width_m} m on the "
+                    "line start-goal")
+
+
+def fig10_trap_and_room(gap_width_m: float = 0.8, room_depth_m: float = 3.7,
+                        room_half_width_m: float = 2.0) -> Scenario:
     """Fig. 10: a U-shaped trap opening towards the start (escaped by boundary following),
     then a closed room holding the goal whose only door is a gap only the narrow shape fits:
-    a fixed travelling robot cannot reach the goal at all."""
+    a fixed travelling robot cannot reach the goal at all. The room's inside is
+    ``room_depth_m`` deep (from its door wall, x = 7.3 m) and ``2 room_half_width_m`` wide;
+    the goal lies on its axis, ``min(1.5, room_depth_m / 2)`` before its back wall."""
+    _positive(gap_width_m=gap_width_m, room_depth_m=room_depth_m,
+              room_half_width_m=room_half_width_m)
+    w, back = float(room_half_width_m), 7.3 + float(room_depth_m)
     trap = [box(3.0, -2.0, 3.3, 2.0), box(1.5, 2.0, 3.3, 2.3), box(1.5, -2.3, 3.3, -2.0)]
-    room = wall_with_gap(7.0, 0.3, -2.3, 2.3, 0.0, gap_width_m) + [
-        box(7.0, 2.0, 11.3, 2.3), box(7.0, -2.3, 11.3, -2.0), box(11.0, -2.0, 11.3, 2.0)]
-    return Scenario("fig10", tuple(trap + room), (-2.0, -6.0, 13.0, 6.0), (0.0, 0.0, 0.0),
-                    (9.5, 0.0), "U trap x=1.5..3.3 m opening to the start; room x=7..11.3 m "
+    room = wall_with_gap(7.0, 0.3, -w - 0.3, w + 0.3, 0.0, gap_width_m) + [
+        box(7.0, w, back + 0.3, w + 0.3), box(7.0, -w - 0.3, back + 0.3, -w),
+        box(back, -w, back + 0.3, w)]
+    goal_x = back - min(1.5, 0.5 * float(room_depth_m))
+    return Scenario("fig10", tuple(trap + room),
+                    (-2.0, -max(6.0, w + 4.0), back + 2.0, max(6.0, w + 4.0)),
+                    (0.0, 0.0, 0.0), (goal_x, 0.0),
+                    f"U trap x=1.5..3.3 m opening to the start; room x=7..{back + 0.3:g} m "
                     f"with a {gap_width_m} m door at y=0; goal inside the room")
 
 
-def fig11_dead_end(gap_width_m: float = 0.8) -> Scenario:
-    """Fig. 11: a wall with a gap (only the narrow shape fits) opening into a closed pocket;
-    the goal lies beyond the pocket. After passing the gap the robot deadlocks in the pocket,
-    within l = 5 m of where it reconfigured, and must go back out and round the wall."""
-    polys = wall_with_gap(3.0, 0.3, -4.0, 4.0, 0.0, gap_width_m) + [
-        box(3.3, 1.5, 6.6, 1.8), box(3.3, -1.8, 6.6, -1.5), box(6.3, -1.5, 6.6, 1.5)]
-    return Scenario("fig11", tuple(polys), (-2.0, -7.0, 12.0, 7.0), (0.0, 0.0, 0.0),
-                    (9.0, 0.0), "wall x=3..3.3 m, y=-4..4 m, gap at y=0 into a 3 x 3 m pocket "
-                    "closed at x=6.3 m; goal at (9, 0) beyond it")
+def fig11_dead_end(gap_width_m: float = 0.8, pocket_depth_m: float = 3.0,
+                   pocket_half_width_m: float = 1.5) -> Scenario:
+    """Fig. 11: a wall with a gap (only the narrow shape fits) opening into a closed pocket
+    (``pocket_depth_m`` deep behind the wall, ``2 pocket_half_width_m`` wide inside); the
+    goal lies 2.4 m beyond the pocket's end. After passing the gap the robot deadlocks in
+    the pocket, within l = 5 m of where it reconfigured, and must go back out and round the
+    wall."""
+    _positive(gap_width_m=gap_width_m, pocket_depth_m=pocket_depth_m,
+              pocket_half_width_m=pocket_half_width_m)
+    w, end = float(pocket_half_width_m), 3.3 + float(pocket_depth_m)
+    half = max(4.0, w + 2.5)
+    polys = wall_with_gap(3.0, 0.3, -half, half, 0.0, gap_width_m) + [
+        box(3.3, w, end + 0.3, w + 0.3), box(3.3, -w - 0.3, end + 0.3, -w),
+        box(end, -w, end + 0.3, w)]
+    goal_x = end + 2.7
+    return Scenario("fig11", tuple(polys), (-2.0, -half - 3.0, goal_x + 3.0, half + 3.0),
+                    (0.0, 0.0, 0.0), (goal_x, 0.0),
+                    f"wall x=3..3.3 m, y={-half:g}..{half:g} m, gap at y=0 into a "
+                    f"{pocket_depth_m:g} x {2 * w:g} m pocket closed at x={end:g} m; goal at "
+                    f"({goal_x:g}, 0) beyond it")
 
 
 def open_field() -> Scenario:

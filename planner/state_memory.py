@@ -35,6 +35,17 @@ SAME_HEADING_RAD = 1e-9
 SHORTCUT_ROWS = 12
 """How many path rows back a straight shortcut of the return is looked for."""
 
+RETRACE_SHIFT_M = 0.06
+"""How far across its recorded heading a retraced pose may be moved when, measured against
+the current scan, it breaks d_s, m. The beams sample an edge differently from each place
+(1 deg beams are 2-3 cm apart at 1.5 m), so a pose the robot held in a gap with D_k a few
+millimetres above d_s can measure just below it on the way back; before, the return was
+then given up in the gap it had to pass (Fig. 11 with a 0.6 m gap), and the robot stayed
+in the pocket the memory was meant to take it out of."""
+
+RETRACE_SHIFTS = 6
+"""Shifted poses tried on each side, evenly up to ``RETRACE_SHIFT_M``."""
+
 
 class MemoryState:
     """Rule 1 and the return along the driven path (see the module docstring)."""
@@ -84,9 +95,13 @@ class MemoryState:
                                           self.params.clearance_metric)[0])
             if d <= self.params.safe_distance_m:
                 # measured against this scan the retraced pose breaks d_s (eq. 4): the
-                # invariant wins, the return is given up (eta stays 0)
-                self._abandon_return(s)
-                return None
+                # invariant wins; a pose just beside it that keeps d_s and is reached by an
+                # admissible motion goes on, else the return is given up (eta stays 0)
+                shifted = self._shifted_retrace(s, xy, head, config)
+                if shifted is None:
+                    self._abandon_return(s)
+                    return None
+                xy, head, d = shifted
             return self._emit(s, xy, head, d, config, motion=self._last_motion
                               if math.dist(xy, s.q) < SAME_POSE_M else None,
                               extra={"memory_return_row": w})
@@ -120,6 +135,29 @@ class MemoryState:
             return None
         k = int(good[-1])  # the earliest row
         return rows[k], ends[k], float(heads[k]), float(d[k])
+
+    def _shifted_retrace(self, s: Step, xy, head: float, config: str):
+        """The retraced pose ``xy`` (body heading ``head``, shape ``config``) moved across
+        ``head`` by the least of ``RETRACE_SHIFTS`` steps each side up to
+        ``RETRACE_SHIFT_M`` such that the motion there from q_{i-1} (turn and straight
+        drive in ``config``, as every move is checked) is admissible, as (xy, body heading,
+        D_k); None when no shift is, or when the retraced step does not drive."""
+        xy = np.asarray(xy, dtype=float)
+        if math.dist(xy, s.q) < SAME_POSE_M:
+            return None
+        k = np.arange(1, RETRACE_SHIFTS + 1) * (RETRACE_SHIFT_M / RETRACE_SHIFTS)
+        shifts = np.stack([k, -k], axis=1).ravel()  # nearest first, both sides
+        across = np.array([-math.sin(head), math.cos(head)])
+        ends = xy[None, :] + shifts[:, None] * across[None, :]
+        motion = np.arctan2(ends[:, 1] - s.q[1], ends[:, 0] - s.q[0])
+        heads, turns, _ = body_heading(motion, s.heading)
+        d, ok = motion_admissible(s.points, s.q, s.heading, ends, heads, turns,
+                                  self.catalogue[config], self.params)
+        good = np.flatnonzero(ok)
+        if not len(good):
+            return None
+        j = int(good[0])
+        return ends[j], float(heads[j]), float(d[j])
 
     def _abandon_return(self, s: Step) -> None:
         """Give the return up where it would break the safety invariant; target G again."""
