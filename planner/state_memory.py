@@ -90,12 +90,14 @@ class MemoryState:
                 row, xy, head, d = short
                 self._return_cursor = row - 1
                 return self._emit(s, xy, head, d, s.config, extra={"memory_return_row": row})
-            d = float(footprint_clearance(s.points, xy, np.array([head]),
-                                          self.catalogue[config],
-                                          self.params.clearance_metric)[0])
-            if d <= self.params.safe_distance_m:
-                # measured against this scan the retraced pose breaks d_s (eq. 4): the
-                # invariant wins; a pose just beside it that keeps d_s and is reached by an
+            d, ok = self._retrace_admissible(s, xy, head, config)
+            if not ok and w < goal_row:
+                # at P_mi itself only the turn and shape it had there are left: the robot is
+                # there; where they do not fit this scan it arrives as it stands
+                continue
+            if not ok:
+                # measured against this scan the retraced motion breaks d_s (eq. 4) or its
+                # sweep touches: the invariant wins; a pose just beside it reached by an
                 # admissible motion goes on, else the return is given up (eta stays 0)
                 shifted = self._shifted_retrace(s, xy, head, config)
                 if shifted is None:
@@ -151,13 +153,40 @@ class MemoryState:
         ends = xy[None, :] + shifts[:, None] * across[None, :]
         motion = np.arctan2(ends[:, 1] - s.q[1], ends[:, 0] - s.q[0])
         heads, turns, _ = body_heading(motion, s.heading)
+        change = config != s.config  # undone here first, checked as every change is
         d, ok = motion_admissible(s.points, s.q, s.heading, ends, heads, turns,
-                                  self.catalogue[config], self.params)
+                                  self.catalogue[config], self.params,
+                                  self.catalogue[s.config] if change else None,
+                                  self.catalogue.sweep(s.config, config) if change else None)
         good = np.flatnonzero(ok)
         if not len(good):
             return None
         j = int(good[0])
         return ends[j], float(heads[j]), float(d[j])
+
+    def _retrace_admissible(self, s: Step, xy, head: float, config: str) -> tuple[float, bool]:
+        """(D_k, admissible) of the retraced step to ``xy`` (body heading ``head``) in
+        ``config``: D_k > d_s there against this scan (eq. 4), and, when ``config`` is not
+        the current shape, the turn to ``head`` and the change undone in place here pass the
+        check every change passes (its envelope keeps d_s, the new shape here too). A change
+        is undone where
+        the robot stands, which drift and the shortcuts move, at the heading it has: not
+        where and how it was made (measured on generated building 1048: a d -> T change
+        undone during a return, unchecked, touched the scene)."""
+        p = self.params
+        d = float(footprint_clearance(s.points, np.asarray(xy, dtype=float), np.array([head]),
+                                      self.catalogue[config], p.clearance_metric)[0])
+        if d <= p.safe_distance_m:
+            return d, False
+        if config == s.config:
+            return d, True
+        # the turn to the step's heading and the change, in place (in the order the
+        # executor makes them: the turn in the more compact shape)
+        _, ok = motion_admissible(s.points, s.q, s.heading, s.q[None, :], np.array([head]),
+                                  np.array([wrap_angle(head - s.heading)]),
+                                  self.catalogue[config], p, self.catalogue[s.config],
+                                  self.catalogue.sweep(s.config, config))
+        return d, bool(ok[0])
 
     def _abandon_return(self, s: Step) -> None:
         """Give the return up where it would break the safety invariant; target G again."""
