@@ -242,6 +242,6 @@ check_return_target(answer)
 # - Shrink the radius $l$: `params.replace(l=1.0)`; does rule 1 still fire on Fig. 11?
 # - Run `"shape-shifting-no-memory"` and `"shape-shifting"` over more seeds
 #   (`range(12)`): how often does the memory shorten the path?
-# - Make the pocket deeper (edit `planner/scenarios.py`'s `fig11_dead_end` in a copy) and
+# - Make the pocket deeper (`SCENARIOS["fig11"](pocket_depth_m=4.5)`, or a narrower gap) and
 #   see whether the return still pays.
 # - Next notebook: the yardstick (the oracle) and the classic planners (Bug2, APF).
