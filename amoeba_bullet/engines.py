@@ -44,14 +44,13 @@ TURN_FIRST_MAX_DEG = 12.0
 
 
 def turn_first_deg(footprint) -> float:
-    """The turn (deg) above which a step of a robot with ``footprint`` (length_m, width_m,
-    offset_m) turns on the spot before it drives: the turn swinging its farthest point by
-    :data:`TURN_FIRST_SWING_M`, between the step turn tolerance and
+    """The turn (deg) above which a step of a robot with ``footprint`` (anything with a
+    ``bounding_radius_m``) turns on the spot before it drives: the turn swinging its
+    farthest point by :data:`TURN_FIRST_SWING_M`, between the step turn tolerance and
     :data:`TURN_FIRST_MAX_DEG`."""
     from amoeba_bullet.robot import STEP_TURN_TOLERANCE_DEG
 
-    ox, oy = footprint.offset_m
-    radius = math.hypot(abs(ox) + 0.5 * footprint.length_m, abs(oy) + 0.5 * footprint.width_m)
+    radius = footprint.bounding_radius_m
     swing_deg = math.degrees(TURN_FIRST_SWING_M / max(radius, 1e-9))
     return min(TURN_FIRST_MAX_DEG, max(STEP_TURN_TOLERANCE_DEG, swing_deg))
 
@@ -77,19 +76,6 @@ def scanner_params(noise_std_m: float = 0.0):
     return ScannerParams(beams=360, layers=SCAN_LAYERS,
                          vertical_fov_deg=(SCAN_LOWEST_ELEVATION_DEG, 0.0),
                          noise_std_m=noise_std_m)
-
-
-def band_heights(scan) -> tuple[np.ndarray, float] | None:
-    """(z of each of ``scan.planar_points`` (M,) m, the sensor's z m): the hits whose z lies
-    in the scan's band, in the order the planar points keep; None when they do not match
-    the planar points."""
-    z = scan.points_world[:, 2]
-    z0, z1 = scan.z_band_m
-    keep = (z >= z0) & (z <= z1)
-    if np.count_nonzero(keep) != len(scan.planar_points) or not np.allclose(
-            scan.points_world[keep, :2], scan.planar_points, rtol=0.0, atol=1e-9):
-        return None
-    return z[keep].copy(), float(scan.origin_world[2])
 
 
 class BulletContext:
@@ -216,7 +202,7 @@ class BulletEngine:
             self.points.append(scan.points_world.astype(np.float32))
             self.point_times.append(self.time_s())
             self.sensor_origins.append(np.asarray(scan.origin_world))
-        self._heights = band_heights(scan)
+        self._heights = (scan.planar_heights_m, float(scan.origin_world[2]))
         return scan.planar_points
 
     def scan_heights(self) -> tuple[np.ndarray, float] | None:

@@ -226,6 +226,13 @@ class FootprintRect:
     width_m: float
     offset_m: tuple[float, float]
 
+    @property
+    def bounding_radius_m(self) -> float:
+        """Largest distance from the reference point to a corner of the rectangle, m."""
+        from planner.footprint import rect_bounding_radius
+
+        return rect_bounding_radius(self.length_m, self.width_m, self.offset_m)
+
     def as_dict(self) -> dict:
         return {
             "length_m": round(self.length_m, 4),

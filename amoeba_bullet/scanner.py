@@ -206,6 +206,15 @@ class Scan:
     def n_points(self) -> int:
         return int(self.points_world.shape[0])
 
+    @property
+    def planar_heights_m(self) -> np.ndarray:
+        """(M,) the z (m) of each hit of ``planar_points``, in their order: the heights a
+        map needs to tell which cells a tilted beam saw free."""
+        z = self.points_world[:, 2]
+        in_band = z >= self.z_band_m[0]
+        in_band &= z <= self.z_band_m[1]
+        return z[in_band]
+
     def sector_min_ranges(self, n_sectors: int = 8, in_band: bool = False) -> list[float]:
         """Minimum range (m, ``inf`` if no return) in ``n_sectors`` equal azimuth sectors.
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import math
 from dataclasses import dataclass
 
@@ -96,6 +97,13 @@ CLAIM_PLANNERS = {"fig9": ("shape-shifting", "fixed"), "fig10": ("shape-shifting
 CLAIM_SUCCESS = 0.8
 
 
+def scenario_sizes(figure: str) -> dict:
+    """The preset sizes of one figure's scenario: its keyword parameters and their
+    defaults."""
+    params = inspect.signature(SCENARIOS[figure]).parameters.values()
+    return {q.name: q.default for q in params if q.default is not inspect.Parameter.empty}
+
+
 def size_variants(figure: str) -> list[dict]:
     """The sizes of :data:`SIZE_GRID` for one figure: every size but the gap varied alone
     (the others at their defaults), each at every gap; as keyword dicts."""
@@ -103,9 +111,7 @@ def size_variants(figure: str) -> list[dict]:
         raise ValueError(f"unknown figure {figure!r}; expected one of {', '.join(SIZE_GRID)}")
     grid = SIZE_GRID[figure]
     sizes = [k for k in grid if k != "gap_width_m"]
-    defaults = SCENARIOS[figure].__defaults__
-    names = SCENARIOS[figure].__code__.co_varnames[:len(defaults)]
-    base = dict(zip(names, defaults, strict=True))
+    base = scenario_sizes(figure)
     out = []
     for gap in grid["gap_width_m"]:
         seen = set()

@@ -15,6 +15,13 @@ DEFAULT_TRAVELLING = "T"
 """The travelling configuration's name unless told otherwise (``travelling_configuration``)."""
 
 
+def rect_bounding_radius(length_m: float, width_m: float, offset_m) -> float:
+    """Largest distance from the reference point to a corner of a ``length_m`` x
+    ``width_m`` rectangle whose centre lies at ``offset_m`` (x, y) from it, m."""
+    ox, oy = offset_m
+    return math.hypot(abs(ox) + 0.5 * length_m, abs(oy) + 0.5 * width_m)
+
+
 @dataclass(frozen=True)
 class Footprint:
     """The simplified shape R_X of one configuration (paper section III.A).
@@ -62,9 +69,7 @@ class Footprint:
     @functools.cached_property
     def bounding_radius_m(self) -> float:
         """Largest distance from the reference point to a corner of the rectangle, m."""
-        hx, hy = self.half_extent_m
-        ox, oy = self.offset_m
-        return math.hypot(abs(ox) + hx, abs(oy) + hy)
+        return rect_bounding_radius(self.length_m, self.width_m, self.offset_m)
 
 
 class FootprintCatalogue(Mapping[str, Footprint]):

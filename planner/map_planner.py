@@ -486,8 +486,7 @@ class MapPlanner(Planner):
 
     def _decide(self, obs: Observation) -> Decision:
         new_occ, _ = self.grid.integrate(obs.position, obs.obstacle_points,
-                                         getattr(obs, "point_heights_m", None),
-                                         getattr(obs, "sensor_height_m", None))
+                                         obs.point_heights_m, obs.sensor_height_m)
         self._pending = np.union1d(self._pending, new_occ) if len(new_occ) else self._pending
         if math.dist(obs.position, self.goal) <= self.params.goal_tolerance_m:
             return self._stop(obs, None)

@@ -329,6 +329,12 @@ def test_planar_points_use_the_height_band(client):
     pts = scan.planar_points
     assert len(pts) and np.all(pts[:, 0] < -1.8)  # only the low block
     assert scan.sector_min_ranges(4)[0] < 2.0  # sector [-180, -90) ... block behind
+    # each planar point's height is its own hit's z, in the same order
+    h = scan.planar_heights_m
+    assert h.shape == (len(pts),) and ((h >= 0.03) & (h <= 0.45)).all()
+    hits = {tuple(q) for q in scan.points_world.round(9)}
+    assert all((x, y, z) in hits for (x, y), z in zip(pts.round(9), h.round(9), strict=True))
+    assert len(np.unique(h.round(6))) > 1  # several layers hit the block
 
 
 def test_params_validation():

@@ -9,7 +9,14 @@ import numpy as np
 import pytest
 
 from planner import make_planner
-from planner.claims import CLAIM_PLANNERS, SIZE_GRID, claim_verdict, size_variants, variant_runs
+from planner.claims import (
+    CLAIM_PLANNERS,
+    SIZE_GRID,
+    claim_verdict,
+    scenario_sizes,
+    size_variants,
+    variant_runs,
+)
 from planner.observation import Reason
 from planner.params import PlannerParams
 from planner.planar_world import run_episode
@@ -27,8 +34,7 @@ def test_sized_scenes_keep_their_walls_and_goal_in_free_space():
             assert not world.inside_obstacle(np.array([sc.goal]))[0], (figure, sizes)
             assert not world.inside_obstacle(np.array([sc.start_pose[:2]]))[0], (figure, sizes)
             for k, v in sizes.items():
-                assert v in grid[k] or v == SCENARIOS[figure].__defaults__[
-                    SCENARIOS[figure].__code__.co_varnames.index(k)]
+                assert v in grid[k] or v == scenario_sizes(figure)[k]
 
 
 def test_sizes_move_the_walls_they_name():
