@@ -4,8 +4,9 @@
   source tree; a built wheel carries a copy of both inside the package, under
   amoeba_bullet/_data/, where amoeba_bullet.paths finds them once installed. An editable
   install reads them from the source tree instead.
-- amoeba_bullet._raycast, the scanner's per-scan work in C, is optional: without a C
-  compiler the build goes on without it and the scanner does the same work in numpy.
+- amoeba_bullet._raycast, the scanner's per-scan work in C, and planner._astar, the route
+  search in C, are optional: without a C compiler the build goes on without them and the
+  scanner and the planner do the same work in numpy and Python.
 """
 
 import shutil
@@ -42,6 +43,12 @@ setup(
             ["amoeba_bullet/_raycast.c"],
             extra_compile_args=FLAGS,
             optional=True,
-        )
+        ),
+        Extension(
+            "planner._astar",
+            ["planner/_astar.c"],
+            extra_compile_args=FLAGS,
+            optional=True,
+        ),
     ],
 )

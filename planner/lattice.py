@@ -38,6 +38,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import ConvexHull
 
+from planner.astar import astar
 from planner.footprint import Footprint
 
 HEADING_STEPS = {
@@ -840,7 +841,12 @@ class Lattice:
         driven-metre bounds from the starts and to the goals (:meth:`position_distances`)
         sum to at most L; the search keeps those points and stops at L, from
         ``BOUND_FACTOR`` x the bound plus ``BOUND_SLACK_M`` (plus one reconfiguration),
-        doubling L until a goal state lies within it (then its cost is the cheapest)."""
+        doubling L until a goal state lies within it (then its cost is the cheapest). The
+        search is A* (:func:`planner.astar.astar`) guided by the driven metres to the goals,
+        which no path undercuts: it stops at the first goal state it settles and opens only
+        the states whose cost plus that bound is below the goal's. The distances and
+        predecessors are those of the states it reached (tentative where it did not settle
+        them), enough to follow the path back from the goal."""
         NY, NX = self.shape
         keys = np.fromiter(starts.keys(), dtype=np.int64, count=len(starts))
         goals = np.asarray(goals, dtype=np.int64)
@@ -853,11 +859,16 @@ class Lattice:
             return np.full(n + 1, np.inf), np.full(n + 1, -9999, dtype=np.int32), n
         limit = BOUND_FACTOR * low + BOUND_SLACK_M + reconfiguration_cost_m
         reachable = np.isfinite(bound)
+        n = self.n_states  # the virtual start node
+        h = np.append(np.tile(to_goal.reshape(-1), n // (NY * NX)), 0.0)
+        goal = np.zeros(n + 1, dtype=bool)
+        goal[goals] = True
         while True:
             keep = bound <= limit
             last = bool(keep[reachable].all())
             edges = self._edge_arrays(shapes, turn_cost_m_per_rad, reconfiguration_cost_m, keep)
-            dist, pred, node = self._dijkstra(edges, starts, np.inf if last else limit)
-            if last or np.isfinite(dist[goals]).any():
-                return dist, pred, node
+            dist, pred, reached = astar(self._graph(edges, starts), h, n, goal,
+                                        np.inf if last else limit)
+            if last or reached >= 0:
+                return dist, pred, n
             limit *= 2.0

@@ -66,6 +66,9 @@ def test_wheel_carries_its_data_and_runs_outside_the_tree(tmp_path):
     assert not compiled or any(
         n.startswith("amoeba_bullet/_raycast.") and n.endswith((".so", ".pyd")) for n in names
     ), "the scanner's C steps were not built into the wheel"
+    assert not compiled or any(
+        n.startswith("planner/_astar.") and n.endswith((".so", ".pyd")) for n in names
+    ), "the route search's C steps were not built into the wheel"
     site = tmp_path / "site"
     zipfile.ZipFile(wheel).extractall(site)
     env = dict(os.environ, PYTHONPATH=str(site), MPLBACKEND="Agg")

@@ -136,10 +136,10 @@ def test_routes_through_the_scan_as_before(catalogue):
                      _wall(-3.0, -3.0, -3.0, 3.0)])
     path = plan_scan_route(pts, (0.0, 0.5, 0.3), "T", (6.0, 0.0), catalogue, ["T", narrow],
                            0.1, 0.2)
-    # the same cost and length as on the 1.5 m pad; the grid reaching 2.8 m with the narrow
-    # shape numbers its states otherwise, and the search picks another equal-cost path
-    assert _path_figures(path) == (47, 7.022975009, 5.943979276, "6eae32b980a9f0bb",
-                                   "d3405a9145b4744f")
+    # the same cost and length as on the 1.5 m pad and with Dijkstra's search; A* settles
+    # the states in another order and picks another path of that cost and length
+    assert _path_figures(path) == (47, 7.022975009, 5.943979276, "73e375290992de96",
+                                   "e9641079d1123ccd")
     assert path.configurations[:4] == ["T"] * 4 and path.configurations[-1] == narrow
     assert path.reconfigurations == 1
 
