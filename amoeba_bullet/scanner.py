@@ -86,6 +86,22 @@ def _is_pair(v) -> bool:
     return isinstance(v, (tuple, list, np.ndarray)) and len(v) == 2 and all(is_number(x) for x in v)
 
 
+FLOOR_NOISE_SIGMAS = 3.5
+"""With range noise, a hit of a downward beam lying within this many noise standard
+deviations (along the beam) of where the beam meets the floor (z = 0) is a floor return,
+not an obstacle (a ray ground test). A floor return's height error is the range error times
+the sine of the beam's depression: with 2 cm noise the -45 deg layer's floor returns rise up
+to 4 cm at 3 sigma, into the body band (from 0.03 m), and phantom obstacles round the robot
+closed every way out. A floor return passes this test about once in 4,300."""
+
+FLOOR_CONFIRM_SIGMAS = 5.0
+"""... and a hit above that but within this many deviations of the floor is an obstacle only
+where a neighbouring beam (the next one in azimuth or elevation) also hit one: an obstacle
+is hit by several beams, while two floor returns that both passed the ground test side by
+side are about one in 4 million. A higher single ground test hid the 5-9 cm rubble near the
+robot from the steep layers (with 2 cm noise its tracks touched it on building 1000)."""
+
+
 @dataclass
 class ScannerParams:
     """Laser scanner parameters (lengths in metres, angles in degrees).
@@ -186,7 +202,8 @@ class Scan:
     ``hit`` (L, B) bool; ``hit_body`` (L, B) body id hit (-1 none), or None unless
     ``ScannerParams.hit_bodies``; ``points_sensor`` and
     ``points_world`` (N, 3) the hits in layer-major beam order; ``planar_points`` (M, 2) the
-    world hits whose z lies in ``z_band_m``, projected to the floor (the planner's ``p_j``).
+    world hits whose z lies in ``z_band_m``, projected to the floor (the planner's ``p_j``),
+    less the floor returns of a scan with range noise ``noise_std_m`` (:meth:`band_mask`).
     """
 
     time_s: float
@@ -201,34 +218,61 @@ class Scan:
     points_world: np.ndarray
     planar_points: np.ndarray
     z_band_m: tuple[float, float] = (0.03, 0.45)
+    noise_std_m: float = 0.0
 
     @property
     def n_points(self) -> int:
         return int(self.points_world.shape[0])
 
+    def band_mask(self) -> np.ndarray:
+        """(N,) which hits are ``planar_points``: those whose z lies in ``z_band_m``, less,
+        in a scan with range noise (``noise_std_m`` > 0), the floor returns of downward
+        beams (:data:`FLOOR_NOISE_SIGMAS`) and the lone hits barely above the floor
+        (:data:`FLOOR_CONFIRM_SIGMAS`)."""
+        z = self.points_world[:, 2]
+        keep = z >= self.z_band_m[0]
+        keep &= z <= self.z_band_m[1]
+        if self.noise_std_m <= 0 or not len(z):
+            return keep
+        rel = self.points_world - self.origin_world
+        down = -rel[:, 2] / np.maximum(np.linalg.norm(rel, axis=1), 1e-12)
+        above = np.where(down > 0, z / (self.noise_std_m * np.maximum(down, 1e-12)), np.inf)
+        keep &= above > FLOOR_NOISE_SIGMAS
+        unsure = keep & (above <= FLOOR_CONFIRM_SIGMAS)
+        if unsure.any():
+            grid = np.zeros(self.hit.shape, dtype=bool)
+            beam = np.flatnonzero(self.hit.reshape(-1))
+            grid.reshape(-1)[beam[keep]] = True
+            near = np.zeros_like(grid)
+            near[1:] |= grid[:-1]
+            near[:-1] |= grid[1:]
+            near[:, 1:] |= grid[:, :-1]
+            near[:, :-1] |= grid[:, 1:]
+            az = np.asarray(self.azimuth_deg, dtype=float)
+            if len(az) > 2 and math.isclose((az[1] - az[0]) * len(az), 360.0):
+                near[:, 0] |= grid[:, -1]  # all round: the first and last beams are neighbours
+                near[:, -1] |= grid[:, 0]
+            keep &= ~unsure | near.reshape(-1)[beam]
+        return keep
+
     @property
     def planar_heights_m(self) -> np.ndarray:
         """(M,) the z (m) of each hit of ``planar_points``, in their order: the heights a
         map needs to tell which cells a tilted beam saw free."""
-        z = self.points_world[:, 2]
-        in_band = z >= self.z_band_m[0]
-        in_band &= z <= self.z_band_m[1]
-        return z[in_band]
+        return self.points_world[self.band_mask(), 2]
 
     def sector_min_ranges(self, n_sectors: int = 8, in_band: bool = False) -> list[float]:
         """Minimum range (m, ``inf`` if no return) in ``n_sectors`` equal azimuth sectors.
 
         Sector k covers azimuths [-180 + k * 360 / n, -180 + (k + 1) * 360 / n) degrees in
-        the sensor frame, over all layers. ``in_band``: only returns whose world height lies
-        in ``z_band_m`` (obstacles to the body; floor and overhead returns ignored).
+        the sensor frame, over all layers. ``in_band``: only the returns of the planar points
+        (:meth:`band_mask`: obstacles to the body; floor and overhead returns ignored).
         """
         ranges = self.ranges
         if in_band:
-            z = np.full(self.hit.size, np.nan)
-            z[self.hit.reshape(-1)] = self.points_world[:, 2]
-            z = z.reshape(self.hit.shape)
-            keep = (z >= self.z_band_m[0]) & (z <= self.z_band_m[1])
-            ranges = np.where(keep, ranges, np.inf)
+            keep = np.zeros(self.hit.size, dtype=bool)
+            keep[self.hit.reshape(-1)] = self.band_mask()
+            ranges = np.where(keep.reshape(self.hit.shape), ranges, np.inf)
         width = 360.0 / n_sectors
         k = np.floor((np.mod(self.azimuth_deg + 180.0, 360.0)) / width).astype(int) % n_sectors
         per_beam = np.min(ranges, axis=0)
@@ -579,9 +623,16 @@ class LaserScanner:
         check_self = want_links or bool(len(self._exclude_array))
         with self.skipping_excluded():
             if self._compiled and not check_self and n <= MAX_RAYS_PER_BATCH:
-                return self._scan_compiled(frame, start, end, rng, time_s)
-            bodies, hit, dist = self._cast_ranges(frame, start, end, check_self, want_links)
-        return self._scan_from_ranges(frame, bodies, hit, dist, rng, time_s)
+                scan = self._scan_compiled(frame, start, end, rng, time_s)
+            else:
+                bodies, hit, dist = self._cast_ranges(frame, start, end, check_self,
+                                                      want_links)
+                scan = self._scan_from_ranges(frame, bodies, hit, dist, rng, time_s)
+        if rng is not None and self.params.noise_std_m > 0:
+            # noisy floor returns of downward beams are no obstacles (FLOOR_NOISE_SIGMAS)
+            scan.noise_std_m = float(self.params.noise_std_m)
+            scan.planar_points = scan.points_world[scan.band_mask(), :2]
+        return scan
 
     def _cast_ranges(self, frame, start, end, check_self: bool, want_links: bool):
         """The numpy steps' cast: (body ids or None, hit mask or None, ranges), each (n,);

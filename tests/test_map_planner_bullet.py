@@ -53,3 +53,19 @@ def test_no_contact_with_the_lumber_of_building_1007():
         res = sim.run()
     assert res["status"] == "reached"
     assert res["contacts_with_scene"] == 0, res["max_penetration_m"]
+
+
+@pytest.mark.slow
+def test_a_noisy_scanner_leaves_the_way_open():
+    """With 2 cm range noise the steep layers' floor returns used to rise into the body
+    band round the robot, and the map closed every way after the first scan
+    ('unreachable' after 1 decision); the scanner now tells them from obstacles."""
+    from amoeba_bullet.scene import generate_building
+    from amoeba_bullet.simulation import Simulation
+
+    scene, _ = generate_building(1000)
+    with Simulation(scene, planner="shape-shifting-map", engine="bullet", noise_std_m=0.02,
+                    max_decisions=200) as sim:
+        res = sim.run()
+    assert res["status"] == "reached", res.get("reason")
+    assert res["contacts_with_scene"] == 0

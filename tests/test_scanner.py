@@ -337,6 +337,34 @@ def test_planar_points_use_the_height_band(client):
     assert len(np.unique(h.round(6))) > 1  # several layers hit the block
 
 
+def test_noisy_floor_returns_are_no_obstacles(client):
+    # the bullet engine's layers: the -45 deg one meets the floor 0.42 m away, and with 2 cm
+    # range noise its floor returns rise into the body band unless they are told apart
+    add_floor(client)
+    add_box(client, [-2.0, 0.0, 0.1], [0.1, 0.5, 0.1])  # a 0.2 m block
+    params = ScannerParams(beams=360, layers=10, vertical_fov_deg=(-45.0, 0.0),
+                           noise_std_m=0.02)
+    scanner = LaserScanner(client, params)
+    rng = np.random.default_rng(3)
+    phantoms = 0
+    for _ in range(20):
+        scan = scanner.scan(rng=rng, pose=(0, 0, 0))
+        z = scan.points_world[:, 2]
+        band = (z >= 0.03) & (z <= 0.45)
+        assert (band & (np.hypot(*scan.points_world[:, :2].T) < 1.5)).any()  # floor, raised
+        pts = scan.planar_points
+        phantoms += int(np.count_nonzero(pts[:, 0] > -1.7))
+        assert np.count_nonzero(pts[:, 0] < -1.8) > 20  # the block is still there
+        assert scan.planar_heights_m.shape == (len(pts),)
+        assert scan.noise_std_m == 0.02
+    assert phantoms == 0
+    # without noise no hit is tested against the floor: the same points as the band
+    clean = scanner.scan(pose=(0, 0, 0))
+    z = clean.points_world[:, 2]
+    assert clean.noise_std_m == 0.0
+    assert len(clean.planar_points) == np.count_nonzero((z >= 0.03) & (z <= 0.45))
+
+
 def test_params_validation():
     with pytest.raises(UserInputError, match="beams"):
         ScannerParams(beams=0)
