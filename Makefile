@@ -10,7 +10,7 @@ PYTEST_JOBS ?= auto
 
 .PHONY: demo test test-quick lint bench notebooks book clean-venv
 
-$(STAMP): pyproject.toml setup.py amoeba_bullet/_raycast.c planner/_astar.c
+$(STAMP): pyproject.toml setup.py amoeba_bullet/_raycast.c planner/_astar.c csrc/buffers.h
 	PYTHON=$(PYTHON) bash scripts/system-deps.sh
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip

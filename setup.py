@@ -41,12 +41,16 @@ setup(
         Extension(
             "amoeba_bullet._raycast",
             ["amoeba_bullet/_raycast.c"],
+            include_dirs=["csrc"],
+            depends=["csrc/buffers.h"],
             extra_compile_args=FLAGS,
             optional=True,
         ),
         Extension(
             "planner._astar",
             ["planner/_astar.c"],
+            include_dirs=["csrc"],
+            depends=["csrc/buffers.h"],
             extra_compile_args=FLAGS,
             optional=True,
         ),
