@@ -19,7 +19,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from planner.base import Planner
-from planner.geometry import footprint_clearance, wrap_angle
+from planner.geometry import footprint_clearance, rectangle_signed_distance, wrap_angle
 from planner.mapping import OccupancyGrid
 from planner.narrow_space import region_size
 from planner.observation import Decision, Observation, PlannerState, Reason
@@ -441,7 +441,7 @@ class MapPlanner(Planner):
                        obs.position[1] + f * scale * math.sin(h))
                 move = _Move((float(end[0]), float(end[1])), float(h), obs.configuration)
                 d_k, ok = self._check(obs, move)
-                if ok:
+                if ok and self._clear_of_map(obs, move):
                     self._back_outs_in_row += 1
                     self.back_outs += 1
                     self._moves = []  # plan again where it stops
@@ -450,6 +450,39 @@ class MapPlanner(Planner):
                     dec.info["back_out"] = True
                     return dec
         return None
+
+    def _clear_of_map(self, obs: Observation, move) -> bool:
+        """Whether a back-out's straight drive along the body axis keeps its footprint off
+        the map's occupied cells (their squares; cells the footprint touches where it
+        stands excepted): the scan alone does not hold everything the map knows. The
+        scanner's layers meet the floor in rings, and low rubble between two rings is in
+        no scan (a 5 cm plank 3-3.9 m away is between the -10 and -5 deg rings); building
+        1003 in physics had a "d" back out its whole 2.56 m length onto such a plank whose
+        cells the map held from earlier scans."""
+        g = self.grid
+        fp = self.catalogue[move.configuration]
+        x0, y0, h = obs.pose
+        travel = math.dist(move.target, (x0, y0))
+        reach = travel + fp.bounding_radius_m + g.r
+        occ = np.flatnonzero(g.occupied.reshape(-1))
+        if not len(occ):
+            return True
+        cells = g.centres(occ)
+        cells = cells[np.hypot(cells[:, 0] - x0, cells[:, 1] - y0) <= reach]
+        if not len(cells):
+            return True
+        half_diagonal = g.r / math.sqrt(2.0)
+        here = rectangle_signed_distance(cells, np.array([[x0, y0]]), np.array([h]), fp)[0]
+        cells = cells[here > half_diagonal]  # not the cells it stands on or against
+        if not len(cells):
+            return True
+        n = max(int(math.ceil(travel / (0.5 * g.r))), 1)
+        t = np.arange(1, n + 1) / n
+        poses = np.stack([x0 + t * (move.target[0] - x0), y0 + t * (move.target[1] - y0)],
+                         axis=1)
+        clear = footprint_clearance(cells, poses, np.full(n, move.heading), fp,
+                                    self.params.clearance_metric)
+        return bool((clear > half_diagonal).all())
 
     def _issue(self, obs: Observation, move, d_k: float) -> Decision:
         """The decision that executes ``move`` (checked, clearance ``d_k``); the pose it

@@ -94,3 +94,25 @@ def test_observation_heights_follow_the_points():
                     sensor_height_m=0.4)
     plain = Observation((0, 0, 0), "T", np.zeros((2, 2)), (5, 0))
     assert plain.point_heights_m is None and plain.sensor_height_m is None
+
+
+def test_a_back_out_keeps_off_the_cells_the_map_holds():
+    """A back-out is checked against the scan and the map: the plank behind the robot is
+    in the map from earlier scans but in no beam of this one (between two of the floor
+    rings), and backing out onto it is refused; away from it the same back-out is made."""
+    from planner.oracle import _Move
+
+    cat = FootprintCatalogue([Footprint("T", "00", 2.0, 0.4)], travelling="T")
+    planner = MapPlanner(cat, bounds=(0.0, 0.0, 8.0, 2.0))
+    planner.reset((4.0, 1.0, 0.0), (7.5, 1.0), "T")
+    obs = Observation((4.0, 1.0, 0.0), "T", np.array([[7.9, 1.9]]), (7.5, 1.0))
+    back = _Move((2.0, 1.0), 0.0, "T")  # 2 m backwards: the rear end to x = 1.0
+    assert planner._clear_of_map(obs, back)
+    j, i, _ = planner.grid.cells(np.array([[1.3, 1.0], [1.3, 1.05]]))
+    planner.grid.occupied[j, i] = True  # the plank the map holds
+    assert not planner._clear_of_map(obs, back)
+    assert planner._clear_of_map(obs, _Move((3.0, 1.0), 0.0, "T"))  # rear end at x = 2.0
+    # cells the footprint stands on or against where it stands do not count
+    j, i, _ = planner.grid.cells(np.array([[3.5, 1.0]]))  # under it now and after
+    planner.grid.occupied[j, i] = True
+    assert planner._clear_of_map(obs, _Move((3.0, 1.0), 0.0, "T"))
