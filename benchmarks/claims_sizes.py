@@ -8,7 +8,7 @@ catalogue.
 Prints one markdown row per size (the claim's verdict and its figures) and a count per
 figure; it is a measurement, not a test. Fig. 10's fixed robot runs one seed (its runs end
 `unreachable` after a few hundred decisions; the oracle in T decides that no T reaches the
-room). About 40 minutes on one core with 5 seeds (the table in planner/README.md).
+room). About 11 minutes on one core with 5 seeds (the table in planner/README.md).
 """
 
 from __future__ import annotations
