@@ -2,8 +2,9 @@
 # System packages, installed with apt-get when missing and running as root (without
 # recommended extras); otherwise a note says what to install.
 # - build: a C compiler and the headers of the Python that builds the project ($PYTHON,
-#   default python3), for the scanner's C module (without them the install goes on and the
-#   scanner makes the same steps in numpy; one test then fails, naming the module);
+#   default python3), for the C modules of the scanner and the route search (without them
+#   the install goes on and both make the same steps in numpy and Python; a test then fails
+#   for each, naming the module);
 # - checks: urdfdom's check_urdf, PCL's point-cloud tools, CloudCompare (its command line
 #   reads the exported PLY) and libusb (open3d links it; the pip package libusb-package is
 #   the fallback); the tests that use them are skipped without them;
@@ -49,7 +50,7 @@ install() {  # install GROUP-NAME "what it is for" PACKAGES...
 if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
   apt-get update -qq >/dev/null || echo "warning: apt-get update failed"
 fi
-install build "without them the scanner's C module is not built" "${build[@]}"
+install build "without them the C modules of the scanner and the route search are not built" "${build[@]}"
 install checks "without them the URDF and point-cloud interoperability tests are skipped" \
   "${checks[@]}"
 install browser "without it the book's browser test is skipped" "${browser[@]}"
