@@ -35,24 +35,17 @@ class BuildPyWithData(build_py):
 # no contraction of a * b + c into one fused operation, so the C code rounds as numpy does
 FLAGS = [] if sys.platform == "win32" else ["-ffp-contract=off"]
 
+
+def c_module(name: str, source: str) -> Extension:
+    """An optional C module built with the shared buffer checks (csrc/buffers.h)."""
+    return Extension(name, [source], include_dirs=["csrc"], depends=["csrc/buffers.h"],
+                     extra_compile_args=FLAGS, optional=True)
+
+
 setup(
     cmdclass={"build_py": BuildPyWithData},
     ext_modules=[
-        Extension(
-            "amoeba_bullet._raycast",
-            ["amoeba_bullet/_raycast.c"],
-            include_dirs=["csrc"],
-            depends=["csrc/buffers.h"],
-            extra_compile_args=FLAGS,
-            optional=True,
-        ),
-        Extension(
-            "planner._astar",
-            ["planner/_astar.c"],
-            include_dirs=["csrc"],
-            depends=["csrc/buffers.h"],
-            extra_compile_args=FLAGS,
-            optional=True,
-        ),
+        c_module("amoeba_bullet._raycast", "amoeba_bullet/_raycast.c"),
+        c_module("planner._astar", "planner/_astar.c"),
     ],
 )

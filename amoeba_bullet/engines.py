@@ -170,7 +170,7 @@ class BulletEngine:
         self.robot.on_control.append(self.monitor)
         self.robot.on_control.append(self._on_control)
         self.physics_error: str | None = None
-        self._heights: tuple[np.ndarray, float] | None = None
+        self._scan = None  # the last scan, for its heights
         self.points.clear()
         self.point_times.clear()
         self.sensor_origins.clear()
@@ -202,14 +202,16 @@ class BulletEngine:
             self.points.append(scan.points_world.astype(np.float32))
             self.point_times.append(self.time_s())
             self.sensor_origins.append(np.asarray(scan.origin_world))
-        self._heights = (scan.planar_heights_m, float(scan.origin_world[2]))
+        self._scan = scan
         return scan.planar_points
 
     def scan_heights(self) -> tuple[np.ndarray, float] | None:
         """The heights of the last scan's planar points (their hits' z, m) and the sensor's
         height, m: the beams are tilted, so a map needs them to tell which cells a beam
         saw free (:class:`planner.mapping.OccupancyGrid`)."""
-        return self._heights
+        if self._scan is None:
+            return None
+        return self._scan.planar_heights_m, float(self._scan.origin_world[2])
 
     def true_clearance(self, decision) -> None:
         return None  # physics has no exact clearance; contacts are counted instead

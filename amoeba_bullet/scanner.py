@@ -36,7 +36,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from operator import itemgetter
 
 import numpy as np
@@ -219,6 +219,7 @@ class Scan:
     planar_points: np.ndarray
     z_band_m: tuple[float, float] = (0.03, 0.45)
     noise_std_m: float = 0.0
+    _band: np.ndarray | None = field(default=None, init=False, repr=False, compare=False)
 
     @property
     def n_points(self) -> int:
@@ -228,7 +229,12 @@ class Scan:
         """(N,) which hits are ``planar_points``: those whose z lies in ``z_band_m``, less,
         in a scan with range noise (``noise_std_m`` > 0), the floor returns of downward
         beams (:data:`FLOOR_NOISE_SIGMAS`) and the lone hits barely above the floor
-        (:data:`FLOOR_CONFIRM_SIGMAS`)."""
+        (:data:`FLOOR_CONFIRM_SIGMAS`). Computed once per scan."""
+        if self._band is None:
+            self._band = self._band_mask()
+        return self._band
+
+    def _band_mask(self) -> np.ndarray:
         z = self.points_world[:, 2]
         keep = z >= self.z_band_m[0]
         keep &= z <= self.z_band_m[1]

@@ -38,7 +38,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import ConvexHull
 
-from planner.astar import astar
+from planner.astar import NO_PREDECESSOR, astar
 from planner.footprint import Footprint
 
 HEADING_STEPS = {
@@ -856,7 +856,7 @@ class Lattice:
         low = float(bound.min())
         if not math.isfinite(low):  # no lattice point leads from a start to a goal
             n = self.n_states
-            return np.full(n + 1, np.inf), np.full(n + 1, -9999, dtype=np.int32), n
+            return np.full(n + 1, np.inf), np.full(n + 1, NO_PREDECESSOR, dtype=np.int32), n
         limit = BOUND_FACTOR * low + BOUND_SLACK_M + reconfiguration_cost_m
         reachable = np.isfinite(bound)
         n = self.n_states  # the virtual start node
