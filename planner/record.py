@@ -139,6 +139,24 @@ class DrivenPath:
                    if self._config[first_row + k] == config and
                    abs(wrap_angle(self._heading[first_row + k] - head)) < heading_rad)
 
+    def drove_near(self, points, configuration: str, radius_m: float = LOOP_CLOSE_M) -> bool:
+        """Whether one of ``points`` (M, 2) lies within ``radius_m`` of the path driven in
+        ``configuration``: the rows in that shape and the straight moves into them (a
+        decision changes shape where the robot stands, then moves): the robot was there
+        in that shape before."""
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        rows = [k for k, c in enumerate(self._config) if c == configuration]
+        if not len(pts) or not rows:
+            return False
+        b = np.array([self._xy[k] for k in rows])
+        a = np.array([self._xy[max(k - 1, 0)] for k in rows])
+        ab = b - a
+        rel = pts[:, None, :] - a[None, :, :]
+        t = np.clip(np.einsum("mkd,kd->mk", rel, ab) / np.maximum(
+            np.einsum("kd,kd->k", ab, ab), 1e-12), 0.0, 1.0)
+        gap = rel - t[..., None] * ab[None, :, :]
+        return bool((np.einsum("mkd,mkd->mk", gap, gap) < radius_m ** 2).any())
+
     def dithers(self, first_row: int, rows: int, leave_m: float = LOOP_LEAVE_M) -> bool:
         """Whether the last ``rows`` rows (all since ``first_row``) stay within ``leave_m``
         of the first of them: the robot moved back and forth without getting anywhere (a

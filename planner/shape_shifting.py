@@ -129,6 +129,7 @@ class ShapeShiftingPlanner(ReachingGoalState, NarrowSpaceState, BoundaryFollowin
         self._retrace_row: int | None = None
         self._side_plans = 0
         self._side_route_m = math.inf
+        self._gap_route = None
         self._route_hits = np.zeros((0, 2))
         narrow = [n for n in self.allowed if n != self.home]
         self._narrow = None
@@ -309,6 +310,9 @@ class ShapeShiftingPlanner(ReachingGoalState, NarrowSpaceState, BoundaryFollowin
             if entry is not None:
                 return None, self._start_return(s, entry)
             self._start_following(s, Reason.DEADLOCK)
+            route = self._start_gap_route(s)
+            if route is not None:
+                return None, route
         choice = self._following_choice(s)
         if choice is not None:
             return choice, None

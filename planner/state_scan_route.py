@@ -153,8 +153,21 @@ class ScanRouteState:
         obstacle that leads there (the paper leaves the side open). A route departing
         to the left of the line to the target (by ``SIDE_OFFSET_M`` within its first
         ``SIDE_LOOK_M``) passes with the wall on the right. None without a route, or one
-        that goes straight on, or after ``SIDE_PLANS`` plans."""
+        that goes straight on, or after ``SIDE_PLANS`` plans.
+
+        A route that changes shape within its first ``SIDE_LOOK_M`` names no side either
+        when its next ``SIDE_LOOK_M`` in the new shape keep off the path the robot drove in
+        that shape (:meth:`planner.record.DrivenPath.drove_near`): the way on is a gap
+        here that another shape fits and the robot has not been through (the paper's
+        Accessibility to Narrow Space, which the local rule could not line up with), not
+        a way round. It is kept in ``self._gap_route`` and driven
+        (:meth:`_start_gap_route`); read as a side, the back-out to the reconfiguration
+        position sent the robot round the room it stood in (building 1042: 80.8 m, 16.4 m
+        for the oracle). A gap it came through is the way back (the memory's rule 1, and
+        without the memory the paper's Boundary Following), not a way on: in Fig. 11's
+        dead end the robot without the memory went back out through the gap at once."""
         self._side_route_m = math.inf
+        self._gap_route = None
         if self._side_plans >= SIDE_PLANS:
             return None
         self._side_plans += 1
@@ -164,7 +177,16 @@ class ScanRouteState:
         self._side_route_m = float(path.length_m)
         pts = np.asarray(path.points, dtype=float)
         run = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
-        pts = pts[run <= SIDE_LOOK_M]
+        near = np.flatnonzero(run <= SIDE_LOOK_M)
+        cfgs = path.configurations
+        change = next((k for k in near if cfgs[k] != cfgs[0]), None)
+        if change is not None:
+            passage = (run >= run[change]) & (run <= run[change] + SIDE_LOOK_M)
+            passage &= np.array([c == cfgs[change] for c in cfgs])
+            if not self.path.drove_near(pts[passage], cfgs[change]):
+                self._gap_route = path
+                return None
+        pts = pts[near]
         g = np.asarray(s.target, dtype=float) - s.q
         norm = float(np.hypot(*g))
         if norm < 1e-9 or len(pts) < 2:
@@ -199,12 +221,31 @@ class ScanRouteState:
             self._route_hits = np.vstack([self._route_hits, hits])[-ROUTE_HITS_KEPT:]
         return bool(len(hits))
 
-    def _start_route(self, s: Step, to_end: bool = False) -> Decision | None:
+    def _start_gap_route(self, s: Step) -> Decision | None:
+        """After the deadlock at this decision: the route that :meth:`_route_side` found
+        through a gap here in another shape, and its first move (None without one). It is
+        left, as every route, below the best D_block or where a scan blocks it; it counts
+        among the ``SIDE_PLANS`` plans, not the ``ROUTE_PLANS``. Rule 2 of the memory holds
+        for it: a route changing shape within ``memory_ban_radius_m`` of the newest P_mi
+        while its ban stands is not taken (it led back into the Fig. 11 dead end)."""
+        path, self._gap_route = self._gap_route, None
+        if path is None:
+            return None
+        if self.use_memory:
+            cfgs = path.configurations
+            k = next(i for i in range(1, len(cfgs)) if cfgs[i] != cfgs[i - 1])
+            if self.memory_table.banned(path.points[k - 1], self.params.memory_ban_radius_m):
+                return None
+        return self._start_route(s, path=path)
+
+    def _start_route(self, s: Step, to_end: bool = False, path=None) -> Decision | None:
         """A side closed: a route through the scan and its first move; None when the scan
         holds none (the caller goes on as the paper does). ``to_end``: the route is driven
         to its end (the last metre to a target eq. (5) circles round), not left below the
-        best D_block."""
-        if not self._plan_route(s):
+        best D_block. ``path``: a route already planned from here (then no new plan)."""
+        if path is not None:
+            self._route = plan_moves(path, self.params.max_step_m)
+        elif not self._plan_route(s):
             return None
         self._route_to_end, self._route_replans = bool(to_end), True
         self.episode = None

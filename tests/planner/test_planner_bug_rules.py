@@ -74,6 +74,20 @@ def test_dithering_is_caught_where_no_loop_closes():
     assert not walk.dithers(0, 60)
 
 
+def test_drove_near_looks_along_the_moves_in_that_shape():
+    path = DrivenPath()
+    path.append((0.0, 0.0), 0.0, "T")
+    path.append((1.0, 0.0), 0.0, "T")  # here the robot changes to d, then drives 3 m
+    path.append((4.0, 0.0), 0.0, "d")
+    path.append((4.0, 3.0), 0.0, "T")  # changed back to T at (4, 0), then drove north
+    assert path.drove_near([(2.5, 0.4)], "d")  # beside the d's move, 1.5 m from its rows
+    assert not path.drove_near([(2.5, 0.7)], "d")  # LOOP_CLOSE_M = 0.6
+    assert not path.drove_near([(4.0, 1.5)], "d") and path.drove_near([(4.0, 1.5)], "T")
+    assert not path.drove_near([(0.3, 0.0)], "d") and path.drove_near([(0.3, 0.0)], "T")
+    assert not path.drove_near(np.zeros((0, 2)), "d") and not DrivenPath().drove_near(
+        [(0.0, 0.0)], "T")
+
+
 def test_memory_table_methods():
     table = MemoryTable()
     a = table.store(MemoryEntry((0.0, 0.0), "01", "d", "T", decision_index=3, path_row=3))
