@@ -278,13 +278,28 @@ def claims(results: list[dict]) -> list[str]:
         bf_n = float(np.mean([nomem[k]["boundary_following_decisions"] for k in pairs]))
         got_m = sum(ss[k]["status"] == "reached" for k in pairs)
         got_n = sum(nomem[k]["status"] == "reached" for k in pairs)
+        diff = {k: ss[k]["boundary_following_decisions"] -
+                nomem[k]["boundary_following_decisions"] for k in pairs}
+        fewer = sum(d < 0 for d in diff.values())
+        more = sum(d > 0 for d in diff.values())
+        returned = sum(bool(ss[k].get("memory_returns")) for k in pairs)
+        top = max(pairs, key=lambda k: diff[k])
+        most = ""
+        if diff[top] > 0:
+            most = (f"; {top} alone adds {diff[top]} ({ss[top]['status']} with the memory, "
+                    f"{nomem[top]['status']} without)")
         holds = "holds" if bf_m < bf_n else "does not hold"
         why = "" if bf_m < bf_n else (
-            ": the route through the scan, which both use, replaces most of the following "
-            "the memory used to save")
+            ": the memory acts only where a deadlock comes within l of a reconfiguration "
+            "position, and after its return rule 2 bars the change there, so the robot "
+            "follows other ways round, which in these buildings are longer than the way "
+            "on; elsewhere the route through the scan, which both use, does what the memory "
+            "did")
         out.append(f"- Less boundary following with the memory: {bf_m:.0f} boundary-following "
                    f"decisions a run with it against {bf_n:.0f} without, over the same "
-                   f"{len(pairs)} runs, {got_m} and {got_n} reached: the claim {holds} "
+                   f"{len(pairs)} runs, {got_m} and {got_n} reached; fewer on {fewer} "
+                   f"buildings, the same on {len(pairs) - fewer - more}, more on {more}, "
+                   f"the memory returning in {returned} runs{most}: the claim {holds} "
                    f"here{why}.")
     return out
 

@@ -129,6 +129,8 @@ def test_the_claims_are_read_from_the_runs_and_say_whether_they_hold():
     memory = [x for x in text.splitlines() if x.startswith("- Less boundary")][0]
     assert "longer on 1" in shorter and "does not hold" in shorter
     assert "does not hold" in memory
+    assert "fewer on 1 buildings, the same on 1, more on 1" in memory
+    assert "a alone adds 5 (reached with the memory, reached without)" in memory
     assert claims([r for r in results if r["planner"] == "fixed"]) == []
 
 
