@@ -30,6 +30,7 @@ from planner.scan_route import plan_scan_route
 from planner.step import Step
 
 RG = PlannerState.REACHING_GOAL
+BF = PlannerState.BOUNDARY_FOLLOWING
 
 ROUTE_PLANS = 30
 """Routes planned in one run before the goal is called unreachable: every route
@@ -227,7 +228,9 @@ class ScanRouteState:
         left, as every route, below the best D_block or where a scan blocks it; it counts
         among the ``SIDE_PLANS`` plans, not the ``ROUTE_PLANS``. Rule 2 of the memory holds
         for it: a route changing shape within ``memory_ban_radius_m`` of the newest P_mi
-        while its ban stands is not taken (it led back into the Fig. 11 dead end)."""
+        while its ban stands is not taken (it led back into the Fig. 11 dead end). A route
+        whose first move this scan forbids ends at once; the robot then follows the
+        boundary of its deadlock after all."""
         path, self._gap_route = self._gap_route, None
         if path is None:
             return None
@@ -236,7 +239,13 @@ class ScanRouteState:
             k = next(i for i in range(1, len(cfgs)) if cfgs[i] != cfgs[i - 1])
             if self.memory_table.banned(path.points[k - 1], self.params.memory_ban_radius_m):
                 return None
-        return self._start_route(s, path=path)
+        follow = self.episode, self.d_block, self.follow_side
+        decision = self._start_route(s, path=path)
+        if decision is None and self.episode is None:
+            self.episode, self.d_block, self.follow_side = follow
+            self.mode = BF
+            self._record(self._reported(s.config), ROUTE_BLOCKED, s.q)
+        return decision
 
     def _start_route(self, s: Step, to_end: bool = False, path=None) -> Decision | None:
         """A side closed: a route through the scan and its first move; None when the scan
