@@ -148,3 +148,14 @@ def test_too_few_walls_for_the_openings_is_reported(tmp_path):
 def test_fewer_d_gaps_than_d_only_rooms_is_refused():
     with pytest.raises(UserInputError, match="n_d_gaps: 0 is fewer than d_only_rooms 1"):
         generate_building(1, n_d_gaps=0, d_only_rooms=1)
+
+
+def test_start_and_goal_are_never_drawn_next_to_each_other():
+    # seed 8005: after the goal moved to any room it was drawn 0.2 m from the start (a run
+    # "reached" it in 0 decisions); the keep-clear squares round them may not overlap
+    from amoeba_bullet.scene.generator import KEEP_CLEAR_M
+
+    scene, meta = generate_building(8005)
+    gap = np.abs(np.subtract(scene.goal.xy, scene.start.xy))
+    assert gap.max() >= 2 * KEEP_CLEAR_M, (scene.start.xy, scene.goal.xy)
+    assert meta.reachable_by

@@ -60,6 +60,10 @@ from amoeba_bullet.scene.model import (
 )
 from planner.checks import is_int
 
+KEEP_CLEAR_M = 1.0
+"""Half the side of the square kept clear of rubble round the start and round the goal, m;
+the two squares may not overlap (a goal that close to the start is no task)."""
+
 COLORS = {
     "wall": (0.72, 0.68, 0.62),
     "broken_wall": (0.62, 0.58, 0.52),
@@ -635,7 +639,8 @@ def _stage_start_goal(b: _Build) -> None:
             ends.append(np.clip(centre + sign * prm.start_goal_distance_m * normal, lo, hi))
         start_xy, goal_xy = (np.round(e, 3) for e in ends)
     for xy in (start_xy, goal_xy):
-        b.keep.add(xy[0] - 1.0, xy[1] - 1.0, xy[0] + 1.0, xy[1] + 1.0)
+        b.keep.add(xy[0] - KEEP_CLEAR_M, xy[1] - KEEP_CLEAR_M, xy[0] + KEEP_CLEAR_M,
+                   xy[1] + KEEP_CLEAR_M)
     b.start_xy, b.goal_xy = start_xy, goal_xy
 
 
@@ -815,9 +820,10 @@ class _OracleCheck:
 
 def _stage_checks(b: _Build, scene: Scene, seed: int) -> tuple[list[str], np.ndarray]:
     """Stage 6, checks: a start T can stand at and a goal some configuration reaches on the
-    body-band grid, then (``oracle_check``) confirmed by the lattice oracle with the
-    robot's motion model; the goal is moved within its room, then to any room, and the
-    start within its room, until both hold. Each gap's ``fits_on_grid``. Sets the scene's
+    body-band grid, their keep-clear squares apart (``KEEP_CLEAR_M``), then
+    (``oracle_check``) confirmed by the lattice oracle with the robot's motion model; the
+    goal is moved within its room, then to any room, and the start within its room, until
+    both hold. Each gap's ``fits_on_grid``. Sets the scene's
     start and goal; returns (reachable_by, grid)."""
     prm, rng = b.prm, b.rng
     res = prm.grid_resolution_m
@@ -837,7 +843,8 @@ def _stage_checks(b: _Build, scene: Scene, seed: int) -> tuple[list[str], np.nda
     for attempt in range(60):
         j, i = cell(goal_xy)
         reachable_by = [n for n in ("T", "d") if reach[n][j, i]]
-        if reachable_by and reach["T"][cell(start_xy)] and (
+        apart = float(np.max(np.abs(np.subtract(goal_xy, start_xy)))) >= 2 * KEEP_CLEAR_M
+        if apart and reachable_by and reach["T"][cell(start_xy)] and (
                 oracle is None or oracle.ok(start_xy, goal_xy)):
             break
         # move the goal (later attempts: any room), then the start if T cannot stand there
