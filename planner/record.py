@@ -139,13 +139,14 @@ class DrivenPath:
                    if self._config[first_row + k] == config and
                    abs(wrap_angle(self._heading[first_row + k] - head)) < heading_rad)
 
-    def drove_near(self, points, configuration: str, radius_m: float = LOOP_CLOSE_M) -> bool:
+    def drove_near(self, points, configurations, radius_m: float = LOOP_CLOSE_M) -> bool:
         """Whether one of ``points`` (M, 2) lies within ``radius_m`` of the path driven in
-        ``configuration``: the rows in that shape and the straight moves into them (a
-        decision changes shape where the robot stands, then moves): the robot was there
-        in that shape before."""
+        one of ``configurations`` (a name or several): the rows in those shapes and the
+        straight moves into them (a decision changes shape where the robot stands, then
+        moves): the robot was there in such a shape before."""
+        shapes = {configurations} if isinstance(configurations, str) else set(configurations)
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
-        rows = [k for k, c in enumerate(self._config) if c == configuration]
+        rows = [k for k, c in enumerate(self._config) if c in shapes]
         if not len(pts) or not rows:
             return False
         b = np.array([self._xy[k] for k in rows])

@@ -158,8 +158,8 @@ class ScanRouteState:
 
         A route that changes shape within its first ``SIDE_LOOK_M`` names no side either
         when its next ``SIDE_LOOK_M`` in the new shape keep off the path the robot drove in
-        that shape (:meth:`planner.record.DrivenPath.drove_near`): the way on is a gap
-        here that another shape fits and the robot has not been through (the paper's
+        any shape but its current one (:meth:`planner.record.DrivenPath.drove_near`): the
+        way on is a gap here that another shape fits and the robot has not been through (the paper's
         Accessibility to Narrow Space, which the local rule could not line up with), not
         a way round. It is kept in ``self._gap_route`` and driven
         (:meth:`_start_gap_route`); read as a side, the back-out to the reconfiguration
@@ -184,7 +184,7 @@ class ScanRouteState:
         if change is not None:
             passage = (run >= run[change]) & (run <= run[change] + SIDE_LOOK_M)
             passage &= np.array([c == cfgs[change] for c in cfgs])
-            if not self.path.drove_near(pts[passage], cfgs[change]):
+            if not self.path.drove_near(pts[passage], set(self.allowed) - {s.config}):
                 self._gap_route = path
                 return None
         pts = pts[near]

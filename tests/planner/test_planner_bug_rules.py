@@ -84,6 +84,8 @@ def test_drove_near_looks_along_the_moves_in_that_shape():
     assert not path.drove_near([(2.5, 0.7)], "d")  # LOOP_CLOSE_M = 0.6
     assert not path.drove_near([(4.0, 1.5)], "d") and path.drove_near([(4.0, 1.5)], "T")
     assert not path.drove_near([(0.3, 0.0)], "d") and path.drove_near([(0.3, 0.0)], "T")
+    assert path.drove_near([(2.5, 0.4)], {"s", "d"}) and not path.drove_near([(2.5, 0.4)],
+                                                                              ["s", "T"])
     assert not path.drove_near(np.zeros((0, 2)), "d") and not DrivenPath().drove_near(
         [(0.0, 0.0)], "T")
 
