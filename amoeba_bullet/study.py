@@ -317,7 +317,8 @@ def below_safe_distance(results: list[dict], at_safe_distance: dict) -> str | No
         return None
     parts = []
     for label, runs in goals.items():
-        ends = ", ".join(f"{r['planner']} {r['status']}" for r in runs
+        ends = ", ".join(f"{r['planner']} {r['status']}"
+                         for r in sorted(runs, key=lambda r: r["planner"])
                          if r["planner"] not in FIXED_SHAPE_PLANNERS)
         parts.append(f"{label} ({ends})" if ends else label)
     n = len(goals)
