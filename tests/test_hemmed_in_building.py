@@ -7,9 +7,15 @@ import pytest
 
 
 @pytest.mark.slow
-def test_a_hemmed_in_narrow_shape_does_not_stand_still_until_stuck(run_generated):
+def test_a_hemmed_in_narrow_shape_does_not_stand_still_until_stuck(run_generated,
+                                                                    monkeypatch):
     # generated building 1003: the "d" runs into the corner of a room at (8.2, 11.0) where
-    # no candidate, no step back and no route through the scan is admissible
+    # no candidate, no step back and no route through the scan is admissible. The gap
+    # route at a deadlock (planner/README.md) takes the robot another way there, so it is
+    # turned off for this test: every route's passage counts as driven before
+    from planner.record import DrivenPath
+
+    monkeypatch.setattr(DrivenPath, "drove_near", lambda self, points, shapes: True)
     result, sim = run_generated(1003)
     reasons = [t.reason for t in sim.planner.transitions]
     decided = [r.reason or "" for r in sim.episode.decisions]
@@ -17,3 +23,11 @@ def test_a_hemmed_in_narrow_shape_does_not_stand_still_until_stuck(run_generated
     assert result["decisions"] < 1000, result["decisions"]
     assert any("retrace" in r for r in decided)
     assert "DL" in reasons
+
+
+@pytest.mark.slow
+def test_building_1003_ends_with_a_verdict_within_its_budget(run_generated):
+    # with the gap route the robot is not hemmed in there; no route keeps d_s to the goal
+    result, _ = run_generated(1003)
+    assert result["status"] in ("reached", "unreachable"), result["status"]
+    assert result["decisions"] < 1000, result["decisions"]

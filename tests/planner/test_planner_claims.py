@@ -94,6 +94,9 @@ def test_fig10_only_shape_shifting_reaches_the_room(catalogue):
     assert fixed.success_rate == 0.0
     assert all(r.status == "unreachable" for r in fixed.records)  # reported, not circled
     reached = [r for r in ss.records if r.status == "reached"]
-    assert all(r.reconfiguration_count > 0 and r.boundary_following_decisions > 0 for r in reached)
+    # every run deadlocks at the room's wall and changes shape to get in: by following
+    # the wall to the gap, or by the route through the gap the scan shows at the deadlock
+    assert all(r.reconfiguration_count > 0 and r.deadlock_count > 0 for r in reached)
+    assert sum(r.boundary_following_decisions > 0 for r in reached) >= len(reached) // 2
     assert_safe(ss)
     assert_safe(fixed)
