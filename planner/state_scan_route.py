@@ -159,14 +159,15 @@ class ScanRouteState:
         A route that changes shape within its first ``SIDE_LOOK_M`` names no side either
         when its next ``SIDE_LOOK_M`` in the new shape keep off the path the robot drove in
         any shape but its current one (:meth:`planner.record.DrivenPath.drove_near`): the
-        way on is a gap here that another shape fits and the robot has not been through (the paper's
-        Accessibility to Narrow Space, which the local rule could not line up with), not
-        a way round. It is kept in ``self._gap_route`` and driven
-        (:meth:`_start_gap_route`); read as a side, the back-out to the reconfiguration
-        position sent the robot round the room it stood in (building 1042: 80.8 m, 16.4 m
-        for the oracle). A gap it came through is the way back (the memory's rule 1, and
-        without the memory the paper's Boundary Following), not a way on: in Fig. 11's
-        dead end the robot without the memory went back out through the gap at once."""
+        way on is a gap here that another shape fits and the robot has not been through
+        (the paper's Accessibility to Narrow Space, which the local rule could not line up
+        with), not a way round. It is kept in ``self._gap_route``, with the index of its
+        first state in the new shape, and driven (:meth:`_start_gap_route`); read as a
+        side, the back-out to the reconfiguration position sent the robot round the room
+        it stood in (building 1042: 80.8 m, 16.4 m for the oracle). A gap it came through
+        is the way back (the memory's rule 1, and without the memory the paper's Boundary
+        Following), not a way on: in Fig. 11's dead end the robot without the memory went
+        back out through the gap at once."""
         self._side_route_m = math.inf
         self._gap_route = None
         if self._side_plans >= SIDE_PLANS:
@@ -185,7 +186,7 @@ class ScanRouteState:
             passage = (run >= run[change]) & (run <= run[change] + SIDE_LOOK_M)
             passage &= np.array([c == cfgs[change] for c in cfgs])
             if not self.path.drove_near(pts[passage], set(self.allowed) - {s.config}):
-                self._gap_route = path
+                self._gap_route = (path, int(change))
                 return None
         pts = pts[near]
         g = np.asarray(s.target, dtype=float) - s.q
@@ -231,17 +232,16 @@ class ScanRouteState:
         while its ban stands is not taken (it led back into the Fig. 11 dead end). A route
         whose first move this scan forbids ends at once; the robot then follows the
         boundary of its deadlock after all."""
-        path, self._gap_route = self._gap_route, None
-        if path is None:
+        gap, self._gap_route = self._gap_route, None
+        if gap is None:
             return None
-        if self.use_memory:
-            cfgs = path.configurations
-            k = next(i for i in range(1, len(cfgs)) if cfgs[i] != cfgs[i - 1])
-            if self.memory_table.banned(path.points[k - 1], self.params.memory_ban_radius_m):
-                return None
+        path, change = gap  # the change of shape is made in place, at points[change - 1]
+        if self.use_memory and self.memory_table.banned(path.points[change - 1],
+                                                        self.params.memory_ban_radius_m):
+            return None
         follow = self.episode, self.d_block, self.follow_side
         decision = self._start_route(s, path=path)
-        if decision is None and self.episode is None:
+        if decision is None:  # it ended at its first move, and left the episode
             self.episode, self.d_block, self.follow_side = follow
             self.mode = BF
             self._record(self._reported(s.config), ROUTE_BLOCKED, s.q)
