@@ -28,13 +28,13 @@ import numpy as np
 
 from planner.base import Planner
 from planner.boundary_following import DeadlockDetector
-from planner.geometry import PointView, rectangle_signed_distance
+from planner.geometry import PointView, rectangle_signed_distance, wrap_angle
 from planner.memory import MemoryEntry, MemoryTable
 from planner.observation import Decision, Observation, PlannerState, Reason
 from planner.reaching_goal import perturb
 from planner.record import DrivenPath, FollowEpisode
 from planner.scan import complete_scan
-from planner.state_boundary_following import BoundaryFollowingState
+from planner.state_boundary_following import FOLLOW_TURN_RAD, BoundaryFollowingState
 from planner.state_memory import MemoryState
 from planner.state_narrow_space import NarrowSpaceState, ReconfigurationPlan
 from planner.state_reaching_goal import ReachingGoalState
@@ -322,7 +322,14 @@ class ShapeShiftingPlanner(ReachingGoalState, NarrowSpaceState, BoundaryFollowin
         if entry is not None:
             return None, self._start_return(s, entry)
         s.reasons.append("dead_end")
-        return self._following_choice(s, limit_rad=math.pi), None
+        choice = self._following_choice(s, limit_rad=math.pi)
+        ep = self.episode
+        if choice is not None and \
+                abs(wrap_angle(s.cand.headings[choice] - ep.direction)) > FOLLOW_TURN_RAD:
+            # turned round at the end of the contour: the following goes on back the way it
+            # came, on the same side (see planner/README.md, "A dead end of the contour")
+            ep.direction = float(wrap_angle(ep.direction + math.pi))
+        return choice, None
 
     # ------------------------------------------------------------------------------------
     def _emit(self, s: Step, q_new, heading, d_new, new_config, motion=None,
