@@ -136,6 +136,30 @@ def test_generated_building_reached_with_an_actuated_reconfiguration(engine, tmp
     assert result["min_clearance_m"] > result["params"]["safe_distance_m"]
 
 
+def test_demo_fixed_shape_turns_round_in_dead_ends_and_ends_unreachable():
+    """The demo's travelling shape has no way to the goal: the fixed T goes round its
+    boundary each way and says so (it took 521 decisions while a dead end's turn round left
+    the direction of following pointing into the dead end, 67 now)."""
+    from planner.geometry import wrap_angle
+
+    sim = Simulation(_demo_building(), planner="fixed", engine="planar", max_decisions=400)
+    turns = 0
+    while not sim.done():
+        rec = sim.step()
+        episode = sim.planner.episode
+        if rec.reason and "dead_end" in rec.reason and episode is not None and \
+                rec.moved_m > 0.05:
+            new = sim.engine.pose()
+            motion = math.atan2(new[1] - rec.pose[1], new[0] - rec.pose[0])
+            # the direction of following is the way the robot turned round to
+            assert abs(wrap_angle(episode.direction - motion)) <= math.pi / 2, rec.index
+            turns += 1
+    result = sim.result()
+    assert turns > 0
+    assert result["status"] == "unreachable", result["status"]
+    assert result["decisions"] < 150, result["decisions"]
+
+
 def test_oracle_length_follows_the_map_not_the_scene_name():
     from amoeba_bullet.scene import generate_building
 
