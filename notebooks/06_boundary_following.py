@@ -44,7 +44,10 @@ import numpy as np
 from course_figures import draw_path, draw_rect, draw_world, run, state_legend
 from matplotlib.patches import Circle
 
-from amoeba_bullet.simulation import planner_catalogue
+from amoeba_bullet import figures
+from amoeba_bullet.commands.demo_cmd import DEMO_BUILDING
+from amoeba_bullet.scene import generate_building
+from amoeba_bullet.simulation import Simulation, planner_catalogue
 from planner import PlannerParams
 from planner.boundary_following import DeadlockDetector, select_following, tracking_distance
 from planner.geometry import footprint_clearance
@@ -261,6 +264,49 @@ assert fixed_record.path_length_m > shifting_record.path_length_m
 # and follows it (red) round one of its ends, until it is inside the dotted circle of
 # radius $D_{block}$ around the goal, where $D_{rG} < D_{block}$ ends the boundary following
 # (the point B): its path is longer (checked above), as in the paper's Fig. 9.
+
+# %% [markdown]
+# ## 4. A dead end of the followed wall
+#
+# Where the contour ends ahead (nothing admissible within $\pm\varphi$ of the direction of
+# following: the end of a pocket, the paper's own deadlock test), the memory's rule 1 acts
+# if it can; else the robot turns round, keeping its side, and the **direction of
+# following turns with it**. A hand on the wall stays on it round the end of a corridor, so
+# the follower comes back out along the pocket's other wall. The paper is silent here
+# (planner/README.md, "A dead end of the contour"). The demo's building shows why it
+# matters: its goal lies behind a gap only "d" fits, so the fixed T must go round every
+# wall it can reach before it may say `unreachable`. The black triangles are the dead ends
+# where it turned round.
+
+# %%
+building, _ = generate_building(
+    DEMO_BUILDING["seed"], **{k: v for k, v in DEMO_BUILDING.items() if k != "seed"})
+demo_sim = Simulation(building, planner="fixed", engine="planar", max_decisions=400)
+turned = []
+while not demo_sim.done():
+    step = demo_sim.step()
+    if step.reason and "dead_end" in step.reason:
+        turned.append(step.pose[:2])
+demo_result = demo_sim.result()
+xy = np.array([[r["x"], r["y"]] for r in demo_sim.trajectory])
+fig, ax = plt.subplots(figsize=(9, 6))
+figures.draw_scene(ax, demo_sim.scene)
+ax.plot(*xy.T, color="tab:red", lw=1.5, label="fixed T")
+if turned:
+    ax.plot(*np.array(turned).T, "^", color="k", ms=7, label="dead end: turned round")
+ax.legend(loc="upper right")
+ax.set_title(f"fixed T in the demo's building: {demo_result['status']} after "
+             f"{demo_result['decisions']} decisions, {demo_result['path_length_m']:.1f} m")
+plt.show()
+print(demo_result["unreachable_reason"])
+assert demo_result["status"] == "unreachable"
+
+# %% [markdown]
+# It follows the walls of the two rooms it can reach once each way and says `unreachable`.
+# When the turn round at a dead end kept the old direction of following (a move backwards,
+# which the follower otherwise treats as a manoeuvre), the next choice drove into the same
+# pocket again: 50 decisions in the pocket between the block and the north wall, four loops
+# of the rooms, and the verdict after 521 decisions.
 
 # %% [markdown]
 # ## Exercises
