@@ -7,16 +7,12 @@ import pytest
 
 
 @pytest.mark.slow
-def test_a_hemmed_in_narrow_shape_does_not_stand_still_until_stuck(run_generated,
-                                                                    monkeypatch):
-    # generated building 1003: the "d" runs into the corner of a room at (8.2, 11.0) where
-    # no candidate, no step back and no route through the scan is admissible. The gap
-    # route at a deadlock (planner/README.md) takes the robot another way there, so it is
-    # turned off for this test: every route's passage counts as driven before
-    from planner.record import DrivenPath
-
-    monkeypatch.setattr(DrivenPath, "drove_near", lambda self, points, shapes: True)
-    result, sim = run_generated(1003)
+def test_a_hemmed_in_narrow_shape_does_not_stand_still_until_stuck(run_generated):
+    # generated building 1015: twice the robot is left with no admissible candidate, no
+    # step back and no route through the scan, and drives back along its record. (Building
+    # 1003 showed this until the follower came to turn round at a dead end of the contour:
+    # it no longer runs into the room's corner there.)
+    result, sim = run_generated(1015)
     reasons = [t.reason for t in sim.planner.transitions]
     decided = [r.reason or "" for r in sim.episode.decisions]
     assert result["status"] in ("reached", "unreachable"), result["status"]

@@ -158,13 +158,14 @@ def test_fig9_run_decides_as_before(catalogue):
     assert _rows_hash(rows) == "59aa29dbd4a62f0c"
 
 
-@pytest.mark.slow
 def test_runs_with_routes_through_the_scan_decide_as_before(catalogue):
-    # (re-pinned when the planner came to leave boundaries for points its scan shows and
-    # to plan the route's changes of shape with d_s plus half a cell: 91 decisions before)
-    res = _run("fig11", "shape-shifting-no-memory", catalogue)  # routes, about 5 s
-    assert (res.status, len(res.decision_list)) == ("reached", 75)
-    assert _rows_hash(_decisions(res)) == "fa07394fb3cc67a4"
+    # Fig. 10 without the memory plans four routes through the scan (about 1 s). (Fig. 11
+    # without the memory was pinned here until the follower came to turn round at a dead
+    # end of the contour: it now follows the pocket's other wall out and plans no route.)
+    res = _run("fig10", "shape-shifting-no-memory", catalogue)
+    assert sum("scan_route" in (d.reason or "") for d in res.decision_list) == 4
+    assert (res.status, len(res.decision_list)) == ("reached", 32)
+    assert _rows_hash(_decisions(res)) == "876ae399e681177e"
 
 
 def _passages_unpruned(points, position, footprint, params, step_m, free_m, step_deg=2.0):

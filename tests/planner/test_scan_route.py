@@ -149,8 +149,9 @@ def test_a_follow_far_longer_than_the_route_seen_gives_way_to_the_route(catalogu
     than following the side on."""
     import planner.state_scan_route as state_scan_route
 
-    world = PlanarWorld([box(3.0, -3.0, 3.2, 1.0), box(-4.0, 1.8, 10.0, 2.0)],
-                        (-4.0, -7.0, 10.0, 6.0))
+    # one wall across the way, its near end 3 m below the hit point and its far end 30 m
+    # above it: the forced side climbs the long wall (no dead end turns it round there)
+    world = PlanarWorld([box(3.0, -3.0, 3.2, 30.0)], (-4.0, -7.0, 10.0, 33.0))
     route_side = state_scan_route.ScanRouteState._route_side
 
     def wrong_way(self, s):
