@@ -131,11 +131,36 @@ class ScanRouteState:
         pts = self._not_under(s.obs.obstacle_points, s.q, s.heading, s.config)
         if len(self._route_hits):
             pts = np.vstack([pts, self._route_hits])
-        args = (pts, (s.q[0], s.q[1], s.heading), s.config, s.target, self.catalogue,
-                self._route_shapes(s.config), p.safe_distance_m, p.goal_tolerance_m)
+        pose = (s.q[0], s.q[1], s.heading)
+        shapes = self._route_shapes(s.config)
+        args = (pts, pose, s.config, s.target, self.catalogue, shapes, p.safe_distance_m,
+                p.goal_tolerance_m)
         # without a strict route, one that may pass closer to the squares (never closer to
         # the points than its moves' checks allow): a doorway the cells' squares close
-        return plan_scan_route(*args) or plan_scan_route(*args, relaxed=True)
+        path = plan_scan_route(*args) or plan_scan_route(*args, relaxed=True)
+        every = [n for n in self.allowed if n not in shapes]
+        if path is None and every:
+            # without one, the robot's other shapes too: a change of shape whose sweep has
+            # no room where the robot stands may have it in steps through a shape between
+            args = (pts, pose, s.config, s.target, self.catalogue, [*shapes, *every],
+                    p.safe_distance_m, p.goal_tolerance_m)
+            path = plan_scan_route(*args) or plan_scan_route(*args, relaxed=True)
+        if path is not None and self._route_banned(path):
+            # rule 2: "the robot does not reconfigure but chooses the other path"
+            keep = list(dict.fromkeys([s.config, self.home]))
+            args = (pts, pose, s.config, s.target, self.catalogue, keep, p.safe_distance_m,
+                    p.goal_tolerance_m)
+            path = plan_scan_route(*args) or plan_scan_route(*args, relaxed=True)
+        return path
+
+    def _route_banned(self, path) -> bool:
+        """Whether a route changes into another shape than the travelling one where rule 2
+        of the memory bans a reconfiguration (the change is made at the point before)."""
+        if not self.use_memory:
+            return False
+        cfg, r = path.configurations, self.params.memory_ban_radius_m
+        return any(cfg[i] != cfg[i - 1] and cfg[i] != self.home and
+                   self.memory_table.banned(path.points[i - 1], r) for i in range(1, len(cfg)))
 
     def _detour(self) -> bool:
         """Whether the side followed since the hit point has driven past ``DETOUR_FACTOR``
