@@ -309,6 +309,51 @@ assert demo_result["status"] == "unreachable"
 # of the rooms, and the verdict after 521 decisions.
 
 # %% [markdown]
+# ## 5. A shape between: out of a rubble pocket
+#
+# Where a followed side closes on itself, the robot plans its own motion through what its
+# scan shows (planner/README.md, "A route through the scan where a side closes"), first in
+# its current, travelling and narrow shapes. On generated building 8125 the T starts in a
+# pocket of rubble whose one way out only "d" fits, and no T -> d sweep has room anywhere
+# in it: "d" is 2.56 m long. A change T -> C (2.31 x 0.88 m) and then C -> d sweeps less
+# at each step, so when the three shapes hold no route the robot plans with **every shape
+# it may take**. The diamonds mark its changes of shape.
+
+# %%
+pocket, _ = generate_building(8125)
+pocket_sim = Simulation(pocket, planner="shape-shifting", engine="planar", max_decisions=25)
+pocket_result = pocket_sim.run()
+rows = pocket_sim.trajectory
+xy = np.array([[r["x"], r["y"]] for r in rows])
+shapes_seen = [r["configuration"] for r in rows]
+changes = [k for k in range(1, len(rows)) if shapes_seen[k] != shapes_seen[k - 1]]
+fig, ax = plt.subplots(figsize=(9, 6))
+figures.draw_scene(ax, pocket_sim.scene)
+ax.plot(*xy.T, color="tab:green", lw=1.5, label="shape-shifting")
+if changes:  # the changes are made in place, one after the other
+    ax.plot(*xy[changes].T, "D", color="tab:orange", ms=7, label="change of shape")
+    ax.annotate(" -> ".join([shapes_seen[changes[0] - 1]] + [shapes_seen[k] for k in changes]),
+                xy[changes[0]], xytext=(-10, -22), textcoords="offset points", fontsize=9)
+ax.set_xlim(0, 8)
+ax.set_ylim(0, 5)
+ax.legend(loc="upper right")
+ax.set_title(f"building 8125, the first {pocket_result['decisions']} decisions")
+plt.show()
+print("changes of shape:", " ".join(f"{shapes_seen[k - 1]}->{shapes_seen[k]}"
+                                    for k in changes))
+assert [shapes_seen[k] for k in changes][:2] == ["C", "d"]
+assert xy[:, 0].max() > 3.3  # out of the pocket (its rubble ends at x = 3.2 m)
+
+# %% [markdown]
+# Planned with the three shapes only, the scan held no route and the run ended
+# `unreachable` after 32 decisions, still in the pocket. (A few metres on, the "d"
+# deadlocks and the memory's rule 1 takes it back to where it changed: run on with
+# `max_decisions=60` and look.) Rule 2 of the memory holds for such
+# routes too: a route changing into another shape near a place the robot returned to is
+# planned again without the change ("the robot does not reconfigure but chooses the other
+# path").
+
+# %% [markdown]
 # ## Exercises
 #
 # Replace `None` by your answer and run the cell; the solutions are folded underneath.
