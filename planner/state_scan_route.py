@@ -132,35 +132,36 @@ class ScanRouteState:
         if len(self._route_hits):
             pts = np.vstack([pts, self._route_hits])
         pose = (s.q[0], s.q[1], s.heading)
+
+        def plan(shapes):
+            args = (pts, pose, s.config, s.target, self.catalogue, shapes,
+                    p.safe_distance_m, p.goal_tolerance_m)
+            # without a strict route, one that may pass closer to the squares (never closer
+            # to the points than its moves' checks allow): a doorway the cells' squares close
+            return plan_scan_route(*args) or plan_scan_route(*args, relaxed=True)
+
         shapes = self._route_shapes(s.config)
-        args = (pts, pose, s.config, s.target, self.catalogue, shapes, p.safe_distance_m,
-                p.goal_tolerance_m)
-        # without a strict route, one that may pass closer to the squares (never closer to
-        # the points than its moves' checks allow): a doorway the cells' squares close
-        path = plan_scan_route(*args) or plan_scan_route(*args, relaxed=True)
+        path = plan(shapes)
         every = [n for n in self.allowed if n not in shapes]
         if path is None and every:
             # without one, the robot's other shapes too: a change of shape whose sweep has
             # no room where the robot stands may have it in steps through a shape between
-            args = (pts, pose, s.config, s.target, self.catalogue, [*shapes, *every],
-                    p.safe_distance_m, p.goal_tolerance_m)
-            path = plan_scan_route(*args) or plan_scan_route(*args, relaxed=True)
+            path = plan([*shapes, *every])
         if path is not None and self._route_banned(path):
             # rule 2: "the robot does not reconfigure but chooses the other path"
-            keep = list(dict.fromkeys([s.config, self.home]))
-            args = (pts, pose, s.config, s.target, self.catalogue, keep, p.safe_distance_m,
-                    p.goal_tolerance_m)
-            path = plan_scan_route(*args) or plan_scan_route(*args, relaxed=True)
+            path = plan(list(dict.fromkeys([s.config, self.home])))
         return path
+
+    def _banned_at(self, xy) -> bool:
+        """Whether rule 2 of the memory bans a reconfiguration at ``xy``."""
+        return self.use_memory and self.memory_table.banned(xy, self.params.memory_ban_radius_m)
 
     def _route_banned(self, path) -> bool:
         """Whether a route changes into another shape than the travelling one where rule 2
         of the memory bans a reconfiguration (the change is made at the point before)."""
-        if not self.use_memory:
-            return False
-        cfg, r = path.configurations, self.params.memory_ban_radius_m
+        cfg = path.configurations
         return any(cfg[i] != cfg[i - 1] and cfg[i] != self.home and
-                   self.memory_table.banned(path.points[i - 1], r) for i in range(1, len(cfg)))
+                   self._banned_at(path.points[i - 1]) for i in range(1, len(cfg)))
 
     def _detour(self) -> bool:
         """Whether the side followed since the hit point has driven past ``DETOUR_FACTOR``
@@ -261,8 +262,7 @@ class ScanRouteState:
         if gap is None:
             return None
         path, change = gap  # the change of shape is made in place, at points[change - 1]
-        if self.use_memory and self.memory_table.banned(path.points[change - 1],
-                                                        self.params.memory_ban_radius_m):
+        if self._banned_at(path.points[change - 1]):
             return None
         follow = self.episode, self.d_block, self.follow_side
         decision = self._start_route(s, path=path)
