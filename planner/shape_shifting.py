@@ -113,6 +113,8 @@ class ShapeShiftingPlanner(ReachingGoalState, NarrowSpaceState, BoundaryFollowin
         self._last_motion: float | None = None
         self._goal_announced = False
         self._return_cursor = -1
+        self._return_exact = False
+        self._return_shortcut: tuple | None = None
         self._best_block = math.inf
         self._best_leave = math.inf  # the target distance of the last visible leave
         self._best_target_m = math.inf

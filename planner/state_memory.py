@@ -46,6 +46,16 @@ in the pocket the memory was meant to take it out of."""
 RETRACE_SHIFTS = 6
 """Shifted poses tried on each side, evenly up to ``RETRACE_SHIFT_M``."""
 
+SHORTCUT_MISS_M = 0.1
+"""A shortcut of the return whose motion ends farther than this (and than half its length)
+from the row it was sent to did not happen, m: the robot met something the scan does not
+show (the steep beams of the physics scanner leave rings of floor where a 5 cm lumber is
+below every beam). The return then takes only exact reverse steps, which the robot has
+driven already, from the row it was at before the shortcut. Measured on generated building
+1002 in the bullet engine: a "d" returning by shortcuts turned in place against a 5 cm
+lumber ten times, each turn blocked and undone, and the run ended ``stuck``; with the exact
+reverse it reached the goal."""
+
 
 class MemoryState:
     """Rule 1 and the return along the driven path (see the module docstring)."""
@@ -61,6 +71,8 @@ class MemoryState:
         self.memory_target = entry
         self.episode = None
         self._return_cursor = s.row - 1
+        self._return_exact = False  # shortcuts allowed until one of them fails
+        self._return_shortcut = None  # (row sent to, row before, target xy) of the last one
         self._switch(RM, Reason.MEMORY_RETURN, s.q, s.config)
         s.reasons.append(Reason.MEMORY_RETURN.value)
         decision = self._return_step(s)
@@ -74,6 +86,7 @@ class MemoryState:
         entry = self.memory_target
         path = self.path
         goal_row = entry.path_row
+        self._shortcut_missed(s)
         while self._return_cursor >= goal_row - 1:
             w = self._return_cursor
             self._return_cursor -= 1
@@ -85,10 +98,11 @@ class MemoryState:
             if math.dist(xy, s.q) < SAME_POSE_M and config == s.config and \
                     abs(wrap_angle(head - s.heading)) < SAME_HEADING_RAD:
                 continue
-            short = self._shortcut(s, w) if w >= goal_row else None
+            short = self._shortcut(s, w) if w >= goal_row and not self._return_exact else None
             if short is not None:
                 row, xy, head, d = short
                 self._return_cursor = row - 1
+                self._return_shortcut = (row, w + 1, (float(xy[0]), float(xy[1])), s.q.copy())
                 return self._emit(s, xy, head, d, s.config, extra={"memory_return_row": row})
             d, ok = self._retrace_admissible(s, xy, head, config)
             if not ok and w < goal_row:
@@ -109,6 +123,19 @@ class MemoryState:
                               extra={"memory_return_row": w})
         self._arrive(s)
         return None
+
+    def _shortcut_missed(self, s: Step) -> None:
+        """When the last return step was a shortcut and the robot did not get there (its
+        motion ended ``SHORTCUT_MISS_M`` and half its length or more short), the rest of the
+        return takes exact reverse steps only, from the row the robot was at before it."""
+        last, self._return_shortcut = self._return_shortcut, None
+        if last is None:
+            return
+        _, before, xy, start = last
+        miss = math.dist(s.q, xy)
+        if miss > SHORTCUT_MISS_M and miss > 0.5 * math.dist(start, xy):
+            self._return_exact = True
+            self._return_cursor = before - 1
 
     def _shortcut(self, s: Step, w: int):
         """The earliest path row up to ``SHORTCUT_ROWS`` back from ``w`` (not before P_mi's

@@ -11,7 +11,7 @@ from planner import make_planner
 from planner.boundary_following import followed_side_points, wall_end_side
 from planner.claims import run_many
 from planner.memory import MemoryEntry, MemoryTable
-from planner.planar_world import PlanarWorld, run_episode
+from planner.planar_world import PlanarWorld, StepResult, run_episode
 from planner.record import DrivenPath
 from planner.scenarios import box
 
@@ -155,6 +155,62 @@ def test_memory_return_retraces_the_path_and_undoes_the_change(catalogue):
     way_out = [tuple(np.round(o.position, 9)) for o, _, _ in decisions[:first]]
     for _, d, _ in decisions[first:arrived]:
         assert tuple(np.round(d.target_xy, 9)) in way_out
+
+
+def _rows_of(decisions):
+    """The distinct poses the robot held before the first memory return, in order."""
+    first = next(i for i, (_, d) in enumerate(decisions)
+                 if d.reason and "memory_return" in d.reason)
+    rows = []
+    for o, _ in decisions[:first + 1]:
+        xy = tuple(np.round(o.position, 9))
+        if not rows or rows[-1] != xy:
+            rows.append(xy)
+    return first, rows
+
+
+def test_memory_return_takes_exact_reverse_steps_after_a_blocked_shortcut(catalogue):
+    # Fig. 11's return, with its first straight shortcut (a motion to a pose of the way out
+    # that skips rows) blocked by something the scan does not show: the robot stays where it
+    # was, as the physics leaves a blocked turn. From there the return drives back row by
+    # row along the way out, skipping none, and still arrives at P_mi; the goal is reached
+    pl = make_planner("shape-shifting", catalogue, seed=1)
+    sc = run_many.__globals__["SCENARIOS"]["fig11"]()
+    decisions, blocked = [], []
+    world = sc.world()
+    free_step = world.step
+
+    def step(pose, configuration, decision, cat, tolerance_m=0.02):
+        if not blocked and pl.mode.value == "reconfiguration_memory":
+            _, rows = _rows_of(decisions)
+            here = tuple(np.round(pose[:2], 9))
+            there = tuple(np.round(decision.target_xy, 9))
+            if here in rows and there in rows and rows.index(there) < rows.index(here) - 1:
+                blocked.append(len(decisions) - 1)
+                return StepResult(tuple(pose), configuration, True, None, 0.0)
+        return free_step(pose, configuration, decision, cat, tolerance_m)
+
+    world.step = step
+    orig = pl.decide
+
+    def record(obs):
+        d = orig(obs)
+        decisions.append((obs, d))
+        return d
+
+    pl.decide = record
+    rec = run_episode(world, pl, sc.start_pose, sc.goal, max_decisions=800)
+    assert blocked, "the return took no shortcut to block"
+    assert rec.status == "reached"
+    _, way_out = _rows_of(decisions)
+    arrived = next(i for i in range(blocked[0], len(decisions)) if decisions[i][1].reason
+                   and "memory_target_reached" in decisions[i][1].reason)
+    rows = [way_out.index(tuple(np.round(d.target_xy, 9)))
+            for _, d in decisions[blocked[0] + 1:arrived]]
+    assert len(rows) >= 2
+    assert all(0 <= a - b <= 1 for a, b in zip(rows, rows[1:], strict=False)), rows
+    start = tuple(np.round(decisions[blocked[0]][0].position, 9))
+    assert rows[0] == way_out.index(start) - 1, (rows, way_out.index(start))
 
 
 @pytest.mark.parametrize("side", ["left", "right"])
