@@ -72,7 +72,7 @@ class MemoryState:
         self.episode = None
         self._return_cursor = s.row - 1
         self._return_exact = False  # shortcuts allowed until one of them fails
-        self._return_shortcut = None  # (row sent to, row before, target xy) of the last one
+        self._return_shortcut = None  # (row it left, target xy, start q) of the last one
         self._switch(RM, Reason.MEMORY_RETURN, s.q, s.config)
         s.reasons.append(Reason.MEMORY_RETURN.value)
         decision = self._return_step(s)
@@ -102,7 +102,7 @@ class MemoryState:
             if short is not None:
                 row, xy, head, d = short
                 self._return_cursor = row - 1
-                self._return_shortcut = (row, w + 1, (float(xy[0]), float(xy[1])), s.q.copy())
+                self._return_shortcut = (w + 1, xy, s.q.copy())
                 return self._emit(s, xy, head, d, s.config, extra={"memory_return_row": row})
             d, ok = self._retrace_admissible(s, xy, head, config)
             if not ok and w < goal_row:
@@ -131,7 +131,7 @@ class MemoryState:
         last, self._return_shortcut = self._return_shortcut, None
         if last is None:
             return
-        _, before, xy, start = last
+        before, xy, start = last
         miss = math.dist(s.q, xy)
         if miss > SHORTCUT_MISS_M and miss > 0.5 * math.dist(start, xy):
             self._return_exact = True
