@@ -349,9 +349,10 @@ assert xy[:, 0].max() > 3.3  # out of the pocket (its rubble ends at x = 3.2 m)
 # `unreachable` after 32 decisions, still in the pocket. (A few metres on, the "d"
 # deadlocks and the memory's rule 1 takes it back to where it changed: run on with
 # `max_decisions=60` and look.) Rule 2 of the memory holds for such
-# routes too: a route changing into another shape near a place the robot returned to is
-# planned again without the change ("the robot does not reconfigure but chooses the other
-# path").
+# routes too: a route changing into another shape near a place the robot returned to, and
+# driving in that shape back into the passage it came out of, is planned again without the
+# change ("the robot does not reconfigure but chooses the other path"); a change there that
+# leads through another gap is that other path, and is kept.
 
 # %% [markdown]
 # ## Exercises

@@ -24,6 +24,8 @@ class MemoryEntry:
         ban_lifted: True once rule 2's ban at P_mi was lifted because every other path had
             closed on itself (see :meth:`MemoryTable.lift_ban`).
         path_row: the row of the planner's driven path at P_mi (where a return ends).
+        passage: where the robot drove from P_mi until it returned there, (K, 2) m (set on
+            arrival, see :meth:`MemoryTable.reenters`).
     """
 
     position: tuple[float, float]
@@ -35,6 +37,7 @@ class MemoryEntry:
     decision_index: int = 0
     ban_lifted: bool = False
     path_row: int = -1
+    passage: np.ndarray | None = None
 
 
 class MemoryTable:
@@ -98,6 +101,30 @@ class MemoryTable:
             return False
         p = np.asarray(self.entries[-1].position)
         return float(np.hypot(*(p - np.asarray(xy, dtype=float)))) < radius_m
+
+    def reenters(self, change_xy, way, radius_m: float, near_m: float) -> bool:
+        """Rule 2 for a planned way that changes shape at ``change_xy`` and then drives
+        through the points ``way`` (M, 2) in the new shape: while the ban stands
+        (:meth:`banned` at ``change_xy``), whether the way goes back into the passage the
+        robot drove from P_mi before it returned: one of its points beyond ``radius_m`` of
+        P_mi within ``near_m`` of the passage's part beyond ``radius_m``. A passage that
+        never leaves that disc cannot be told from P_mi's surroundings: then every such
+        way is banned, as every reconfiguration there is."""
+        if not self.banned(change_xy, radius_m):
+            return False
+        entry = self.entries[-1]
+        if entry.passage is None or not len(entry.passage):
+            return True
+        p = np.asarray(entry.position, dtype=float)
+        far = entry.passage[np.hypot(*(entry.passage - p).T) >= radius_m]
+        if not len(far):
+            return True
+        pts = np.asarray(way, dtype=float).reshape(-1, 2)
+        pts = pts[np.hypot(*(pts - p).T) >= radius_m]
+        if not len(pts):
+            return False
+        gap = pts[:, None, :] - far[None, :, :]
+        return bool((np.einsum("mkd,mkd->mk", gap, gap) < near_m ** 2).any())
 
     def as_rows(self) -> list[dict]:
         """The table as dicts (P_mi, C_mi, eta_mi, ...) for printing or saving."""

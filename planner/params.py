@@ -157,7 +157,9 @@ class PlannerParams:
     memory_arrival_m: float = 0.5
     """delta: the memory target counts as reached within delta, m."""
     memory_ban_radius_m: float = 2.0
-    """After a return (eta = 1) no reconfiguration is made within this of P_mi, m."""
+    """After a return (eta = 1) no reconfiguration is made within this of P_mi (a route
+    through the scan changes shape there unless it drives back into the passage the return
+    came out of), m."""
 
     # --- aliases --------------------------------------------------------------------------
     ALIASES = {

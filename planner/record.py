@@ -83,6 +83,10 @@ class DrivenPath:
         """Position of a row, (2,) m."""
         return np.array(self._xy[row])
 
+    def positions(self, first_row: int = 0) -> np.ndarray:
+        """Positions of the rows from ``first_row`` on, (K, 2) m."""
+        return np.array(self._xy[first_row:], dtype=float).reshape(-1, 2)
+
     def heading(self, row: int) -> float:
         """Body heading recorded at a row, rad."""
         return self._heading[row]

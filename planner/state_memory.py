@@ -229,6 +229,7 @@ class MemoryState:
         self.memory_table.mark_reached(entry)
         self.memory_table.forget_after(entry)
         self.memory_target = None
+        entry.passage = self.path.positions(entry.path_row)  # for rule 2's planned ways
         self.path.truncate(entry.path_row)
         s.row = self.path.append(s.q, s.heading, s.config)
         self._best_block = math.inf

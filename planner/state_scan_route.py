@@ -26,6 +26,7 @@ from planner.geometry import body_heading, footprint_clearance, wrap_angle
 from planner.observation import Decision, PlannerState
 from planner.oracle import plan_moves
 from planner.reaching_goal import motion_admissible
+from planner.record import LOOP_CLOSE_M
 from planner.scan_route import plan_scan_route
 from planner.step import Step
 
@@ -96,6 +97,10 @@ pose. An executor that stops within a few centimetres of a lattice point (PyBull
 was otherwise asked for a drive of a few centimetres, which it makes as a turn, and then
 refused the change of shape planned at that point, again and again."""
 
+PASSAGE_NEAR_M = LOOP_CLOSE_M
+"""A route in a new shape passing this close to the passage a memory return came out of
+(beyond ``memory_ban_radius_m`` of its P_mi) goes back into it (rule 2), m."""
+
 SAME_POSE_M = 1e-6
 """A move ending where the robot is (within this, m) and in its heading is skipped."""
 
@@ -152,16 +157,28 @@ class ScanRouteState:
             path = plan(list(dict.fromkeys([s.config, self.home])))
         return path
 
-    def _banned_at(self, xy) -> bool:
-        """Whether rule 2 of the memory bans a reconfiguration at ``xy``."""
-        return self.use_memory and self.memory_table.banned(xy, self.params.memory_ban_radius_m)
-
     def _route_banned(self, path) -> bool:
         """Whether a route changes into another shape than the travelling one where rule 2
-        of the memory bans a reconfiguration (the change is made at the point before)."""
+        of the memory bans a reconfiguration (the change is made at the point before) and
+        drives in that shape back into the passage the return came out of
+        (:meth:`planner.memory.MemoryTable.reenters`)."""
         cfg = path.configurations
         return any(cfg[i] != cfg[i - 1] and cfg[i] != self.home and
-                   self._banned_at(path.points[i - 1]) for i in range(1, len(cfg)))
+                   self._reenters(path, i) for i in range(1, len(cfg)))
+
+    def _reenters(self, path, change: int) -> bool:
+        """Rule 2 for the route's change of shape into ``path.configurations[change]``,
+        made at ``path.points[change - 1]``: banned where it leads back into the passage
+        of the newest row returned to (the way in that shape, up to its next change)."""
+        if not self.use_memory:
+            return False
+        cfg = path.configurations
+        end = change
+        while end < len(cfg) and cfg[end] == cfg[change]:
+            end += 1
+        pts = np.asarray(path.points, dtype=float)
+        return self.memory_table.reenters(pts[change - 1], pts[change - 1:end],
+                                          self.params.memory_ban_radius_m, PASSAGE_NEAR_M)
 
     def _detour(self) -> bool:
         """Whether the side followed since the hit point has driven past ``DETOUR_FACTOR``
@@ -262,7 +279,7 @@ class ScanRouteState:
         if gap is None:
             return None
         path, change = gap  # the change of shape is made in place, at points[change - 1]
-        if self._banned_at(path.points[change - 1]):
+        if self._reenters(path, change):
             return None
         follow = self.episode, self.d_block, self.follow_side
         decision = self._start_route(s, path=path)

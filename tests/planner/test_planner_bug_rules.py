@@ -155,6 +155,11 @@ def test_memory_return_retraces_the_path_and_undoes_the_change(catalogue):
     way_out = [tuple(np.round(o.position, 9)) for o, _, _ in decisions[:first]]
     for _, d, _ in decisions[first:arrived]:
         assert tuple(np.round(d.target_xy, 9)) in way_out
+    # the row keeps the passage it came back out of (rule 2 reads it): from P_mi to the
+    # deadlock, although the driven path beyond P_mi is dropped
+    deadlock = decisions[first][0].position
+    assert math.dist(entry.passage[0], entry.position) < 1e-6
+    assert min(math.dist(p, deadlock) for p in entry.passage) < 1e-6
 
 
 def _rows_of(decisions):
