@@ -3,7 +3,7 @@ shape (binary code), and whether returning there helped (eta)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -37,7 +37,7 @@ class MemoryEntry:
     decision_index: int = 0
     ban_lifted: bool = False
     path_row: int = -1
-    passage: np.ndarray | None = None
+    passage: np.ndarray | None = field(default=None, compare=False, repr=False)
 
 
 class MemoryTable:
